@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.20)
+project(hmps VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(HMPS_NATIVE "Compile with -march=native (benchmarks; tests do not depend on it)" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(Catch2 2 REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+if(HMPS_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-march=native)
+  # GCC 12's AVX-512 intrinsic headers trip -Wmaybe-uninitialized inside Eigen (GCC PR 105593,
+  # fixed in GCC 13): a false positive in the compiler's own headers, silenced only here.
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
+
+add_subdirectory(solver)
+add_subdirectory(bench)
+add_subdirectory(app)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,37 @@
+# Quick start: `make demo` and `make test` (see README.md). Everything else is optional.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+HMPS := $(BUILD)/app/hmps
+
+.PHONY: setup build demo test verify verify-full bench format clean
+
+setup:
+	@bash scripts/setup.sh
+
+$(BUILD)/CMakeCache.txt: | setup
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: setup $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	$(HMPS) analyze cases/cantilever_L0.08_l0_0.004.json --out results/demo
+	@echo "demo: results in results/demo (summary.json, history.csv, particles.pvd for ParaView)"
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure
+
+verify: build
+	$(HMPS) verify --out results/verify --json results/verify/verify.json
+
+verify-full: build
+	$(HMPS) verify --full --out results/verify-full --json results/verify-full/verify.json
+
+bench: build
+	$(HMPS) bench kernel --json results/bench/kernel.json
+
+format:
+	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,68 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "app/commands.hpp"
+#include "solver/analysis.hpp"
+
+namespace hmps::app {
+
+std::string prepare_output_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) return "cannot create output folder " + dir;
+  const fs::path probe = fs::path(dir) / (".hmps-write-test" + std::to_string(getpid()));
+  {
+    std::ofstream out(probe);
+    if (!out || !(out << "x") || !out.flush()) {
+      fs::remove(probe, ec);
+      return "output folder " + dir + " is not writable";
+    }
+  }
+  fs::remove(probe, ec);
+  return "";
+}
+
+int run_analyze(const AnalyzeArgs& a) {
+  using namespace hmps::solver;
+  PreparedCase pc;
+  try {
+    pc = prepare_case(load_case(a.case_file));
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "hmps analyze: %s: %s\n", a.case_file.c_str(), e.what());
+    return 2;
+  }
+  const bool existed = std::filesystem::exists(a.out_dir);
+  if (const std::string err = prepare_output_dir(a.out_dir); !err.empty()) {
+    std::fprintf(stderr, "hmps analyze: %s\n", err.c_str());
+    return 2;
+  }
+  const Model& m = pc.cm.model;
+  std::fprintf(stderr, "%s: %d particles, %d neighbour entries, dt %.3e s (alpha %.3f of limit %.3f), "
+               "viscosity %.3g m^2/s\n", pc.spec.name.c_str(), m.n, m.entries(), pc.dt, pc.alpha,
+               pc.alpha_max, pc.nu);
+  RunOptions ro;
+  ro.out_dir = a.out_dir;
+  ro.threads = a.threads;
+  ro.progress = true;
+  AnalysisResult r;
+  try {
+    r = run_analysis(pc, ro);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps analyze: %s\n", e.what());
+    if (!existed) std::filesystem::remove_all(a.out_dir);
+    return 1;
+  }
+  std::printf("%s: %s after %ld steps (%.4g s simulated, %.2f s wall, %d threads)\n",
+              pc.spec.name.c_str(), stop_name(r.solve.stop), r.solve.last.step,
+              r.solve.last.time, r.wall_s, r.threads);
+  std::printf("  %s\n", r.solve.message.c_str());
+  for (size_t k = 0; k < r.probes.size(); ++k)
+    std::printf("  %s = %.6e\n", r.probe_names[k].c_str(), r.probes[k]);
+  std::printf("  results in %s (summary.json, history.csv, particles.pvd)\n", a.out_dir.c_str());
+  return r.solve.stop == Stop::converged ? 0 : 1;
+}
+
+}  // namespace hmps::app

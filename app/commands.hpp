@@ -1,0 +1,37 @@
+#pragma once
+/// \file The hmps subcommands. Exit codes: 0 success, 1 run failed, 2 bad input.
+
+#include <string>
+
+namespace hmps::app {
+
+/// `hmps analyze CASE --out DIR`.
+struct AnalyzeArgs {
+  std::string case_file;
+  std::string out_dir;
+  int threads = 0;
+};
+int run_analyze(const AnalyzeArgs& args);
+
+/// `hmps verify [--full] [--json FILE] [--out DIR]`.
+struct VerifyArgs {
+  bool full = false;
+  std::string json_file;
+  std::string out_dir = "results/verify";
+  std::string cases_dir = HMPS_CASES_DIR;
+  int threads = 0;
+};
+int run_verify(const VerifyArgs& args);
+
+/// `hmps bench kernel [--json FILE]`.
+struct BenchArgs {
+  std::string json_file;
+  int repeats = 7;
+};
+int run_bench_kernel(const BenchArgs& args);
+
+/// Creates `dir` (and parents) and checks that a file can be written there; returns an error
+/// message or "" when it is writable.
+std::string prepare_output_dir(const std::string& dir);
+
+}  // namespace hmps::app

@@ -1,0 +1,44 @@
+// hmps: the command line (analyze, verify, bench).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"hmps: Hamiltonian MPS structural analysis and form finding"};
+  app.require_subcommand(1);
+
+  hmps::app::AnalyzeArgs an;
+  CLI::App* analyze = app.add_subcommand("analyze", "run the static analysis of a case JSON");
+  analyze->add_option("case", an.case_file, "analysis JSON")->required();
+  analyze->add_option("--out", an.out_dir, "output folder (created)")->required();
+  analyze->add_option("--threads", an.threads, "threads (0: all cores)");
+
+  hmps::app::VerifyArgs ve;
+  CLI::App* verify = app.add_subcommand("verify", "run the thesis's verification cases");
+  verify->add_flag("--full", ve.full, "all of table 3 including l0 = 0.001 (slow)");
+  verify->add_option("--json", ve.json_file, "write the rows as a JSON array");
+  verify->add_option("--out", ve.out_dir, "folder for the viscosity sweep CSV/SVG");
+  verify->add_option("--cases", ve.cases_dir, "folder of the case JSONs");
+  verify->add_option("--threads", ve.threads, "threads (0: all cores)");
+
+  hmps::app::BenchArgs be;
+  CLI::App* bench = app.add_subcommand("bench", "benchmarks");
+  CLI::App* kernel = bench->add_subcommand("kernel", "ns per neighbour entry per step");
+  kernel->add_option("--json", be.json_file, "write the rows as a JSON array");
+  kernel->add_option("--repeats", be.repeats, "repeats per configuration (median)");
+  bench->require_subcommand(1);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  if (*analyze) return hmps::app::run_analyze(an);
+  if (*verify) return hmps::app::run_verify(ve);
+  if (*kernel) return hmps::app::run_bench_kernel(be);
+  return 2;
+}

@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Writes the thesis's verification cases into cases/ (run from the repository root).
+
+The JSON files are committed; this script documents how they were made and regenerates them."""
+import json
+import os
+
+STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
+OUT = "cases"
+
+
+def box(lo, hi):
+    return {"box": {"min": lo, "max": hi}}
+
+
+def write(name, doc):
+    with open(os.path.join(OUT, name + ".json"), "w") as f:
+        json.dump(doc, f, indent=2)
+        f.write("\n")
+
+
+def fmt(v):
+    return ("%g" % v)
+
+
+# table 1: axial bar 0.04 x 0.01 x 0.01, one layer with x fixed, pin, P = 5000 N at the far end
+for strategy, l0 in [(s, l) for s in ["relaxation", "load_increment"] for l in [0.002, 0.001]]:
+    # pin at the section centre when a particle sits there, else at the nearest one below it;
+    # the second particle shares its z so that the free Poisson contraction stays symmetric
+    n = round(0.01 / l0)
+    c = 0.005 if n % 2 else 0.005 - l0 / 2
+    name = "axial_%s_l0_%s" % (strategy, fmt(l0))
+    write(name, {
+        "name": name,
+        "description": "Thesis table 1: bar 0.04 x 0.01 x 0.01 m (40 layers at l0 = 0.001); "
+                       "the first layer (centre x = -l0/2) has x fixed, one particle y,z and one "
+                       "z (a statically determinate pin); P = 5000 N on the last layer. L = "
+                       "0.04 - l0 between the first and last layer.",
+        "material": STEEL,
+        "lattice": {"l0": l0, "boxes": [{"min": [-l0, 0, 0], "max": [0.04 - l0, 0.01, 0.01]}]},
+        "constraints": [
+            {"region": box([-l0, 0, 0], [0, 0.01, 0.01]), "fix": ["x"]},
+            {"region": {"point": [-l0 / 2, c, c]}, "fix": ["y", "z"]},
+            {"region": {"point": [-l0 / 2, c + l0, c]}, "fix": ["z"]},
+        ],
+        "loads": [{"region": box([0.04 - 2 * l0, 0, 0], [0.04 - l0, 0.01, 0.01]),
+                   "force": [5000, 0, 0]}],
+        "solver": {"strategy": strategy},
+        "output": {"probes": [
+            {"name": "V", "quantity": "displacement", "component": "x",
+             "region": box([0.04 - 2 * l0, 0, 0], [0.04 - l0, 0.01, 0.01])},
+            {"name": "sigma_x", "quantity": "stress", "component": "xx",
+             "region": box([0.019, 0, 0], [0.019 + l0, 0.01, 0.01])},
+        ]},
+    })
+
+# table 2: pure shear of a 0.02 m cube, 4 clamped layers behind x = 0
+for strategy, l0 in [(s, l) for s in ["relaxation", "load_increment"] for l in [0.002, 0.001]]:
+    a = 0.02
+    name = "shear_%s_l0_%s" % (strategy, fmt(l0))
+    write(name, {
+        "name": name,
+        "description": "Thesis table 2 in a pure-shear configuration: cube 0.02 m, 4 clamped "
+                       "layers behind x = 0; the tractions of a uniform shear stress tau = P/A "
+                       "= 5 MPa: P = 2000 N in +y on the end layer x = L, +P in x on the top "
+                       "layer y = a and -P in x on the bottom layer y = 0. Exact solution u_y = "
+                       "tau x / G; V = tau L / G at the end layer.",
+        "material": STEEL,
+        "lattice": {"l0": l0, "boxes": [{"min": [-4 * l0, 0, 0], "max": [a, a, a]}]},
+        "constraints": [{"region": box([-4 * l0, 0, 0], [0, a, a]), "fix": ["x", "y", "z"]}],
+        "loads": [
+            {"region": box([a - l0, 0, 0], [a, a, a]), "force": [0, 2000, 0]},
+            {"region": box([0, a - l0, 0], [a, a, a]), "force": [2000, 0, 0]},
+            {"region": box([0, 0, 0], [a, l0, a]), "force": [-2000, 0, 0]},
+        ],
+        "solver": {"strategy": strategy},
+        "output": {"probes": [
+            {"name": "V", "quantity": "displacement", "component": "y",
+             "region": box([a - l0, 0, 0], [a, a, a])},
+            {"name": "tau", "quantity": "stress", "component": "xy",
+             "region": box([0.006, 0.006, 0], [0.014, 0.014, a])},
+        ]},
+    })
+
+# table 3: cantilevers, section 0.02 x 0.02, 4 clamped layers behind x = 0, tip load 0.005 N
+for L in [0.04, 0.08, 0.16]:
+    for l0 in [0.004, 0.002, 0.001]:
+        name = "cantilever_L%s_l0_%s" % (fmt(L), fmt(l0))
+        write(name, {
+            "name": name,
+            "description": "Thesis table 3: cantilever 0.02 x 0.02 m, L = %s m from the last "
+                           "clamped layer to the loaded layer, l0 = %s m, 4 clamped layers, "
+                           "tip load 0.005 N in -z spread over the last layer." % (fmt(L), fmt(l0)),
+            "material": STEEL,
+            "lattice": {"l0": l0, "boxes": [{"min": [-4 * l0, 0, 0], "max": [L, 0.02, 0.02]}]},
+            "constraints": [{"region": box([-4 * l0, 0, 0], [0, 0.02, 0.02]),
+                             "fix": ["x", "y", "z"]}],
+            "loads": [{"region": box([L - l0, 0, 0], [L, 0.02, 0.02]), "force": [0, 0, -0.005]}],
+            "solver": {"strategy": "relaxation"},
+            "output": {"history_interval": 50, "probes": [
+                {"name": "tip_w", "quantity": "displacement", "component": "z",
+                 "region": box([L - l0, 0, 0], [L, 0.02, 0.02])},
+            ]},
+        })

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Idempotent set-up: installs the Debian packages hmps needs, only those that are missing.
+# Called by `make demo`, `make test` and `make bench`; safe to run any number of times.
+set -euo pipefail
+packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "setup: installing ${missing[*]}" >&2
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2

@@ -1,0 +1,285 @@
+#include "analysis_case.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace hmps::solver {
+
+using nlohmann::json;
+
+namespace {
+
+Region read_region(const json& v, const std::string& path) {
+  ObjectReader r(v, path);
+  Region out;
+  const bool has_box = r.has("box"), has_point = r.has("point");
+  if (has_box == has_point) throw InputError(path, "expected exactly one of \"box\" or \"point\"");
+  if (has_box) {
+    ObjectReader b(*r.get("box"), r.at("box"));
+    out.kind = Region::Kind::box;
+    out.box.lo = b.vector3("min");
+    out.box.hi = b.vector3("max");
+    b.finish();
+    if ((out.box.hi.array() <= out.box.lo.array()).any())
+      throw InputError(r.at("box"), "max must exceed min in every component");
+  } else {
+    out.kind = Region::Kind::point;
+    out.point = r.vector3("point");
+  }
+  r.finish();
+  return out;
+}
+
+std::uint8_t read_fix(const json& v, const std::string& path) {
+  if (!v.is_array() || v.empty()) throw InputError(path, "expected an array of \"x\", \"y\", \"z\"");
+  std::uint8_t bits = 0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const std::string p = path + "/" + std::to_string(k);
+    if (!v[k].is_string()) throw InputError(p, "expected \"x\", \"y\" or \"z\"");
+    const std::string s = v[k].get<std::string>();
+    if (s == "x") bits |= kFixX;
+    else if (s == "y") bits |= kFixY;
+    else if (s == "z") bits |= kFixZ;
+    else throw InputError(p, "unknown component \"" + s + "\" (expected \"x\", \"y\" or \"z\")");
+  }
+  return bits;
+}
+
+void read_component(ProbeSpec& p, const std::string& s, const std::string& path) {
+  auto axis = [](char c) { return c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1; };
+  if (p.quantity == ProbeSpec::Quantity::displacement) {
+    if (s.size() != 1 || axis(s[0]) < 0)
+      throw InputError(path, "expected \"x\", \"y\" or \"z\" for a displacement");
+    p.row = axis(s[0]);
+  } else {
+    if (s.size() != 2 || axis(s[0]) < 0 || axis(s[1]) < 0)
+      throw InputError(path, "expected a stress component such as \"xx\" or \"xy\"");
+    p.row = axis(s[0]);
+    p.col = axis(s[1]);
+  }
+}
+
+}  // namespace
+
+AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
+  AnalysisCase c;
+  c.file = file;
+  ObjectReader root(doc, "");
+  c.name = root.string("name", file.stem().string());
+  root.string("description", "");
+
+  {  // material
+    const json* mj = root.get("material");
+    if (!mj) throw InputError("/material", "missing required object");
+    ObjectReader m(*mj, "/material");
+    c.material.youngs_modulus = m.number("E");
+    c.material.poisson_ratio = m.number("poisson");
+    c.material.density = m.number("density");
+    m.finish();
+    if (!(c.material.youngs_modulus > 0)) throw InputError("/material/E", "must be > 0 [Pa]");
+    if (!(c.material.poisson_ratio > -1 && c.material.poisson_ratio < 0.5))
+      throw InputError("/material/poisson", "must lie in (-1, 0.5)");
+    if (!(c.material.density > 0)) throw InputError("/material/density", "must be > 0 [kg/m^3]");
+  }
+  {  // lattice
+    const json* lj = root.get("lattice");
+    if (!lj) throw InputError("/lattice", "missing required object");
+    ObjectReader l(*lj, "/lattice");
+    c.l0 = l.number("l0");
+    if (!(c.l0 > 0)) throw InputError("/lattice/l0", "must be > 0 [m]");
+    c.re_factor = l.number("re_factor", 2.1);
+    if (!(c.re_factor > 1 && c.re_factor < 6))
+      throw InputError("/lattice/re_factor", "must lie in (1, 6)");
+    const json& boxes = l.array("boxes");
+    for (size_t k = 0; k < boxes.size(); ++k) {
+      const std::string p = "/lattice/boxes/" + std::to_string(k);
+      ObjectReader b(boxes[k], p);
+      Box box;
+      box.lo = b.vector3("min");
+      box.hi = b.vector3("max");
+      b.finish();
+      if ((box.hi.array() <= box.lo.array()).any())
+        throw InputError(p, "max must exceed min in every component");
+      c.boxes.push_back(box);
+    }
+    l.finish();
+  }
+  if (const json* cj = root.get("constraints")) {
+    if (!cj->is_array()) throw InputError("/constraints", "expected an array");
+    for (size_t k = 0; k < cj->size(); ++k) {
+      const std::string p = "/constraints/" + std::to_string(k);
+      ObjectReader r((*cj)[k], p);
+      ConstraintSpec s;
+      s.path = p;
+      const json* reg = r.get("region");
+      if (!reg) throw InputError(p + "/region", "missing required object");
+      s.region = read_region(*reg, p + "/region");
+      const json* fix = r.get("fix");
+      if (!fix) throw InputError(p + "/fix", "missing required array");
+      s.fix = read_fix(*fix, p + "/fix");
+      r.finish();
+      c.constraints.push_back(s);
+    }
+  }
+  if (const json* lj = root.get("loads")) {
+    if (!lj->is_array()) throw InputError("/loads", "expected an array");
+    for (size_t k = 0; k < lj->size(); ++k) {
+      const std::string p = "/loads/" + std::to_string(k);
+      ObjectReader r((*lj)[k], p);
+      LoadSpec s;
+      s.path = p;
+      const json* reg = r.get("region");
+      if (!reg) throw InputError(p + "/region", "missing required object");
+      s.region = read_region(*reg, p + "/region");
+      s.force = r.vector3("force");
+      r.finish();
+      c.loads.push_back(s);
+    }
+  }
+  if (const json* sj = root.get("solver")) {
+    ObjectReader s(*sj, "/solver");
+    const std::string st = s.string("strategy", "relaxation", {"relaxation", "load_increment"});
+    c.solver.strategy = st == "relaxation" ? Strategy::relaxation : Strategy::load_increment;
+    c.solver.alpha = s.optional_number("alpha");
+    if (c.solver.alpha && !(*c.solver.alpha > 0))
+      throw InputError("/solver/alpha", "must be > 0");
+    c.solver.nu = s.optional_number("viscosity");
+    if (c.solver.nu && !(*c.solver.nu >= 0))
+      throw InputError("/solver/viscosity", "must be >= 0 [m^2/s]");
+    c.solver.tolerance = s.number("tolerance", 1e-6);
+    if (!(c.solver.tolerance > 0 && c.solver.tolerance < 1))
+      throw InputError("/solver/tolerance", "must lie in (0, 1)");
+    c.solver.max_steps = s.integer("max_steps", c.solver.max_steps);
+    if (c.solver.max_steps < 1) throw InputError("/solver/max_steps", "must be >= 1");
+    c.solver.ramp_time = s.number("ramp_time", 0.0);
+    if (!(c.solver.ramp_time >= 0)) throw InputError("/solver/ramp_time", "must be >= 0 [s]");
+    c.solver.threads = static_cast<int>(s.integer("threads", 0));
+    s.finish();
+  }
+  if (const json* oj = root.get("output")) {
+    ObjectReader o(*oj, "/output");
+    c.output.history_interval = o.integer("history_interval", 100);
+    if (c.output.history_interval < 1)
+      throw InputError("/output/history_interval", "must be >= 1");
+    c.output.vtu_interval = o.integer("vtu_interval", 0);
+    if (const json* pj = o.get("probes")) {
+      if (!pj->is_array()) throw InputError("/output/probes", "expected an array");
+      for (size_t k = 0; k < pj->size(); ++k) {
+        const std::string p = "/output/probes/" + std::to_string(k);
+        ObjectReader r((*pj)[k], p);
+        ProbeSpec pr;
+        pr.path = p;
+        pr.name = r.string("name", "probe" + std::to_string(k));
+        const std::string q = r.string("quantity", "displacement", {"displacement", "stress"});
+        pr.quantity = q == "displacement" ? ProbeSpec::Quantity::displacement
+                                          : ProbeSpec::Quantity::stress;
+        if (!r.has("component")) throw InputError(p + "/component", "missing required string");
+        read_component(pr, r.string("component", ""), p + "/component");
+        const json* reg = r.get("region");
+        if (!reg) throw InputError(p + "/region", "missing required object");
+        pr.region = read_region(*reg, p + "/region");
+        r.finish();
+        c.output.probes.push_back(pr);
+      }
+    }
+    o.finish();
+  }
+  root.finish();
+  return c;
+}
+
+AnalysisCase load_case(const std::filesystem::path& file) {
+  return parse_case(read_json_file(file.string()), file);
+}
+
+std::vector<int> select(const Eigen::Matrix3Xd& X, const Region& r, double l0) {
+  std::vector<int> out;
+  if (r.kind == Region::Kind::box) {
+    const double tol = 1e-9 * l0;
+    for (int i = 0; i < X.cols(); ++i)
+      if (r.box.contains(X.col(i), tol)) out.push_back(i);
+  } else if (X.cols() > 0) {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < X.cols(); ++i) {
+      const double d = (X.col(i) - r.point).squaredNorm();
+      if (d < bd) bd = d, best = i;
+    }
+    if (std::sqrt(bd) <= l0) out.push_back(best);
+  }
+  return out;
+}
+
+namespace {
+
+// rank of the rigid-body motions restricted to the fixed components
+void check_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_t>& fixed) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  long nf = 0;
+  for (int i = 0; i < X.cols(); ++i)
+    if (fixed[i]) centre += X.col(i), ++nf;
+  if (nf == 0)
+    throw InputError("/constraints", "no particle is constrained: the body can move rigidly");
+  centre /= nf;
+  const double scale = (X.rowwise().maxCoeff() - X.rowwise().minCoeff()).maxCoeff() + 1e-300;
+  Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < X.cols(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      if (!(fixed[i] >> c & 1)) continue;
+      Eigen::Matrix<double, 6, 1> row = Eigen::Matrix<double, 6, 1>::Zero();
+      row[c] = 1;
+      const Eigen::Vector3d r = (X.col(i) - centre) / scale;
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::Vector3d rot = Eigen::Vector3d::Unit(a).cross(r);
+        row[3 + a] = rot[c];
+      }
+      N += row * row.transpose();
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(N);
+  if (es.eigenvalues()[0] < 1e-10 * es.eigenvalues()[5]) {
+    const char* names[6] = {"translation x", "translation y", "translation z",
+                            "rotation about x", "rotation about y", "rotation about z"};
+    const Eigen::Matrix<double, 6, 1> mode = es.eigenvectors().col(0);
+    int k;
+    mode.cwiseAbs().maxCoeff(&k);
+    throw InputError("/constraints", std::string("the constraints leave a rigid-body motion free (") +
+                                         names[k] + "); add supports");
+  }
+}
+
+}  // namespace
+
+CaseModel build_case_model(const AnalysisCase& c) {
+  const Eigen::Matrix3Xd X = fill_boxes(c.boxes, c.l0);
+  const int n = static_cast<int>(X.cols());
+  if (n == 0) throw InputError("/lattice/boxes", "the boxes contain no particle centre");
+  std::vector<std::uint8_t> fixed(n, 0);
+  for (const ConstraintSpec& s : c.constraints) {
+    const std::vector<int> sel = select(X, s.region, c.l0);
+    if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
+    for (int i : sel) fixed[i] |= s.fix;
+  }
+  check_rigid_motion(X, fixed);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, n);
+  for (const LoadSpec& s : c.loads) {
+    const std::vector<int> sel = select(X, s.region, c.l0);
+    if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
+    for (int i : sel) load.col(i) += s.force / static_cast<double>(sel.size());
+  }
+  if (c.loads.empty()) throw InputError("/loads", "no load given: the static solution is zero");
+  CaseModel cm;
+  for (const ProbeSpec& p : c.output.probes) {
+    std::vector<int> sel = select(X, p.region, c.l0);
+    if (sel.empty()) throw InputError(p.path + "/region", "selects no particle");
+    cm.probe_particles.push_back(std::move(sel));
+  }
+  try {
+    cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
+  } catch (const ModelError& e) {
+    throw InputError("/lattice", e.message);
+  }
+  return cm;
+}
+
+}  // namespace hmps::solver

@@ -1,0 +1,99 @@
+#pragma once
+/// \file The analysis JSON format (docs/analysis-format.md): loading, validation, model set-up.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "json_reader.hpp"
+#include "lattice.hpp"
+#include "model.hpp"
+#include "static_solve.hpp"
+
+namespace hmps::solver {
+
+/// A set of particles chosen by geometry.
+struct Region {
+  enum class Kind { box, point };
+  Kind kind = Kind::box;
+  Box box;                                          ///< kind box: particles inside [m]
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< kind point: the nearest particle [m]
+};
+
+/// Fixed displacement components on a region.
+struct ConstraintSpec {
+  Region region;
+  std::uint8_t fix = 0;  ///< FixedBits
+  std::string path;      ///< JSON pointer, for messages
+};
+
+/// A total force spread evenly over the particles of a region.
+struct LoadSpec {
+  Region region;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< total force [N]
+  std::string path;                                 ///< JSON pointer, for messages
+};
+
+/// A region average written to history and summary.
+struct ProbeSpec {
+  enum class Quantity { displacement, stress };
+  std::string name;
+  Quantity quantity = Quantity::displacement;
+  int row = 0, col = 0;  ///< component: displacement uses row; stress (Cauchy) uses row, col
+  Region region;
+  std::string path;
+};
+
+/// Solver settings; unset optionals are filled from the stability analysis.
+struct SolverSpec {
+  Strategy strategy = Strategy::relaxation;
+  std::optional<double> alpha;  ///< dt = α l0 / c; default 0.9 of the computed limit
+  std::optional<double> nu;     ///< MPS viscosity [m²/s]; default from β = ν dt / l0² = 0.1
+  double tolerance = 1e-6;      ///< convergence tolerance [-]
+  long max_steps = 2000000;     ///< step limit
+  double ramp_time = 0;         ///< load_increment ramp [s]; 0: 10 periods of the slowest wave
+  int threads = 0;              ///< 0: all cores
+};
+
+/// Output settings.
+struct OutputSpec {
+  long history_interval = 100;  ///< steps between history rows
+  long vtu_interval = 0;        ///< steps between ParaView frames; 0: final state only
+  std::vector<ProbeSpec> probes;
+};
+
+/// One analysis, as read from JSON with all defaults filled.
+struct AnalysisCase {
+  std::filesystem::path file;  ///< the JSON file it came from
+  std::string name;            ///< "name" or the file stem
+  Material material;
+  double l0 = 0;               ///< particle spacing [m]
+  std::vector<Box> boxes;      ///< lattice boxes [m]
+  double re_factor = 2.1;      ///< re / l0
+  std::vector<ConstraintSpec> constraints;
+  std::vector<LoadSpec> loads;
+  SolverSpec solver;
+  OutputSpec output;
+};
+
+/// Parses and validates an analysis JSON; throws InputError with the JSON path.
+AnalysisCase load_case(const std::filesystem::path& file);
+
+/// Same, from an already parsed document (paths resolve against `base_dir`).
+AnalysisCase parse_case(const nlohmann::json& doc, const std::filesystem::path& file);
+
+/// The model of a case plus the particle sets of its probes.
+struct CaseModel {
+  Model model;
+  std::vector<std::vector<int>> probe_particles;  ///< per probe, the selected particles
+};
+
+/// Fills the lattice, applies constraints and loads, builds the model. Throws InputError when
+/// the particle set is empty, a region selects no particle, or nothing is constrained.
+CaseModel build_case_model(const AnalysisCase& c);
+
+/// Particles selected by a region.
+std::vector<int> select(const Eigen::Matrix3Xd& X, const Region& r, double l0);
+
+}  // namespace hmps::solver

@@ -1,0 +1,284 @@
+#include "kernels.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hmps::solver {
+
+State make_state(const Model& model) {
+  State s;
+  s.u.setZero(3, model.n);
+  s.v.setZero(3, model.n);
+  s.v_next.setZero(3, model.n);
+  s.H.setZero(9, model.n);
+  s.Q.setZero(9, model.n);
+  s.f.setZero(3, model.n);
+  s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
+  return s;
+}
+
+namespace {
+
+// C = A B for column-major 3×3
+inline void mul33(const double* A, const double* B, double* C) {
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      C[3 * c + r] = A[r] * B[3 * c] + A[3 + r] * B[3 * c + 1] + A[6 + r] * B[3 * c + 2];
+}
+
+// St. Venant–Kirchhoff from H = F − I: writes P = F S, returns ψ [J/m³], sets det F
+inline double svk(const double* H, double lambda, double mu, double* P, double& det) {
+  const Eigen::Map<const Eigen::Matrix3d> Hm(H);
+  const Eigen::Matrix3d E = 0.5 * (Hm + Hm.transpose() + Hm.transpose() * Hm);
+  const double tr = E.trace();
+  Eigen::Matrix3d S = 2 * mu * E;
+  S.diagonal().array() += lambda * tr;
+  const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + Hm;
+  Eigen::Map<Eigen::Matrix3d> Pm(P);
+  Pm = F * S;
+  det = F.determinant();
+  return mu * E.squaredNorm() + 0.5 * lambda * tr * tr;
+}
+
+template <class Fn>
+void for_blocks(int n, std::vector<BlockSums>& blocks, Fn fn) {
+  const int nb = static_cast<int>(blocks.size());
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < nb; ++b) {
+    BlockSums s;
+    s.lo = std::numeric_limits<double>::infinity();
+    const int end = std::min(n, (b + 1) * kBlockSize);
+    for (int i = b * kBlockSize; i < end; ++i) fn(i, s);
+    blocks[b] = s;
+  }
+}
+
+// M = Σ_k (u_j − u_i) ⊗ t_k over a row. Full rows (KK > 0) read the table in order; other rows
+// through their pair ids.
+template <int KK>
+inline void moment_row(const int* __restrict nb, const int* __restrict pid,
+                       const double* __restrict table, int count, const double* __restrict u,
+                       const double* __restrict ui, double* M) {
+  double a[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, b[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const int K = KK > 0 ? KK : count;
+  auto entry = [&](int k, double* h) {
+    const double* uj = u + 3 * nb[k];
+    const double* t = table + 4 * (KK > 0 ? k : pid[k]);
+    const double d0 = uj[0] - ui[0], d1 = uj[1] - ui[1], d2 = uj[2] - ui[2];
+    const double g0 = t[0], g1 = t[1], g2 = t[2];
+    h[0] += d0 * g0, h[1] += d1 * g0, h[2] += d2 * g0;
+    h[3] += d0 * g1, h[4] += d1 * g1, h[5] += d2 * g1;
+    h[6] += d0 * g2, h[7] += d1 * g2, h[8] += d2 * g2;
+  };
+  // two interleaved accumulator sets halve the floating-point dependency chains
+  int k = 0;
+  for (; k + 1 < K; k += 2) {
+    entry(k, a);
+    entry(k + 1, b);
+  }
+  if (k < K) entry(k, a);
+  for (int c = 0; c < 9; ++c) M[c] = a[c] + b[c];
+}
+
+template <int KK, bool Visc>
+inline void force_row(const int* __restrict nb, const int* __restrict pid,
+                      const double* __restrict table, int count, const double* __restrict Q,
+                      const double* __restrict v, const double* __restrict vi, double* f,
+                      double* lv) {
+  // two interleaved accumulator sets halve the floating-point dependency chains
+  double f0 = 0, f1 = 0, f2 = 0, l0 = 0, l1 = 0, l2 = 0;
+  double e0 = 0, e1 = 0, e2 = 0, m0 = 0, m1 = 0, m2 = 0;
+  const int K = KK > 0 ? KK : count;
+  auto entry = [&](int k, double& a0, double& a1, double& a2, double& b0, double& b1,
+                   double& b2) {
+    const int j = nb[k];
+    const double* Qj = Q + 9 * j;
+    const double* t = table + 4 * (KK > 0 ? k : pid[k]);
+    const double g0 = t[0], g1 = t[1], g2 = t[2];
+    a0 += Qj[0] * g0 + Qj[3] * g1 + Qj[6] * g2;
+    a1 += Qj[1] * g0 + Qj[4] * g1 + Qj[7] * g2;
+    a2 += Qj[2] * g0 + Qj[5] * g1 + Qj[8] * g2;
+    if (Visc) {
+      const double* vj = v + 3 * j;
+      const double w = t[3];
+      b0 += w * (vj[0] - vi[0]), b1 += w * (vj[1] - vi[1]), b2 += w * (vj[2] - vi[2]);
+    }
+  };
+  int k = 0;
+  for (; k + 1 < K; k += 2) {
+    entry(k, f0, f1, f2, l0, l1, l2);
+    entry(k + 1, e0, e1, e2, m0, m1, m2);
+  }
+  if (k < K) entry(k, f0, f1, f2, l0, l1, l2);
+  f0 += e0, f1 += e1, f2 += e2, l0 += m0, l1 += m1, l2 += m2;
+  f[0] = f0, f[1] = f1, f[2] = f2;
+  if (Visc) lv[0] = l0, lv[1] = l1, lv[2] = l2;
+}
+
+// elastic force per unit volume of particle i (and the viscous sum when Visc)
+template <bool Visc>
+inline void force_at(const Model& m, const double* Q, const double* v, int i, double* f,
+                     double* lv) {
+  const int b = m.offset[i], cnt = m.offset[i + 1] - b;
+  const int* nb = m.neighbor.data() + b;
+  const double* table = m.pair_table.data();
+  const double* vi = v + 3 * i;
+  if (m.kind[i] == StencilKind::full && cnt == 32) {
+    force_row<32, Visc>(nb, nullptr, table, cnt, Q, v, vi, f, lv);
+  } else {
+    force_row<0, Visc>(nb, m.pair.data() + b, table, cnt, Q, v, vi, f, lv);
+    // own term Q_i Σ_j w r0 (zero for complete stencils)
+    const double* Qi = Q + 9 * i;
+    const double* s = m.wr_sum.data() + 3 * i;
+    for (int r = 0; r < 3; ++r) f[r] += Qi[r] * s[0] + Qi[3 + r] * s[1] + Qi[6 + r] * s[2];
+  }
+}
+
+}  // namespace
+
+StressSums compute_stress(const Model& m, State& st) {
+  const int K = m.stencil_size;
+  const double* table = m.pair_table.data();
+  const double* u = st.u.data();
+  const int* nbr = m.neighbor.data();
+  const int* pid = m.pair.data();
+  const int* off = m.offset.data();
+  const StencilKind* kind = m.kind.data();
+  for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
+    double M[9];
+    const double* ui = u + 3 * i;
+    const int b = off[i];
+    if (kind[i] == StencilKind::full && K == 32)
+      moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
+    else
+      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, u, ui, M);
+    const double* Ai = m.Ainv.data() + 9 * i;
+    double* H = st.H.data() + 9 * i;
+    mul33(M, Ai, H);
+    double P[9], det = 1;
+    const double psi = svk(H, m.lambda, m.mu, P, det);
+    mul33(P, Ai, st.Q.data() + 9 * i);
+    s.a += psi;
+    s.lo = std::min(s.lo, det);
+    if (!std::isfinite(psi)) s.finite = false;
+  });
+  StressSums out;
+  out.min_det = std::numeric_limits<double>::infinity();
+  for (const BlockSums& b : st.blocks) {
+    out.elastic_energy += b.a;
+    out.min_det = std::min(out.min_det, b.lo);
+    out.finite = out.finite && b.finite;
+  }
+  out.elastic_energy *= m.volume;
+  return out;
+}
+
+void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
+  f.resize(3, m.n);
+  const double* Q = st.Q.data();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double lv[3];
+    force_at<false>(m, Q, st.v.data(), i, f.data() + 3 * i, lv);
+  }
+}
+
+StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
+  const double* Q = st.Q.data();
+  const double* v = st.v.data();
+  double* vn = st.v_next.data();
+  double* u = st.u.data();
+  double* fo = st.f.data();
+  const double* load = m.load.data();
+  const double inv_rho = 1.0 / m.material.density;
+  const double inv_mass = 1.0 / (m.material.density * m.volume);
+  const double half_mass = 0.5 * m.material.density * m.volume;
+  for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
+    double f[3], lv[3] = {0, 0, 0};
+    if (p.visc != 0) force_at<true>(m, Q, v, i, f, lv);
+    else force_at<false>(m, Q, v, i, f, lv);
+    const std::uint8_t fx = m.fixed[i];
+    double ke = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double pl = p.load_scale * load[3 * i + c];
+      const double a = f[c] * inv_rho + pl * inv_mass + p.visc * lv[c];
+      const bool fixed = fx >> c & 1;
+      const double vc = fixed ? 0.0 : v[3 * i + c] + p.dt * a;
+      vn[3 * i + c] = vc;
+      const double du = p.dt * vc;
+      u[3 * i + c] += du;
+      fo[3 * i + c] = f[c];
+      ke += vc * vc;
+      s.c += pl * du;
+      if (!fixed) {
+        const double r = m.volume * f[c] + pl;
+        s.a += r * r;
+      }
+    }
+    s.b += ke;
+    if (!std::isfinite(ke)) s.finite = false;
+  });
+  StepSums out;
+  for (const BlockSums& b : st.blocks) {
+    out.residual2 += b.a;
+    out.kinetic += b.b;
+    out.work += b.c;
+    out.finite = out.finite && b.finite;
+  }
+  out.kinetic *= half_mass;
+  st.v.swap(st.v_next);
+  st.time += p.dt;
+  ++st.step;
+  return out;
+}
+
+void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {
+  const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
+  const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
+  S = 2 * m.mu * E;
+  S.diagonal().array() += m.lambda * E.trace();
+  F = Eigen::Matrix3d::Identity() + H;
+}
+
+Eigen::Matrix3d cauchy_at(const Model& m, const State& st, int i) {
+  Eigen::Matrix3d F, S;
+  stress_at(m, st, i, F, S);
+  return F * S * F.transpose() / F.determinant();
+}
+
+TensorField cauchy_stress(const Model& m, const State& st) {
+  TensorField sig(9, m.n);
+  for (int i = 0; i < m.n; ++i) Eigen::Map<Eigen::Matrix3d>(sig.col(i).data()) = cauchy_at(m, st, i);
+  return sig;
+}
+
+Eigen::VectorXd von_mises(const Model& m, const State& st) {
+  Eigen::VectorXd vm(m.n);
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Matrix3d s = cauchy_at(m, st, i);
+    const Eigen::Matrix3d dev = s - s.trace() / 3 * Eigen::Matrix3d::Identity();
+    vm[i] = std::sqrt(1.5 * dev.squaredNorm());
+  }
+  return vm;
+}
+
+Eigen::VectorXd hourglass_indicator(const Model& m, const State& st) {
+  Eigen::VectorXd hg(m.n);
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
+    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+    double sw = 0;
+    for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+      const int j = m.neighbor[e];
+      const double w = m.weight(e);
+      acc += w * (st.u.col(j) - st.u.col(i) - H * m.r0(e));
+      sw += w;
+    }
+    hg[i] = sw > 0 ? acc.norm() / sw : 0.0;
+  }
+  return hg;
+}
+
+}  // namespace hmps::solver

@@ -1,0 +1,63 @@
+#pragma once
+/// \file The HMPS passes: deformation gradient and stress, force, fused symplectic update.
+
+#include "model.hpp"
+#include "state.hpp"
+
+namespace hmps::solver {
+
+/// Sums of the stress pass.
+struct StressSums {
+  double elastic_energy = 0;  ///< W = Σ V ψ(E_i) [J]
+  double min_det = 1;         ///< min_i det F_i [-]
+  bool finite = true;         ///< every F_i and stress finite
+};
+
+/// Stress pass: H_i = [Σ_j (u_j − u_i) ⊗ w0_ij r0_ij] A_i⁻¹ (so F_i = I + H_i, the weighted
+/// least-squares deformation gradient), Green–Lagrange E_i, St. Venant–Kirchhoff S_i,
+/// P_i = F_i S_i, and Q_i = P_i A_i⁻¹. Writes state.H and state.Q; parallel over particles.
+StressSums compute_stress(const Model& model, State& state);
+
+/// Elastic force per unit volume f_i = Σ_j w0_ij (P_i A_i⁻¹ + P_j A_j⁻¹) r0_ij [N/m³] from
+/// state.Q, i.e. −(1/V) ∂W/∂x_i. Writes `f` (3×n).
+void compute_force(const Model& model, const State& state, Eigen::Matrix3Xd& f);
+
+/// Parameters of one fused step.
+struct StepParams {
+  double dt = 0;          ///< time step [s]
+  double load_scale = 1;  ///< factor on model.load this step [-]
+  double visc = 0;        ///< ν_mps · 2d / (λ n0) [1/s]; 0 skips the viscosity pass
+};
+
+/// Sums of the fused force-and-update pass.
+struct StepSums {
+  double residual2 = 0;  ///< Σ over free components of (V f_i + load_scale·load_i)² [N²]
+  double kinetic = 0;    ///< ½ Σ m |v^{k+1}|² [J]
+  double work = 0;       ///< Σ load_scale·load_i · (u^{k+1} − u^k) [J]
+  bool finite = true;    ///< all new velocities finite
+};
+
+/// Force pass fused with symplectic Euler: from state.Q (computed by compute_stress at u^k),
+/// f_i (elastic) plus MPS viscosity ρ ν (2d/(λ n0)) Σ_j (v_j − v_i) w0_ij, then
+/// v^{k+1} = v^k + dt a^k with fixed components zeroed, u^{k+1} = u^k + dt v^{k+1}.
+/// Writes state.f (elastic part), state.v and state.u; advances time and step.
+StepSums force_and_update(const Model& model, State& state, const StepParams& params);
+
+/// Von Mises stress of the Cauchy stress σ = F S Fᵀ / det F, per particle [Pa] (output only).
+Eigen::VectorXd von_mises(const Model& model, const State& state);
+
+/// Second Piola–Kirchhoff stress S and F from H for particle i (output and probes).
+void stress_at(const Model& model, const State& state, int i, Eigen::Matrix3d& F,
+               Eigen::Matrix3d& S);
+
+/// Cauchy stress σ = F S Fᵀ / det F of particle i [Pa].
+Eigen::Matrix3d cauchy_at(const Model& model, const State& state, int i);
+
+/// Cauchy stress per particle, column-major 3×3 [Pa] (output only; needs state.H current).
+TensorField cauchy_stress(const Model& model, const State& state);
+
+/// Hourglass indicator h_i = |Σ_j w (r_ij − F_i r0_ij)| / Σ_j w [m]: the residual of the local
+/// least-squares fit, zero for affine motion (output only).
+Eigen::VectorXd hourglass_indicator(const Model& model, const State& state);
+
+}  // namespace hmps::solver

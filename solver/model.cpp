@@ -1,0 +1,165 @@
+#include "model.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "neighbors.hpp"
+
+namespace hmps::solver {
+
+double p_wave_speed(const Material& m) { return std::sqrt(m.p_wave_modulus() / m.density); }
+
+long Model::free_dofs() const {
+  long count = 0;
+  for (std::uint8_t f : fixed)
+    for (int a = 0; a < 3; ++a) count += (f >> a & 1) ? 0 : 1;
+  return count;
+}
+
+double Model::load_norm() const { return load.norm(); }
+
+namespace {
+
+// the radius is shrunk by this relative amount so that pairs at exactly re (w = 0) are
+// excluded consistently by the search and by the stencil
+constexpr double kRadiusShrink = 1e-9;
+
+struct Stencil {
+  int half = 0;                 // offsets lie in [-half, half]³
+  std::vector<int> slot;        // (2 half + 1)³ table: stencil index or -1
+  std::vector<Eigen::Vector3i> offsets;
+  int lookup(const Eigen::Vector3i& o) const {
+    if ((o.array().abs() > half).any()) return -1;
+    const int s = 2 * half + 1;
+    return slot[((o[0] + half) * s + (o[1] + half)) * s + (o[2] + half)];
+  }
+};
+
+Stencil make_stencil(double re_factor) {
+  Stencil st;
+  st.half = static_cast<int>(std::floor(re_factor));
+  const int s = 2 * st.half + 1;
+  st.slot.assign(s * s * s, -1);
+  const double r2 = std::pow(re_factor * (1 - kRadiusShrink), 2);
+  for (int a = -st.half; a <= st.half; ++a)
+    for (int b = -st.half; b <= st.half; ++b)
+      for (int c = -st.half; c <= st.half; ++c) {
+        const int d2 = a * a + b * b + c * c;
+        if (d2 == 0 || d2 >= r2) continue;
+        st.slot[((a + st.half) * s + (b + st.half)) * s + (c + st.half)] =
+            static_cast<int>(st.offsets.size());
+        st.offsets.emplace_back(a, b, c);
+      }
+  return st;
+}
+
+}  // namespace
+
+Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const Material& material,
+                  std::vector<std::uint8_t> fixed, Eigen::Matrix3Xd load) {
+  Model m;
+  m.n = static_cast<int>(X.cols());
+  m.l0 = l0;
+  m.re = re_factor * l0;
+  m.volume = l0 * l0 * l0;
+  m.material = material;
+  m.lambda = material.lame_lambda();
+  m.mu = material.shear_modulus();
+  m.X = X;
+  m.fixed = std::move(fixed);
+  m.load = std::move(load);
+
+  // complete lattice stencil: the shared head of the pair table
+  const Stencil st = make_stencil(re_factor);
+  const int K = static_cast<int>(st.offsets.size());
+  m.stencil_size = K;
+  std::vector<Eigen::Vector4d> table;
+  {
+    double sw = 0, swr2 = 0;
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d r = st.offsets[k].cast<double>() * l0;
+      const double w = m.re / r.norm() - 1;
+      table.emplace_back(w * r[0], w * r[1], w * r[2], w);
+      sw += w;
+      swr2 += w * r.squaredNorm();
+    }
+    m.n0 = sw;
+    m.lap_lambda = swr2 / sw;
+  }
+
+  // neighbour lists
+  NeighborLists nl = find_neighbors(X, m.re * (1 - kRadiusShrink));
+  m.offset = std::move(nl.offset);
+  m.neighbor = std::move(nl.index);
+  const int E = m.entries();
+
+  // lattice coordinates of particles that sit on the global lattice
+  std::vector<Eigen::Vector3i> key(m.n);
+  std::vector<char> aligned(m.n);
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Vector3d q = X.col(i) / l0 - Eigen::Vector3d::Constant(0.5);
+    const Eigen::Vector3d r = q.array().round();
+    key[i] = r.cast<int>();
+    aligned[i] = (q - r).cwiseAbs().maxCoeff() < 1e-6;
+  }
+
+  // pair ids; complete rows are reordered into stencil order
+  m.pair.assign(E, -1);
+  m.kind.assign(m.n, StencilKind::partial);
+  for (int i = 0; i < m.n; ++i) {
+    const int b = m.offset[i], cnt = m.offset[i + 1] - b;
+    for (int e = b; e < b + cnt; ++e) {
+      const int j = m.neighbor[e];
+      const int s = aligned[i] && aligned[j] ? st.lookup(key[j] - key[i]) : -1;
+      if (s >= 0) {
+        m.pair[e] = s;
+      } else {
+        const Eigen::Vector3d r = X.col(j) - X.col(i);
+        const double w = m.re / r.norm() - 1;
+        m.pair[e] = static_cast<int>(table.size());
+        table.emplace_back(w * r[0], w * r[1], w * r[2], w);
+      }
+    }
+    bool complete = cnt == K;
+    for (int e = b; e < b + cnt && complete; ++e) complete = m.pair[e] < K;
+    if (!complete) continue;
+    std::vector<int> row(K, -1);
+    for (int e = b; e < b + cnt; ++e) row[m.pair[e]] = m.neighbor[e];
+    if (std::find(row.begin(), row.end(), -1) != row.end()) continue;
+    std::copy(row.begin(), row.end(), m.neighbor.begin() + b);
+    for (int k = 0; k < K; ++k) m.pair[b + k] = k;
+    m.kind[i] = StencilKind::full;
+  }
+  m.pair_table.resize(4, static_cast<Eigen::Index>(table.size()));
+  for (size_t t = 0; t < table.size(); ++t) m.pair_table.col(static_cast<Eigen::Index>(t)) = table[t];
+
+  // moment matrices A_i = Σ w r0 r0ᵀ and Σ w r0
+  m.Ainv.resize(9, m.n);
+  m.wr_sum.setZero(3, m.n);
+  for (int i = 0; i < m.n; ++i) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+      const Eigen::Vector4d t = m.pair_table.col(m.pair[e]);
+      const Eigen::Vector3d wr = t.head<3>();
+      A += wr * wr.transpose() / t[3];
+      m.wr_sum.col(i) += wr;
+    }
+    if (m.kind[i] == StencilKind::full) m.wr_sum.col(i).setZero();  // exactly, by symmetry
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
+    const Eigen::Vector3d ev = es.eigenvalues();
+    if (!(ev[0] > 1e-8 * std::max(ev[2], 1e-300))) {
+      std::ostringstream os;
+      os << "particle " << i << " at (" << X(0, i) << ", " << X(1, i) << ", " << X(2, i)
+         << ") has " << (m.offset[i + 1] - m.offset[i])
+         << " neighbours and a singular moment matrix A_i (neighbours all on a line or a plane);"
+            " the body is too thin for this radius of influence";
+      throw ModelError{os.str()};
+    }
+    Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = A.inverse();
+  }
+  return m;
+}
+
+}  // namespace hmps::solver

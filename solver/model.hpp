@@ -1,0 +1,74 @@
+#pragma once
+/// \file The constant HMPS model: reference lattice, neighbour data, material, constraints, loads.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "material.hpp"
+
+namespace hmps::solver {
+
+/// Bit flags of fixed displacement components of a particle.
+enum FixedBits : std::uint8_t { kFixX = 1, kFixY = 2, kFixZ = 4 };
+
+/// How a particle's neighbourhood relates to the complete lattice stencil.
+enum class StencilKind : std::uint8_t {
+  partial = 0,  ///< truncated (near a surface) or off-lattice neighbourhood
+  full = 1,     ///< the complete stencil, in stencil order (pair ids 0..K−1)
+};
+
+/// Everything about the discrete body that does not change during a run. Built once by
+/// build_model(); steps only read it. Per-pair data live in a small shared table (a cubic lattice
+/// has the same r0 for every pair at the same offset), so a neighbour entry costs 8 bytes.
+struct Model {
+  int n = 0;                  ///< number of particles
+  double l0 = 0;              ///< lattice spacing [m]
+  double re = 0;              ///< radius of influence [m]
+  double volume = 0;          ///< particle volume l0³ [m³]
+  Material material;          ///< elastic constants
+  double lambda = 0, mu = 0;  ///< Lamé parameters [Pa]
+
+  Eigen::Matrix3Xd X;          ///< reference positions [m], 3×n
+  std::vector<int> offset;     ///< neighbour row starts, n + 1
+  std::vector<int> neighbor;   ///< neighbour indices j, one per entry e
+  std::vector<int> pair;       ///< column of `pair_table` for each entry e
+  /// Per-pair constants (w0 r0_ij [m], w0 [-]) as columns. The first K columns are the
+  /// complete lattice stencil shared by every on-lattice pair; off-lattice pairs append theirs.
+  Eigen::Matrix4Xd pair_table;
+  int stencil_size = 0;        ///< K, number of offsets of the complete stencil
+  Eigen::Matrix<double, 9, Eigen::Dynamic> Ainv;  ///< A_i⁻¹, column-major [1/m²], 9×n
+  Eigen::Matrix3Xd wr_sum;     ///< Σ_j w0_ij r0_ij [m], 3×n (zero at full stencils)
+  std::vector<StencilKind> kind;  ///< stencil class per particle
+  double n0 = 0;               ///< Σ_j w0 of the complete stencil [-] (MPS number density)
+  double lap_lambda = 0;       ///< MPS Laplacian λ = Σ w r² / Σ w of the complete stencil [m²]
+
+  std::vector<std::uint8_t> fixed;  ///< FixedBits per particle
+  Eigen::Matrix3Xd load;            ///< external force per particle at full load [N], 3×n
+
+  /// Weight w0 of entry e.
+  double weight(int e) const { return pair_table(3, pair[e]); }
+  /// Reference vector r0 of entry e [m].
+  Eigen::Vector3d r0(int e) const { return pair_table.col(pair[e]).head<3>() / weight(e); }
+  /// Number of neighbour entries.
+  int entries() const { return static_cast<int>(neighbor.size()); }
+  /// Number of free (unconstrained) displacement components.
+  long free_dofs() const;
+  /// Euclidean norm of the full external load vector [N].
+  double load_norm() const;
+};
+
+/// Why a model cannot be built.
+struct ModelError {
+  std::string message;
+};
+
+/// Builds the model for reference positions X [m] on a lattice of spacing l0 [m] with radius
+/// re = re_factor · l0. `fixed` (n flags) and `load` (3×n, [N]) are copied in. Throws
+/// ModelError when a particle's moment matrix A_i is singular (fewer than 3 non-coplanar
+/// neighbours), naming the particle.
+Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const Material& material,
+                  std::vector<std::uint8_t> fixed, Eigen::Matrix3Xd load);
+
+}  // namespace hmps::solver

@@ -1,0 +1,41 @@
+#pragma once
+/// \file The changing state of a run: displacements, velocities, stresses and scratch.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "model.hpp"
+
+namespace hmps::solver {
+
+/// Column-major 3×3 tensors, one column of 9 per particle.
+using TensorField = Eigen::Matrix<double, 9, Eigen::Dynamic>;
+
+/// Per-block partial sums of one pass; reduced in a fixed order so that results do not depend
+/// on the number of threads.
+struct BlockSums {
+  double a = 0, b = 0, c = 0;  ///< meaning depends on the pass
+  double lo = 0;               ///< running minimum (e.g. det F)
+  bool finite = true;          ///< all values finite
+};
+
+/// Everything a step changes. Allocated once by make_state(); steps do not allocate.
+struct State {
+  Eigen::Matrix3Xd u;       ///< displacement x − X [m], 3×n
+  Eigen::Matrix3Xd v;       ///< velocity [m/s], 3×n
+  Eigen::Matrix3Xd v_next;  ///< velocity scratch of the fused update [m/s], 3×n
+  TensorField H;            ///< displacement gradient F − I [-], 9×n
+  TensorField Q;            ///< first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], 9×n
+  Eigen::Matrix3Xd f;       ///< elastic force per unit volume of the last step [N/m³], 3×n
+  std::vector<BlockSums> blocks;  ///< reduction scratch, one per particle block
+  double time = 0;          ///< simulated time [s]
+  long step = 0;            ///< completed steps
+};
+
+/// Particles per reduction block (fixed, so sums are reproducible with any thread count).
+constexpr int kBlockSize = 512;
+
+/// A state at rest in the reference configuration, sized for the model.
+State make_state(const Model& model);
+
+}  // namespace hmps::solver

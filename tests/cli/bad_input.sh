@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Bad input through the command line: exit code 2, a message naming the JSON path, and no
+# output folder. Usage: bad_input.sh HMPS DATA_DIR
+set -u
+hmps=$1 data=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # name, expected message part, json file, [out dir]
+  local name=$1 expect=$2 file=$3 out=${4:-$tmp/out-$1}
+  "$hmps" analyze "$file" --out "$out" >"$tmp/stdout" 2>"$tmp/stderr"
+  local code=$?
+  if [ $code -ne 2 ]; then echo "FAIL $name: exit $code, expected 2"; fail=1; fi
+  if ! grep -qF -- "$expect" "$tmp/stderr"; then
+    echo "FAIL $name: stderr lacks '$expect':"; cat "$tmp/stderr"; fail=1
+  fi
+  if [ -z "${4:-}" ] && [ -e "$out" ]; then echo "FAIL $name: output folder created"; fail=1; fi
+  [ $fail -eq 0 ] && echo "ok   $name: $(head -c 160 "$tmp/stderr")"
+}
+mutate() {  # python expression on d, output file
+  python3 - "$data/small_cantilever.json" "$2" <<PY
+import json, sys
+d = json.load(open(sys.argv[1]))
+$1
+json.dump(d, open(sys.argv[2], "w"))
+PY
+}
+check malformed "malformed JSON" "$data/malformed.json"
+mutate 'd["materiel"] = 1' "$tmp/unknown.json"; check unknown_key "/materiel: unknown key" "$tmp/unknown.json"
+mutate 'd["lattice"]["l0"] = "x"' "$tmp/type.json"; check wrong_type "/lattice/l0: expected a number" "$tmp/type.json"
+mutate 'del d["material"]["density"]' "$tmp/miss.json"; check missing "/material/density: missing" "$tmp/miss.json"
+mutate 'd["material"]["E"] = -1' "$tmp/e.json"; check E "/material/E: must be > 0" "$tmp/e.json"
+mutate 'd["material"]["poisson"] = 0.7' "$tmp/nu.json"; check poisson "/material/poisson" "$tmp/nu.json"
+mutate 'd["material"]["density"] = 0' "$tmp/rho.json"; check density "/material/density" "$tmp/rho.json"
+mutate 'd["lattice"]["l0"] = -0.001' "$tmp/l0.json"; check l0 "/lattice/l0: must be > 0" "$tmp/l0.json"
+mutate 'd["lattice"]["boxes"] = []' "$tmp/empty.json"; check empty "no particle" "$tmp/empty.json"
+mutate 'd["loads"][0]["region"] = {"point": [9, 9, 9]}' "$tmp/load.json"; check load_region "/loads/0/region: selects no particle" "$tmp/load.json"
+mutate 'd["constraints"][0]["region"] = {"point": [9, 9, 9]}' "$tmp/con.json"; check constraint_region "/constraints/0/region: selects no particle" "$tmp/con.json"
+mutate 'd["solver"]["alpha"] = 3.0' "$tmp/alpha.json"; check unstable_alpha "/solver/alpha" "$tmp/alpha.json"
+mutate 'del d["constraints"]' "$tmp/free.json"; check no_constraints "/constraints: no particle is constrained" "$tmp/free.json"
+touch "$tmp/a_file"
+check unwritable_out "cannot create output folder" "$data/small_cantilever.json" "$tmp/a_file/out"
+exit $fail

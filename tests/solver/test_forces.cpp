@@ -1,0 +1,101 @@
+#include <Eigen/Dense>
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "test_helpers.hpp"
+
+using namespace hmps;
+
+TEST_CASE("force is the negative finite-difference gradient of the energy", "[forces]") {
+  // a cluster with full-stencil and truncated (surface) particles, plus off-lattice particles
+  // from a second, shifted box, deformed finitely
+  const double l0 = 0.001;
+  Eigen::Matrix3Xd X0 = solver::fill_boxes(
+      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(7, 6, 6) * l0}}, l0);
+  Eigen::Matrix3Xd X1 = solver::fill_boxes(
+      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(3, 3, 3) * l0}}, l0);
+  X1.colwise() += Eigen::Vector3d(7.3, 1.2, 1.1) * l0;
+  Eigen::Matrix3Xd X(3, X0.cols() + X1.cols());
+  X << X0, X1;
+  const solver::Model m =
+      solver::build_model(X, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(X.cols(), 0),
+                          Eigen::Matrix3Xd::Zero(3, X.cols()));
+  int kinds[2] = {0, 0};
+  for (auto k : m.kind) ++kinds[static_cast<int>(k)];
+  REQUIRE(kinds[0] > 0);
+  REQUIRE(kinds[1] > 0);
+  REQUIRE(m.pair_table.cols() > m.stencil_size);  // off-lattice pairs exist
+  const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 11);
+  solver::State s = solver::make_state(m);
+  s.u = u;
+  solver::compute_stress(m, s);
+  Eigen::Matrix3Xd f;
+  solver::compute_force(m, s, f);
+  double worst = 0, scale = 0;
+  for (int i = 0; i < m.n; i += 5) {  // every fifth particle, all kinds
+    for (int c = 0; c < 3; ++c) {
+      const double h = 1e-6 * m.l0;
+      Eigen::Matrix3Xd up = u, um = u;
+      up(c, i) += h;
+      um(c, i) -= h;
+      const double grad = (test::energy(m, up) - test::energy(m, um)) / (2 * h);
+      const double force = m.volume * f(c, i);
+      worst = std::max(worst, std::abs(force + grad));
+      scale = std::max(scale, std::abs(grad));
+    }
+  }
+  INFO("worst |V f + dW/du| = " << worst << ", max |dW/du| = " << scale);
+  REQUIRE(scale > 0);
+  REQUIRE(worst < 1e-6 * scale);
+}
+
+TEST_CASE("linear and angular momentum of the internal forces vanish", "[forces]") {
+  const solver::Model m = test::box_model(6, 5, 4);
+  solver::State s = solver::make_state(m);
+  s.u = test::random_field(m.n, 0.05 * m.l0, 5);
+  solver::compute_stress(m, s);
+  Eigen::Matrix3Xd f;
+  solver::compute_force(m, s, f);
+  const Eigen::Matrix3Xd x = m.X + s.u;
+  Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
+  double scale = 0, scale_l = 0;
+  for (int i = 0; i < m.n; ++i) {
+    P += f.col(i);
+    L += x.col(i).cross(f.col(i));
+    scale += f.col(i).norm();
+    scale_l += x.col(i).norm() * f.col(i).norm();
+  }
+  INFO("sum f = " << P.norm() << ", sum x×f = " << L.norm() << ", sum |f| = " << scale);
+  REQUIRE(P.norm() < 1e-12 * scale);
+  REQUIRE(L.norm() < 1e-12 * scale_l);
+}
+
+TEST_CASE("rigid motion gives zero strain and stress (objectivity)", "[forces]") {
+  const solver::Model m = test::box_model(6, 6, 5);
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  solver::State s = solver::make_state(m);
+  for (int i = 0; i < m.n; ++i)
+    s.u.col(i) = (R - Eigen::Matrix3d::Identity()) * m.X.col(i) + Eigen::Vector3d(1, -2, 3) * 1e-3;
+  const solver::StressSums ss = solver::compute_stress(m, s);
+  REQUIRE(std::abs(ss.min_det - 1) < 1e-12);
+  const double E = m.material.youngs_modulus;
+  REQUIRE(s.Q.cwiseAbs().maxCoeff() * m.l0 * m.l0 < 1e-12 * E);
+  REQUIRE(ss.elastic_energy < 1e-20 * E * m.volume * m.n);
+  Eigen::Matrix3Xd f;
+  solver::compute_force(m, s, f);
+  REQUIRE(f.cwiseAbs().maxCoeff() < 1e-10 * E / m.l0);
+}
+
+TEST_CASE("affine deformation gives the exact F at every particle", "[forces]") {
+  const solver::Model m = test::box_model(7, 6, 5);
+  Eigen::Matrix3d G;
+  G << 0.01, -0.02, 0.003, 0.004, -0.005, 0.02, 0.015, 0.001, 0.008;
+  solver::State s = solver::make_state(m);
+  s.u = G * m.X;
+  solver::compute_stress(m, s);
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Map<const Eigen::Matrix3d> H(s.H.data() + 9 * i);
+    REQUIRE((H - G).cwiseAbs().maxCoeff() < 1e-12);
+  }
+}
