@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace hmps::solver {
@@ -13,7 +14,7 @@ State make_state(const Model& model) {
   s.v.setZero(3, model.n);
   s.v_next.setZero(3, model.n);
   s.H.setZero(9, model.n);
-  s.Q.setZero(9, model.n);
+  s.Q.setZero(12, model.n);
   s.f.setZero(3, model.n);
   s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
   return s;
@@ -55,51 +56,57 @@ void for_blocks(int n, std::vector<BlockSums>& blocks, Fn fn) {
   }
 }
 
-// M = Σ_k (u_j − u_i) ⊗ t_k over a row. Full rows (KK > 0) read the table in order; other rows
-// through their pair ids.
+// four doubles in one register (SSE pairs or AVX), for the padded columns of Q
+typedef double v4 __attribute__((vector_size(32)));
+
+inline v4 load4(const double* p) {
+  v4 r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+
+// M = Σ_k (u_j − u_i) ⊗ t_k over a row, as three column vectors. Full rows (KK > 0) read the
+// table in order; other rows through their pair ids.
 template <int KK>
 inline void moment_row(const int* __restrict nb, const int* __restrict pid,
                        const double* __restrict table, int count, const double* __restrict u,
                        const double* __restrict ui, double* M) {
-  double a[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, b[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
+  const v4 uiv = {ui[0], ui[1], ui[2], 0};
   const int K = KK > 0 ? KK : count;
-  auto entry = [&](int k, double* h) {
+  auto entry = [&](int k, v4& c0, v4& c1, v4& c2) {
     const double* uj = u + 3 * nb[k];
     const double* t = table + 4 * (KK > 0 ? k : pid[k]);
-    const double d0 = uj[0] - ui[0], d1 = uj[1] - ui[1], d2 = uj[2] - ui[2];
-    const double g0 = t[0], g1 = t[1], g2 = t[2];
-    h[0] += d0 * g0, h[1] += d1 * g0, h[2] += d2 * g0;
-    h[3] += d0 * g1, h[4] += d1 * g1, h[5] += d2 * g1;
-    h[6] += d0 * g2, h[7] += d1 * g2, h[8] += d2 * g2;
+    const v4 d = v4{uj[0], uj[1], uj[2], 0} - uiv;
+    c0 += d * t[0], c1 += d * t[1], c2 += d * t[2];
   };
   // two interleaved accumulator sets halve the floating-point dependency chains
   int k = 0;
   for (; k + 1 < K; k += 2) {
-    entry(k, a);
-    entry(k + 1, b);
+    entry(k, a0, a1, a2);
+    entry(k + 1, b0, b1, b2);
   }
-  if (k < K) entry(k, a);
-  for (int c = 0; c < 9; ++c) M[c] = a[c] + b[c];
+  if (k < K) entry(k, a0, a1, a2);
+  a0 += b0, a1 += b1, a2 += b2;
+  for (int r = 0; r < 3; ++r) M[r] = a0[r], M[3 + r] = a1[r], M[6 + r] = a2[r];
 }
 
+// f = Σ_k Q_j t_k over a row, and (when Visc) lv = Σ_k w_k (v_j − v_i). Q_j is stored as three
+// padded columns, so a neighbour costs three vector loads and three multiply-adds.
 template <int KK, bool Visc>
 inline void force_row(const int* __restrict nb, const int* __restrict pid,
                       const double* __restrict table, int count, const double* __restrict Q,
                       const double* __restrict v, const double* __restrict vi, double* f,
                       double* lv) {
   // two interleaved accumulator sets halve the floating-point dependency chains
-  double f0 = 0, f1 = 0, f2 = 0, l0 = 0, l1 = 0, l2 = 0;
-  double e0 = 0, e1 = 0, e2 = 0, m0 = 0, m1 = 0, m2 = 0;
+  v4 fa = {0, 0, 0, 0}, fb = {0, 0, 0, 0};
+  double l0 = 0, l1 = 0, l2 = 0, m0 = 0, m1 = 0, m2 = 0;
   const int K = KK > 0 ? KK : count;
-  auto entry = [&](int k, double& a0, double& a1, double& a2, double& b0, double& b1,
-                   double& b2) {
+  auto entry = [&](int k, v4& acc, double& b0, double& b1, double& b2) {
     const int j = nb[k];
-    const double* Qj = Q + 9 * j;
+    const double* Qj = Q + 12 * j;
     const double* t = table + 4 * (KK > 0 ? k : pid[k]);
-    const double g0 = t[0], g1 = t[1], g2 = t[2];
-    a0 += Qj[0] * g0 + Qj[3] * g1 + Qj[6] * g2;
-    a1 += Qj[1] * g0 + Qj[4] * g1 + Qj[7] * g2;
-    a2 += Qj[2] * g0 + Qj[5] * g1 + Qj[8] * g2;
+    acc += load4(Qj) * t[0] + load4(Qj + 4) * t[1] + load4(Qj + 8) * t[2];
     if (Visc) {
       const double* vj = v + 3 * j;
       const double w = t[3];
@@ -108,13 +115,13 @@ inline void force_row(const int* __restrict nb, const int* __restrict pid,
   };
   int k = 0;
   for (; k + 1 < K; k += 2) {
-    entry(k, f0, f1, f2, l0, l1, l2);
-    entry(k + 1, e0, e1, e2, m0, m1, m2);
+    entry(k, fa, l0, l1, l2);
+    entry(k + 1, fb, m0, m1, m2);
   }
-  if (k < K) entry(k, f0, f1, f2, l0, l1, l2);
-  f0 += e0, f1 += e1, f2 += e2, l0 += m0, l1 += m1, l2 += m2;
-  f[0] = f0, f[1] = f1, f[2] = f2;
-  if (Visc) lv[0] = l0, lv[1] = l1, lv[2] = l2;
+  if (k < K) entry(k, fa, l0, l1, l2);
+  const v4 fs = fa + fb;
+  f[0] = fs[0], f[1] = fs[1], f[2] = fs[2];
+  if (Visc) lv[0] = l0 + m0, lv[1] = l1 + m1, lv[2] = l2 + m2;
 }
 
 // elastic force per unit volume of particle i (and the viscous sum when Visc)
@@ -130,9 +137,9 @@ inline void force_at(const Model& m, const double* Q, const double* v, int i, do
   } else {
     force_row<0, Visc>(nb, m.pair.data() + b, table, cnt, Q, v, vi, f, lv);
     // own term Q_i Σ_j w r0 (zero for complete stencils)
-    const double* Qi = Q + 9 * i;
+    const double* Qi = Q + 12 * i;
     const double* s = m.wr_sum.data() + 3 * i;
-    for (int r = 0; r < 3; ++r) f[r] += Qi[r] * s[0] + Qi[3 + r] * s[1] + Qi[6 + r] * s[2];
+    for (int r = 0; r < 3; ++r) f[r] += Qi[r] * s[0] + Qi[4 + r] * s[1] + Qi[8 + r] * s[2];
   }
 }
 
@@ -159,7 +166,11 @@ StressSums compute_stress(const Model& m, State& st) {
     mul33(M, Ai, H);
     double P[9], det = 1;
     const double psi = svk(H, m.lambda, m.mu, P, det);
-    mul33(P, Ai, st.Q.data() + 9 * i);
+    double Q[9];
+    mul33(P, Ai, Q);
+    double* Qi = st.Q.data() + 12 * i;  // padded columns
+    for (int c = 0; c < 3; ++c)
+      Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
     s.a += psi;
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;

@@ -25,7 +25,9 @@ struct State {
   Eigen::Matrix3Xd v;       ///< velocity [m/s], 3×n
   Eigen::Matrix3Xd v_next;  ///< velocity scratch of the fused update [m/s], 3×n
   TensorField H;            ///< displacement gradient F − I [-], 9×n
-  TensorField Q;            ///< first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], 9×n
+  /// First Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], 12×n: three columns padded
+  /// to four (the fourth entry is 0) for vector loads in the force pass.
+  Eigen::Matrix<double, 12, Eigen::Dynamic> Q;
   Eigen::Matrix3Xd f;       ///< elastic force per unit volume of the last step [N/m³], 3×n
   std::vector<BlockSums> blocks;  ///< reduction scratch, one per particle block
   double time = 0;          ///< simulated time [s]

@@ -42,19 +42,22 @@ StaticResult solve_static(const Model& m, State& st, const StaticOptions& o,
     res.last = info;
 
     // divergence: non-finite values, inverted particles, energy not supplied by the load
-    std::ostringstream why;
-    if (!ss.finite || !s.finite) {
-      why << "non-finite values at step " << st.step;
-    } else if (ss.min_det <= 0) {
-      why << "det F = " << ss.min_det << " <= 0 (a particle inverted) at step " << st.step;
-    } else if (st.step > 10 &&
-               s.kinetic + ss.elastic_energy > o.divergence_ratio * std::max(work, 0.0) + 1e-300 &&
-               s.kinetic + ss.elastic_energy > 0) {
-      why << "energy (kinetic " << s.kinetic << " J + elastic " << ss.elastic_energy
-          << " J) exceeds " << o.divergence_ratio << "x the external work " << work
-          << " J at step " << st.step;
-    }
-    if (!why.str().empty()) {
+    // (the message is only built when one of them fires: no per-step allocation)
+    const bool nonfinite = !ss.finite || !s.finite;
+    const bool inverted = ss.min_det <= 0;
+    const double energy = s.kinetic + ss.elastic_energy;
+    const bool runaway =
+        st.step > 10 && energy > 0 && energy > o.divergence_ratio * std::max(work, 0.0);
+    if (nonfinite || inverted || runaway) {
+      std::ostringstream why;
+      if (nonfinite)
+        why << "non-finite values at step " << st.step;
+      else if (inverted)
+        why << "det F = " << ss.min_det << " <= 0 (a particle inverted) at step " << st.step;
+      else
+        why << "energy (kinetic " << s.kinetic << " J + elastic " << ss.elastic_energy
+            << " J) exceeds " << o.divergence_ratio << "x the external work " << work
+            << " J at step " << st.step;
       res.stop = Stop::diverged;
       res.message = "diverged: " + why.str() +
                     "; likely cause: time step too large for the viscosity (lower alpha or nu)";
