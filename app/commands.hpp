@@ -16,6 +16,9 @@ int run_analyze(const AnalyzeArgs& args);
 /// `hmps verify [--full] [--json FILE] [--out DIR]`.
 struct VerifyArgs {
   bool full = false;
+  std::string only;  ///< run only the cases whose file name contains this
+  bool no_sweep = false;  ///< skip the viscosity sweep
+  std::string strategy;   ///< override the cases' strategy (e.g. "newton")
   std::string json_file;
   std::string out_dir = "results/verify";
   std::string cases_dir = HMPS_CASES_DIR;

@@ -20,6 +20,11 @@ int main(int argc, char** argv) {
   CLI::App* verify = app.add_subcommand("verify", "run the thesis's verification cases");
   verify->add_flag("--full", ve.full, "all of table 3 including l0 = 0.001 (slow)");
   verify->add_option("--json", ve.json_file, "write the rows as a JSON array");
+  verify->add_option("--only", ve.only, "run only the cases whose file name contains this");
+  verify->add_flag("--no-sweep", ve.no_sweep, "skip the viscosity sweep");
+  verify->add_option("--strategy", ve.strategy,
+                     "solve every case with this strategy instead (relaxation, newton)")
+      ->check(CLI::IsMember({"relaxation", "newton"}));
   verify->add_option("--out", ve.out_dir, "folder for the viscosity sweep CSV/SVG");
   verify->add_option("--cases", ve.cases_dir, "folder of the case JSONs");
   verify->add_option("--threads", ve.threads, "threads (0: all cores)");

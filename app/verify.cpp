@@ -164,10 +164,16 @@ int run_verify(const VerifyArgs& a) {
   bool all_converged = true;
   for (const Entry& e : entries()) {
     if (!a.full && !e.quick) continue;
+    if (!a.only.empty() && e.file.find(a.only) == std::string::npos) continue;
+    // with a strategy override the load-increment files would repeat the relaxation rows
+    if (!a.strategy.empty() && e.file.find("load_increment") != std::string::npos) continue;
     const std::string file = a.cases_dir + "/" + e.file;
     PreparedCase pc;
     try {
-      pc = prepare_case(load_case(file));
+      AnalysisCase spec = load_case(file);
+      if (a.strategy == "newton") spec.solver.strategy = Strategy::newton;
+      if (a.strategy == "relaxation") spec.solver.strategy = Strategy::relaxation;
+      pc = prepare_case(spec);
     } catch (const InputError& err) {
       std::fprintf(stderr, "hmps verify: %s: %s\n", file.c_str(), err.what());
       return 2;
@@ -178,8 +184,7 @@ int run_verify(const VerifyArgs& a) {
     const AnalysisResult r = run_analysis(pc, ro);
     all_converged = all_converged && r.solve.stop == Stop::converged;
     for (Row row : e.rows(pc.spec.material, r.probes)) {
-      row.strategy = pc.spec.solver.strategy == Strategy::relaxation ? "relaxation"
-                                                                      : "load_increment";
+      row.strategy = strategy_name(pc.spec.solver.strategy);
       row.L = e.L;
       row.l0 = pc.cm.model.l0;
       row.steps = r.solve.last.step;
@@ -214,10 +219,13 @@ int run_verify(const VerifyArgs& a) {
     j["stop"] = r.stop;
     arr.push_back(j);
   }
-  std::vector<std::string> notes;
-  viscosity_sweep(a, a.full, notes);
-  std::printf("\nViscosity sweep (figure 3), %s/viscosity_sweep.{csv,svg}:\n", a.out_dir.c_str());
-  for (const auto& n : notes) std::printf("- %s\n", n.c_str());
+  if (!a.no_sweep) {
+    std::vector<std::string> notes;
+    viscosity_sweep(a, a.full, notes);
+    std::printf("\nViscosity sweep (figure 3), %s/viscosity_sweep.{csv,svg}:\n",
+                a.out_dir.c_str());
+    for (const auto& n : notes) std::printf("- %s\n", n.c_str());
+  }
   if (!a.json_file.empty()) {
     std::filesystem::path p(a.json_file);
     if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());

@@ -2,6 +2,7 @@ add_library(hmps_solver
   analysis.cpp
   analysis_case.cpp
   json_reader.cpp
+  newton.cpp
   kernels.cpp
   lattice.cpp
   model.cpp

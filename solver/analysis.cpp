@@ -12,9 +12,19 @@
 #include <sstream>
 
 #include "kernels.hpp"
+#include "newton.hpp"
 #include "output.hpp"
 
 namespace hmps::solver {
+
+const char* strategy_name(Strategy s) {
+  switch (s) {
+    case Strategy::relaxation: return "relaxation";
+    case Strategy::load_increment: return "load_increment";
+    case Strategy::newton: return "newton";
+  }
+  return "?";
+}
 
 const char* stop_name(Stop s) {
   switch (s) {
@@ -30,6 +40,7 @@ PreparedCase prepare_case(const AnalysisCase& spec) {
   pc.spec = spec;
   pc.cm = build_case_model(spec);
   const Model& m = pc.cm.model;
+  if (spec.solver.strategy == Strategy::newton) return pc;  // no time step needed
   pc.spectrum = estimate_spectrum(m);
   const double c = p_wave_speed(m.material);
   if (spec.solver.nu) {
@@ -178,7 +189,16 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
     }
     return true;
   };
-  res.solve = solve_static(m, st, so, observer);
+  if (so.strategy == Strategy::newton) {
+    NewtonOptions no;
+    no.tolerance = so.tolerance;
+    NewtonStats stats;
+    res.solve = solve_newton(m, st, no, &stats);
+    res.cg_iterations = stats.cg_iterations;
+    observer(res.solve.last, st);
+  } else {
+    res.solve = solve_static(m, st, so, observer);
+  }
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (tty) std::fprintf(stderr, "\n");
 
@@ -198,7 +218,8 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   s["neighbor_entries"] = m.entries();
   s["l0"] = m.l0;
   s["re"] = m.re;
-  s["strategy"] = pc.spec.solver.strategy == Strategy::relaxation ? "relaxation" : "load_increment";
+  s["strategy"] = strategy_name(pc.spec.solver.strategy);
+  s["cg_iterations"] = res.cg_iterations;
   s["alpha"] = pc.alpha;
   s["alpha_limit"] = pc.alpha_max;
   s["dt"] = pc.dt;

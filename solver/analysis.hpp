@@ -53,6 +53,7 @@ struct AnalysisResult {
   std::vector<HistoryRow> history;   ///< when keep_history
   double wall_s = 0;                 ///< wall time of the solve [s]
   int threads = 1;                   ///< threads used
+  long cg_iterations = 0;            ///< newton: conjugate-gradient iterations in all
 };
 
 /// Probe values (region means of displacement [m] or Cauchy stress [Pa]) for the state.
@@ -62,6 +63,9 @@ std::vector<double> evaluate_probes(const PreparedCase& pc, const State& state);
 /// out_dir when it is set (each file atomically). Returns the result; never throws for a
 /// diverged or unconverged run (see result.solve.stop).
 AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& options);
+
+/// Name of a Strategy as written in JSON ("relaxation", "load_increment", "newton").
+const char* strategy_name(Strategy s);
 
 /// Name of a Stop value as written in summaries ("converged", "step_limit", "diverged").
 const char* stop_name(Stop s);

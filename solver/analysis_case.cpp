@@ -139,8 +139,11 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   }
   if (const json* sj = root.get("solver")) {
     ObjectReader s(*sj, "/solver");
-    const std::string st = s.string("strategy", "relaxation", {"relaxation", "load_increment"});
-    c.solver.strategy = st == "relaxation" ? Strategy::relaxation : Strategy::load_increment;
+    const std::string st =
+        s.string("strategy", "relaxation", {"relaxation", "load_increment", "newton"});
+    c.solver.strategy = st == "relaxation"       ? Strategy::relaxation
+                        : st == "load_increment" ? Strategy::load_increment
+                                                 : Strategy::newton;
     c.solver.alpha = s.optional_number("alpha");
     if (c.solver.alpha && !(*c.solver.alpha > 0))
       throw InputError("/solver/alpha", "must be > 0");

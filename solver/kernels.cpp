@@ -245,6 +245,49 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   return out;
 }
 
+void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
+                     TangentScratch& sc, Eigen::Matrix3Xd& df) {
+  const int K = m.stencil_size;
+  const double* table = m.pair_table.data();
+  const double* d = du.data();
+  const int* nbr = m.neighbor.data();
+  const int* pid = m.pair.data();
+  const int* off = m.offset.data();
+  sc.dQ.resize(12, m.n);
+  // pass 1: δQ_i from δu
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double dM[9], dH[9];
+    const int b = off[i];
+    if (m.kind[i] == StencilKind::full && K == 32)
+      moment_row<32>(nbr + b, nullptr, table, K, d, d + 3 * i, dM);
+    else
+      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, d, d + 3 * i, dM);
+    const double* Ai = m.Ainv.data() + 9 * i;
+    mul33(dM, Ai, dH);
+    const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
+    Eigen::Matrix3d F, S;
+    stress_at(m, st, i, F, S);
+    const Eigen::Matrix3d dE = 0.5 * (dHm.transpose() * F + F.transpose() * dHm);
+    Eigen::Matrix3d dS = 2 * m.mu * dE;
+    dS.diagonal().array() += m.lambda * dE.trace();
+    const Eigen::Matrix3d dP = dHm * S + F * dS;
+    double dQ[9];
+    mul33(dP.data(), Ai, dQ);
+    double* q = sc.dQ.data() + 12 * i;
+    for (int c = 0; c < 3; ++c)
+      q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2],
+      q[4 * c + 3] = 0;
+  }
+  // pass 2: the force formula on δQ
+  df.resize(3, m.n);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double lv[3];
+    force_at<false>(m, sc.dQ.data(), d, i, df.data() + 3 * i, lv);
+  }
+}
+
 void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {
   const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
   const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);

@@ -61,3 +61,20 @@ TensorField cauchy_stress(const Model& model, const State& state);
 Eigen::VectorXd hourglass_indicator(const Model& model, const State& state);
 
 }  // namespace hmps::solver
+
+namespace hmps::solver {
+
+/// Scratch of tangent_product, allocated once per model.
+struct TangentScratch {
+  Eigen::Matrix<double, 12, Eigen::Dynamic> dQ;  ///< δ(P A⁻¹), padded columns [Pa/m³]
+};
+
+/// Directional derivative of the elastic force per unit volume at the stresses of `state`
+/// (state.H current, i.e. after compute_stress): df = (∂f/∂u) du [N/m⁴ · m]. Exact (analytic):
+/// δH = [Σ_j (δu_j − δu_i) ⊗ w r0] A⁻¹, δE = ½(δHᵀF + FᵀδH), δS = 2μ δE + λ tr(δE) I,
+/// δP = δH S + F δS, then the force formula with δP A⁻¹. The stiffness K = −V ∂f/∂u is
+/// symmetric. Writes `df` (3×n); parallel over particles.
+void tangent_product(const Model& model, const State& state, const Eigen::Matrix3Xd& du,
+                     TangentScratch& scratch, Eigen::Matrix3Xd& df);
+
+}  // namespace hmps::solver

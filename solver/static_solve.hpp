@@ -13,6 +13,7 @@ namespace hmps::solver {
 enum class Strategy {
   relaxation,      ///< full load from t = 0; the damped motion settles (thesis: 動的緩和法)
   load_increment,  ///< load ramped linearly over ramp_time, then held (thesis: 動的荷重増分法)
+  newton,          ///< Newton–CG on the static equations (solve_newton), no time stepping
 };
 
 /// Settings of a static solve. Defaults are what `hmps analyze` uses.

@@ -4,6 +4,7 @@ add_executable(hmps_tests
   solver/test_dynamics.cpp
   solver/test_forces.cpp
   solver/test_neighbors.cpp
+  solver/test_newton.cpp
   solver/test_seed_cases.cpp
 )
 target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})

@@ -50,7 +50,7 @@ TEST_CASE("wrong types are rejected", "[input]") {
   d["constraints"][0]["fix"] = {"x", "w"};
   REQUIRE_THAT(error_of(d), Catch::StartsWith("/constraints/0/fix/1: unknown component"));
   d = base();
-  d["solver"]["strategy"] = "newton";
+  d["solver"]["strategy"] = "implicit";
   REQUIRE_THAT(error_of(d), Catch::StartsWith("/solver/strategy: unknown value"));
 }
 

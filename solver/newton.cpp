@@ -1,0 +1,122 @@
+#include "newton.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "kernels.hpp"
+
+namespace hmps::solver {
+
+namespace {
+
+void mask(const Model& m, Eigen::Matrix3Xd& x) {
+  for (int i = 0; i < m.n; ++i)
+    if (m.fixed[i])
+      for (int c = 0; c < 3; ++c)
+        if (m.fixed[i] >> c & 1) x(c, i) = 0;
+}
+
+double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
+  return (a.array() * b.array()).sum();
+}
+
+// residual V f(u) + f_ext on the free components; returns its norm and the stress-pass sums
+double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums = nullptr) {
+  const StressSums ss = compute_stress(m, st);
+  if (sums) *sums = ss;
+  compute_force(m, st, r);
+  r = m.volume * r + m.load;
+  mask(m, r);
+  return ss.finite ? r.norm() : INFINITY;
+}
+
+}  // namespace
+
+StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats) {
+  StaticResult res;
+  NewtonStats local;
+  NewtonStats& ns = stats ? *stats : local;
+  const double fnorm = m.load_norm();
+  Eigen::Matrix3Xd r(3, m.n), x(3, m.n), p(3, m.n), q(3, m.n), z(3, m.n), u0(3, m.n);
+  TangentScratch scratch;
+  StressSums ss;
+  double rn = residual(m, st, r, &ss);
+  auto fill = [&](double rel) {
+    res.last.step = ns.newton_iterations;
+    res.last.residual = rel;
+    res.last.load_scale = 1;
+    res.last.elastic = ss.elastic_energy;
+    res.last.min_det = ss.min_det;
+    res.last.external_work = (m.load.array() * st.u.array()).sum();
+  };
+  for (int it = 0; it <= o.max_newton; ++it) {
+    const double rel = fnorm > 0 ? rn / fnorm : 0;
+    fill(rel);
+    if (rel < o.tolerance) {
+      res.stop = Stop::converged;
+      std::ostringstream os;
+      os << "converged: residual " << rel << " below " << o.tolerance << " after "
+         << ns.newton_iterations << " Newton iterations and " << ns.cg_iterations
+         << " CG iterations";
+      res.message = os.str();
+      return res;
+    }
+    if (it == o.max_newton) break;
+    // conjugate gradients on K x = r, K = −V ∂f/∂u, from x = 0
+    const double cg_tol = std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
+    x.setZero();
+    p = r;
+    double rz = dot(r, r);
+    const double r0 = std::sqrt(rz);
+    Eigen::Matrix3Xd rc = r;
+    long k = 0;
+    for (; k < o.max_cg && std::sqrt(rz) > cg_tol * r0; ++k) {
+      tangent_product(m, st, p, scratch, q);
+      q *= -m.volume;
+      mask(m, q);
+      const double pq = dot(p, q);
+      if (!(pq > 0)) {
+        res.stop = Stop::diverged;
+        res.message = "diverged: the tangent stiffness is not positive definite (p.Kp = " +
+                      std::to_string(pq) + ") at Newton iteration " + std::to_string(it) +
+                      "; the structure may have lost stability";
+        return res;
+      }
+      const double a = rz / pq;
+      x += a * p;
+      rc -= a * q;
+      const double rz1 = dot(rc, rc);
+      p = rc + (rz1 / rz) * p;
+      rz = rz1;
+    }
+    ns.cg_iterations += k;
+    ++ns.newton_iterations;
+    // backtracking line search on the residual norm
+    u0 = st.u;
+    double step = 1;
+    bool accepted = false;
+    for (int ls = 0; ls <= o.line_search; ++ls, step *= 0.5) {
+      st.u = u0 + step * x;
+      const double rn1 = residual(m, st, z, &ss);
+      if (rn1 < rn) {
+        rn = rn1;
+        r = z;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      st.u = u0;
+      res.stop = Stop::diverged;
+      res.message = "diverged: no step along the Newton direction reduces the residual at "
+                    "Newton iteration " + std::to_string(it);
+      return res;
+    }
+  }
+  res.stop = Stop::step_limit;
+  res.message = "Newton iteration limit " + std::to_string(o.max_newton) + " reached (residual " +
+                std::to_string(res.last.residual) + ")";
+  return res;
+}
+
+}  // namespace hmps::solver

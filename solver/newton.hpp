@@ -1,0 +1,30 @@
+#pragma once
+/// \file Static equilibrium by Newton's method with a matrix-free conjugate-gradient solve.
+
+#include "static_solve.hpp"
+
+namespace hmps::solver {
+
+/// Settings of solve_newton.
+struct NewtonOptions {
+  double tolerance = 1e-6;  ///< stop when |V f + f_ext| / |f_ext| < tolerance [-]
+  int max_newton = 50;      ///< Newton iterations
+  long max_cg = 100000;     ///< conjugate-gradient iterations per Newton step
+  int line_search = 12;     ///< halvings of the step before giving up
+};
+
+/// Work counts of a Newton solve.
+struct NewtonStats {
+  int newton_iterations = 0;  ///< Newton steps taken
+  long cg_iterations = 0;     ///< conjugate-gradient iterations in all
+};
+
+/// Solves V f(u) + f_ext = 0 on the free components by Newton's method: each step solves
+/// K du = r (K = −V ∂f/∂u from tangent_product, symmetric) by conjugate gradients with a
+/// forcing tolerance that aims at the final tolerance, then backtracks on |r|. The same discrete
+/// equilibrium as the dynamic strategies. Stop::diverged when K is not positive definite along
+/// a search direction (a stability loss) or no step reduces the residual.
+StaticResult solve_newton(const Model& model, State& state, const NewtonOptions& options,
+                          NewtonStats* stats = nullptr);
+
+}  // namespace hmps::solver

@@ -1,0 +1,57 @@
+#include <catch2/catch.hpp>
+
+#include "solver/analysis.hpp"
+#include "solver/newton.hpp"
+#include "test_helpers.hpp"
+
+using namespace hmps;
+
+TEST_CASE("tangent product equals the finite-difference derivative of the force", "[newton]") {
+  const solver::Model m = test::box_model(7, 6, 5);
+  solver::State s = solver::make_state(m);
+  s.u = test::random_field(m.n, 0.03 * m.l0, 9);  // finite deformation
+  const Eigen::Matrix3Xd du = test::random_field(m.n, m.l0, 10);
+  solver::compute_stress(m, s);
+  solver::TangentScratch scratch;
+  Eigen::Matrix3Xd df, fp, fm;
+  solver::tangent_product(m, s, du, scratch, df);
+  const double h = 1e-7;
+  solver::State t = s;
+  t.u = s.u + h * du;
+  solver::compute_stress(m, t);
+  solver::compute_force(m, t, fp);
+  t.u = s.u - h * du;
+  solver::compute_stress(m, t);
+  solver::compute_force(m, t, fm);
+  const Eigen::Matrix3Xd fd = (fp - fm) / (2 * h);
+  INFO("max |df - fd| = " << (df - fd).cwiseAbs().maxCoeff() << ", max |fd| = "
+                          << fd.cwiseAbs().maxCoeff());
+  REQUIRE((df - fd).cwiseAbs().maxCoeff() < 1e-6 * fd.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE("the tangent stiffness is symmetric", "[newton]") {
+  const solver::Model m = test::box_model(6, 5, 5);
+  solver::State s = solver::make_state(m);
+  s.u = test::random_field(m.n, 0.03 * m.l0, 2);
+  solver::compute_stress(m, s);
+  const Eigen::Matrix3Xd a = test::random_field(m.n, 1.0, 3), b = test::random_field(m.n, 1.0, 4);
+  solver::TangentScratch scratch;
+  Eigen::Matrix3Xd ka, kb;
+  solver::tangent_product(m, s, a, scratch, ka);
+  solver::tangent_product(m, s, b, scratch, kb);
+  const double ab = (b.array() * ka.array()).sum(), ba = (a.array() * kb.array()).sum();
+  REQUIRE(ab == Approx(ba).epsilon(1e-10));
+}
+
+TEST_CASE("Newton reaches the dynamic relaxation equilibrium", "[newton]") {
+  using namespace hmps::solver;
+  AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
+  const AnalysisResult dr = run_analysis(prepare_case(spec), RunOptions{});
+  spec.solver.strategy = Strategy::newton;
+  const AnalysisResult nw = run_analysis(prepare_case(spec), RunOptions{});
+  REQUIRE(dr.solve.stop == Stop::converged);
+  REQUIRE(nw.solve.stop == Stop::converged);
+  INFO("relaxation " << dr.probes[0] << ", newton " << nw.probes[0] << " (" << nw.cg_iterations
+                     << " CG iterations)");
+  REQUIRE(nw.probes[0] == Approx(dr.probes[0]).epsilon(1e-5));
+}
