@@ -25,6 +25,7 @@ if(HMPS_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 
 add_subdirectory(solver)
+add_subdirectory(geometry)
 add_subdirectory(bench)
 add_subdirectory(app)
 

@@ -26,6 +26,13 @@ struct VerifyArgs {
 };
 int run_verify(const VerifyArgs& args);
 
+/// `hmps voxelize DOMAIN --out DIR`.
+struct VoxelizeArgs {
+  std::string domain_file;
+  std::string out_dir;
+};
+int run_voxelize(const VoxelizeArgs& args);
+
 /// `hmps bench kernel [--json FILE]`.
 struct BenchArgs {
   std::string json_file;

@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
   verify->add_option("--cases", ve.cases_dir, "folder of the case JSONs");
   verify->add_option("--threads", ve.threads, "threads (0: all cores)");
 
+  hmps::app::VoxelizeArgs vx;
+  CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");
+  voxelize->add_option("domain", vx.domain_file, "design-domain JSON")->required();
+  voxelize->add_option("--out", vx.out_dir, "output folder (created)")->required();
+
   hmps::app::BenchArgs be;
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
   CLI::App* kernel = bench->add_subcommand("kernel", "ns per neighbour entry per step");
@@ -44,6 +49,7 @@ int main(int argc, char** argv) {
   }
   if (*analyze) return hmps::app::run_analyze(an);
   if (*verify) return hmps::app::run_verify(ve);
+  if (*voxelize) return hmps::app::run_voxelize(vx);
   if (*kernel) return hmps::app::run_bench_kernel(be);
   return 2;
 }

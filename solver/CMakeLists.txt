@@ -1,4 +1,4 @@
-add_library(hmps_solver
+add_library(hmps_solver STATIC
   analysis.cpp
   analysis_case.cpp
   json_reader.cpp

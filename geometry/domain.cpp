@@ -1,0 +1,183 @@
+#include "domain.hpp"
+
+#include <cmath>
+
+#include "solver/json_reader.hpp"
+
+namespace hmps::geometry {
+
+using nlohmann::json;
+using solver::InputError;
+using solver::ObjectReader;
+
+namespace {
+
+SelectBox read_box(const json& v, const std::string& path, double scale) {
+  ObjectReader r(v, path);
+  if (!r.has("box")) throw InputError(path + "/box", "missing required object");
+  ObjectReader b(*r.get("box"), path + "/box");
+  SelectBox s;
+  s.lo = b.vector3("min") * scale;
+  s.hi = b.vector3("max") * scale;
+  b.finish();
+  r.finish();
+  if ((s.hi.array() <= s.lo.array()).any())
+    throw InputError(path + "/box", "max must exceed min in every component");
+  return s;
+}
+
+std::uint8_t read_fix(const json& v, const std::string& path) {
+  if (!v.is_array() || v.empty()) throw InputError(path, "expected an array of \"x\", \"y\", \"z\"");
+  std::uint8_t bits = 0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const std::string s = v[k].is_string() ? v[k].get<std::string>() : "";
+    if (s == "x") bits |= 1;
+    else if (s == "y") bits |= 2;
+    else if (s == "z") bits |= 4;
+    else throw InputError(path + "/" + std::to_string(k), "expected \"x\", \"y\" or \"z\"");
+  }
+  return bits;
+}
+
+double positive(ObjectReader& r, const std::string& key, double scale) {
+  const double v = r.number(key);
+  if (!(v > 0)) throw InputError(r.at(key), "must be > 0");
+  return v * scale;
+}
+
+}  // namespace
+
+Domain load_domain(const std::filesystem::path& file) {
+  const json doc = solver::read_json_file(file.string());
+  Domain d;
+  d.file = file;
+  ObjectReader root(doc, "");
+  d.name = root.string("name", file.stem().string());
+  root.string("description", "");
+  d.units = root.string("units", "m", {"m", "mm"});
+  const double s = d.units == "mm" ? 1e-3 : 1.0;
+  d.l0 = positive(root, "l0", s);
+  {
+    const json* mj = root.get("material");
+    if (!mj) throw InputError("/material", "missing required object");
+    ObjectReader m(*mj, "/material");
+    d.material.youngs_modulus = m.number("E");
+    d.material.poisson_ratio = m.number("poisson");
+    d.material.density = m.number("density");
+    m.finish();
+    if (!(d.material.youngs_modulus > 0)) throw InputError("/material/E", "must be > 0 [Pa]");
+    if (!(d.material.poisson_ratio > -1 && d.material.poisson_ratio < 0.5))
+      throw InputError("/material/poisson", "must lie in (-1, 0.5)");
+    if (!(d.material.density > 0)) throw InputError("/material/density", "must be > 0 [kg/m^3]");
+  }
+  const json& bodies = root.array("bodies");
+  if (bodies.empty()) throw InputError("/bodies", "the domain has no body");
+  for (size_t k = 0; k < bodies.size(); ++k) {
+    const std::string p = "/bodies/" + std::to_string(k);
+    ObjectReader r(bodies[k], p);
+    Body b;
+    b.path = p;
+    b.name = r.string("name", "body" + std::to_string(k));
+    const std::string role = r.string("role", "design", {"design", "non-design", "void"});
+    b.role = role == "design" ? Role::design : role == "void" ? Role::void_ : Role::non_design;
+    b.op = r.string("op", "add", {"add", "subtract"}) == "add" ? Op::add : Op::subtract;
+    int shapes = 0;
+    if (const json* v = r.get("box")) {
+      ++shapes;
+      b.shape = Shape::box;
+      ObjectReader q(*v, p + "/box");
+      b.lo = q.vector3("min") * s;
+      b.hi = q.vector3("max") * s;
+      q.finish();
+      if ((b.hi.array() <= b.lo.array()).any())
+        throw InputError(p + "/box", "max must exceed min in every component");
+    }
+    if (const json* v = r.get("sphere")) {
+      ++shapes;
+      b.shape = Shape::sphere;
+      ObjectReader q(*v, p + "/sphere");
+      b.center = q.vector3("center") * s;
+      b.radius = positive(q, "radius", s);
+      q.finish();
+    }
+    if (const json* v = r.get("cylinder")) {
+      ++shapes;
+      b.shape = Shape::cylinder;
+      ObjectReader q(*v, p + "/cylinder");
+      b.p0 = q.vector3("p0") * s;
+      b.p1 = q.vector3("p1") * s;
+      b.radius = positive(q, "radius", s);
+      q.finish();
+      if ((b.p1 - b.p0).norm() <= 0) throw InputError(p + "/cylinder", "p0 and p1 coincide");
+    }
+    if (const json* v = r.get("stl")) {
+      ++shapes;
+      b.shape = Shape::stl;
+      if (!v->is_string()) throw InputError(p + "/stl", "expected a file name");
+      b.stl = std::filesystem::path(v->get<std::string>());
+      if (b.stl.is_relative()) b.stl = file.parent_path() / b.stl;
+      b.stl_scale = s;
+    }
+    if (shapes != 1)
+      throw InputError(p, "expected exactly one shape: \"box\", \"sphere\", \"cylinder\" or \"stl\"");
+    r.finish();
+    d.bodies.push_back(b);
+  }
+  if (const json* sj = root.get("supports")) {
+    if (!sj->is_array()) throw InputError("/supports", "expected an array");
+    for (size_t k = 0; k < sj->size(); ++k) {
+      const std::string p = "/supports/" + std::to_string(k);
+      ObjectReader r((*sj)[k], p);
+      Support sp;
+      sp.path = p;
+      sp.name = r.string("name", "support" + std::to_string(k));
+      const json* reg = r.get("region");
+      if (!reg) throw InputError(p + "/region", "missing required object");
+      sp.region = read_box(*reg, p + "/region", s);
+      const json* fix = r.get("fix");
+      if (!fix) throw InputError(p + "/fix", "missing required array");
+      sp.fix = read_fix(*fix, p + "/fix");
+      r.finish();
+      d.supports.push_back(sp);
+    }
+  }
+  if (const json* lj = root.get("load_cases")) {
+    if (!lj->is_array()) throw InputError("/load_cases", "expected an array");
+    for (size_t k = 0; k < lj->size(); ++k) {
+      const std::string p = "/load_cases/" + std::to_string(k);
+      ObjectReader r((*lj)[k], p);
+      LoadCase lc;
+      lc.path = p;
+      lc.name = r.string("name", "case" + std::to_string(k));
+      lc.weight = r.number("weight", 1.0);
+      if (!(lc.weight > 0)) throw InputError(p + "/weight", "must be > 0");
+      if (const json* sw = r.get("self_weight")) {
+        if (!sw->is_boolean()) throw InputError(p + "/self_weight", "expected true or false");
+        lc.self_weight = sw->get<bool>();
+      }
+      if (const json* ls = r.get("loads")) {
+        if (!ls->is_array()) throw InputError(p + "/loads", "expected an array");
+        for (size_t q = 0; q < ls->size(); ++q) {
+          const std::string lp = p + "/loads/" + std::to_string(q);
+          ObjectReader lr((*ls)[q], lp);
+          Load l;
+          l.path = lp;
+          const json* reg = lr.get("region");
+          if (!reg) throw InputError(lp + "/region", "missing required object");
+          l.region = read_box(*reg, lp + "/region", s);
+          l.force = lr.vector3("force");
+          lr.finish();
+          lc.loads.push_back(l);
+        }
+      }
+      if (lc.loads.empty() && !lc.self_weight)
+        throw InputError(p, "the load case has no load and no self-weight");
+      r.finish();
+      d.load_cases.push_back(lc);
+    }
+  }
+  root.finish();
+  return d;
+}
+
+}  // namespace hmps::geometry

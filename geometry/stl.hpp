@@ -1,0 +1,32 @@
+#pragma once
+/// \file Triangle meshes from STL files (ASCII and binary), with closedness checks.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hmps::geometry {
+
+/// An indexed triangle mesh.
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;         ///< positions [file units]
+  std::vector<std::array<int, 3>> triangles;     ///< vertex indices, counter-clockwise outward
+};
+
+/// Reads an STL file, ASCII or binary (detected from the content), merging identical vertices.
+/// Throws std::runtime_error naming the file on unreadable or malformed input.
+TriangleMesh read_stl(const std::string& file);
+
+/// Writes a binary STL.
+void write_stl_binary(const std::string& file, const TriangleMesh& mesh);
+
+/// Edges used by other than exactly two triangles, or twice in the same direction (0: the mesh
+/// is closed and consistently oriented).
+long open_or_inconsistent_edges(const TriangleMesh& mesh);
+
+/// Signed enclosed volume by the divergence theorem [file units³] (positive when outward).
+double signed_volume(const TriangleMesh& mesh);
+
+}  // namespace hmps::geometry

@@ -1,0 +1,204 @@
+#include "voxelize.hpp"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/MeshToVolume.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include "solver/json_reader.hpp"
+#include "stl.hpp"
+
+namespace hmps::geometry {
+
+using solver::InputError;
+
+namespace {
+
+using Mask = openvdb::BoolGrid;
+
+// index range of lattice centres (k + ½) l0 strictly inside [lo, hi]
+openvdb::CoordBBox index_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double l0) {
+  const double eps = 1e-9;
+  openvdb::Coord a, b;
+  for (int d = 0; d < 3; ++d) {
+    a[d] = static_cast<int>(std::ceil(lo[d] / l0 - 0.5 + eps));
+    b[d] = static_cast<int>(std::floor(hi[d] / l0 - 0.5 - eps));
+  }
+  return openvdb::CoordBBox(a, b);
+}
+
+// level set → interior mask; the grids live in the shifted frame where voxel ijk sits at ijk l0
+Mask::Ptr interior(const openvdb::FloatGrid& ls) {
+  Mask::Ptr m = openvdb::tools::sdfInteriorMask(ls);
+  m->tree().voxelizeActiveTiles();
+  return m;
+}
+
+Mask::Ptr body_mask(const Body& b, double l0, double& bytes) {
+  Mask::Ptr m = Mask::create(false);
+  const Eigen::Vector3d shift = Eigen::Vector3d::Constant(0.5 * l0);
+  switch (b.shape) {
+    case Shape::box: {
+      const openvdb::CoordBBox box = index_box(b.lo, b.hi, l0);
+      if (!box.empty()) m->tree().fill(box, true, true);
+      m->tree().voxelizeActiveTiles();
+      break;
+    }
+    case Shape::sphere: {
+      const Eigen::Vector3d c = b.center - shift;
+      auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+          static_cast<float>(b.radius), openvdb::Vec3f(c[0], c[1], c[2]), static_cast<float>(l0),
+          3.0f);
+      bytes = std::max(bytes, double(ls->memUsage()));
+      m = interior(*ls);
+      break;
+    }
+    case Shape::cylinder: {
+      // exact signed distance of a capped cylinder, sampled at the centres of its bounding box
+      const Eigen::Vector3d axis = (b.p1 - b.p0).normalized();
+      const double len = (b.p1 - b.p0).norm();
+      Eigen::Vector3d lo, hi;
+      for (int d = 0; d < 3; ++d) {
+        const double ext = b.radius * std::sqrt(std::max(0.0, 1 - axis[d] * axis[d]));
+        lo[d] = std::min(b.p0[d], b.p1[d]) - ext;
+        hi[d] = std::max(b.p0[d], b.p1[d]) + ext;
+      }
+      const openvdb::CoordBBox box = index_box(lo, hi, l0);
+      auto acc = m->getAccessor();
+      for (int i = box.min().x(); i <= box.max().x(); ++i)
+        for (int j = box.min().y(); j <= box.max().y(); ++j)
+          for (int k = box.min().z(); k <= box.max().z(); ++k) {
+            const Eigen::Vector3d p = (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * l0;
+            const double t = (p - b.p0).dot(axis);
+            const double radial = ((p - b.p0) - t * axis).norm();
+            if (radial < b.radius && t > 0 && t < len) acc.setValueOn(openvdb::Coord(i, j, k), true);
+          }
+      break;
+    }
+    case Shape::stl: {
+      TriangleMesh mesh;
+      try {
+        mesh = read_stl(b.stl.string());
+      } catch (const std::exception& e) {
+        throw InputError(b.path + "/stl", e.what());
+      }
+      const long bad = open_or_inconsistent_edges(mesh);
+      if (bad > 0)
+        throw InputError(b.path + "/stl", "the mesh in " + b.stl.string() + " is not closed (" +
+                                              std::to_string(bad) +
+                                              " open or inconsistently oriented edges)");
+      std::vector<openvdb::Vec3s> pts;
+      std::vector<openvdb::Vec3I> tris;
+      for (const auto& v : mesh.vertices) {
+        const Eigen::Vector3d q = (v * b.stl_scale) - shift;
+        pts.emplace_back(q[0] / l0, q[1] / l0, q[2] / l0);  // index space of the shifted frame
+      }
+      for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
+      const openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(1.0);
+      auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xf, pts, tris, 3.0f);
+      bytes = std::max(bytes, double(ls->memUsage()));
+      m = interior(*ls);
+      break;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+  const auto t0 = std::chrono::steady_clock::now();
+  const double l0 = d.l0;
+  double bytes = 0;
+
+  // per role: union of the added bodies minus the subtracted ones, in order
+  Mask::Ptr roles[3] = {Mask::create(false), Mask::create(false), Mask::create(false)};
+  for (const Body& b : d.bodies) {
+    Mask::Ptr m = body_mask(b, l0, bytes);
+    Mask& target = *roles[static_cast<int>(b.role)];
+    if (b.op == Op::add) target.tree().topologyUnion(m->tree());
+    else target.tree().topologyDifference(m->tree());
+  }
+  Mask::Ptr design = roles[0], nondesign = roles[1], voids = roles[2];
+  design->tree().topologyDifference(voids->tree());
+  design->tree().topologyDifference(nondesign->tree());
+  for (auto& r : roles) bytes += double(r->memUsage());
+
+  // collect voxels in lattice order
+  struct Item {
+    openvdb::Coord c;
+    std::uint8_t role;
+  };
+  std::vector<Item> items;
+  for (int r = 0; r < 2; ++r) {
+    Mask& g = *roles[r];
+    g.tree().voxelizeActiveTiles();
+    for (auto it = g.cbeginValueOn(); it; ++it) items.push_back({it.getCoord(), std::uint8_t(r)});
+  }
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    if (a.c.x() != b.c.x()) return a.c.x() < b.c.x();
+    if (a.c.y() != b.c.y()) return a.c.y() < b.c.y();
+    return a.c.z() < b.c.z();
+  });
+  if (items.empty()) throw InputError("/bodies", "the domain contains no particle (empty domain)");
+
+  ParticleSet ps;
+  ps.l0 = l0;
+  const int n = static_cast<int>(items.size());
+  ps.x.resize(3, n);
+  ps.ijk.resize(n);
+  ps.role.resize(n);
+  ps.fixed.assign(n, 0);
+  for (int i = 0; i < n; ++i) {
+    ps.ijk[i] = Eigen::Vector3i(items[i].c.x(), items[i].c.y(), items[i].c.z());
+    ps.x.col(i) = (ps.ijk[i].cast<double>() + Eigen::Vector3d::Constant(0.5)) * l0;
+    ps.role[i] = items[i].role;
+  }
+
+  // supports and loads by region
+  auto select = [&](const SelectBox& s) {
+    std::vector<int> sel;
+    const double tol = 1e-9 * l0;
+    for (int i = 0; i < n; ++i)
+      if ((ps.x.col(i).array() > s.lo.array() - tol).all() &&
+          (ps.x.col(i).array() < s.hi.array() + tol).all())
+        sel.push_back(i);
+    return sel;
+  };
+  for (const Support& s : d.supports) {
+    const std::vector<int> sel = select(s.region);
+    if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
+    for (int i : sel) ps.fixed[i] |= s.fix;
+  }
+  for (const LoadCase& lc : d.load_cases) {
+    Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, n);
+    for (const Load& l : lc.loads) {
+      const std::vector<int> sel = select(l.region);
+      if (sel.empty()) throw InputError(l.path + "/region", "selects no particle");
+      for (int i : sel) f.col(i) += l.force / double(sel.size());
+    }
+    if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * 9.81;
+    ps.loads.push_back(std::move(f));
+  }
+
+  if (stats) {
+    stats->design = std::count(ps.role.begin(), ps.role.end(), 0);
+    stats->non_design = n - stats->design;
+    stats->void_voxels = static_cast<long>(voids->activeVoxelCount());
+    stats->lo = ps.x.rowwise().minCoeff().array() - 0.5 * l0;
+    stats->hi = ps.x.rowwise().maxCoeff().array() + 0.5 * l0;
+    stats->volume = n * l0 * l0 * l0;
+    stats->grid_bytes = bytes;
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return ps;
+}
+
+}  // namespace hmps::geometry

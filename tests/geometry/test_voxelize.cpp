@@ -1,0 +1,204 @@
+// Voxelisation of design domains: exact counts, volumes against analytic values, STL input.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "geometry/stl.hpp"
+#include "geometry/voxelize.hpp"
+#include "solver/json_reader.hpp"
+
+using namespace hmps::geometry;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir() {
+  static const fs::path dir = [] {
+    fs::path p = fs::temp_directory_path() / ("hmps-geometry-test-" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return dir;
+}
+
+json domain(double l0, json bodies) {
+  return {{"units", "m"},
+          {"l0", l0},
+          {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
+          {"bodies", bodies}};
+}
+
+ParticleSet run(const json& d, const std::string& name, VoxelizeStats* st = nullptr) {
+  const fs::path f = temp_dir() / (name + ".json");
+  std::ofstream(f) << d.dump(2);
+  return voxelize(load_domain(f), st);
+}
+
+std::string error_of(const json& d, const std::string& name) {
+  try {
+    run(d, name);
+  } catch (const hmps::solver::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TriangleMesh cube_mesh(double a) {
+  TriangleMesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(a * (i & 1), a * (i >> 1 & 1), a * (i >> 2 & 1));
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : q) {
+    m.triangles.push_back({f[0], f[1], f[2]});
+    m.triangles.push_back({f[0], f[2], f[3]});
+  }
+  return m;
+}
+
+TriangleMesh torus_mesh(double R, double r, int nu, int nv, const Eigen::Vector3d& c) {
+  TriangleMesh m;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      m.vertices.push_back(c + Eigen::Vector3d((R + r * std::cos(v)) * std::cos(u),
+                                               (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)));
+    }
+  auto id = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return m;
+}
+
+void write_ascii_stl(const fs::path& f, const TriangleMesh& m) {
+  std::ofstream out(f);
+  out.precision(17);
+  out << "solid t\n";
+  for (const auto& t : m.triangles) {
+    out << "facet normal 0 0 0\nouter loop\n";
+    for (int k = 0; k < 3; ++k)
+      out << "vertex " << m.vertices[t[k]][0] << " " << m.vertices[t[k]][1] << " "
+          << m.vertices[t[k]][2] << "\n";
+    out << "endloop\nendfacet\n";
+  }
+  out << "endsolid t\n";
+}
+
+}  // namespace
+
+TEST_CASE("a box gives the exact particle count", "[geometry]") {
+  const ParticleSet ps =
+      run(domain(0.01, {{{"box", {{"min", {0, 0, 0}}, {"max", {0.1, 0.05, 0.03}}}}}}), "box");
+  REQUIRE(ps.size() == 10 * 5 * 3);
+  // an unaligned box: centres strictly inside
+  const ParticleSet q =
+      run(domain(0.01, {{{"box", {{"min", {0.003, 0, 0}}, {"max", {0.052, 0.01, 0.01}}}}}}), "box2");
+  REQUIRE(q.size() == 5);  // centres 0.005 .. 0.045
+}
+
+TEST_CASE("sphere and cylinder volumes within 1 % at diameter 20 l0", "[geometry]") {
+  const double l0 = 0.01, r = 0.1;
+  const ParticleSet s = run(
+      domain(l0, {{{"sphere", {{"center", {0.013, -0.02, 0.5}}, {"radius", r}}}}}), "sphere");
+  const double vs = s.size() * l0 * l0 * l0, es = 4.0 / 3 * M_PI * r * r * r;
+  INFO("sphere " << vs << " vs " << es);
+  REQUIRE(std::abs(vs / es - 1) < 0.01);
+  // caps on cell faces for the axis-aligned one (the cap error l0/L is not a diameter effect)
+  for (const json& axis : {json{0.001, 0.002, 0.403}, json{0.501, 0.302, 0.253}}) {
+    const ParticleSet c = run(
+        domain(l0, {{{"cylinder", {{"p0", {0.001, 0.002, 0.003}}, {"p1", axis}, {"radius", r}}}}}),
+        "cylinder");
+    const double len = (Eigen::Vector3d(axis[0].get<double>(), axis[1].get<double>(),
+                                         axis[2].get<double>()) -
+                        Eigen::Vector3d(0.001, 0.002, 0.003))
+                           .norm();
+    const double vc = c.size() * l0 * l0 * l0, ec = M_PI * r * r * len;
+    INFO("cylinder to " << axis.dump() << ": " << vc << " vs " << ec);
+    REQUIRE(std::abs(vc / ec - 1) < 0.01);
+  }
+}
+
+TEST_CASE("STL cube (binary) and torus (ASCII) voxelise to their volumes", "[geometry]") {
+  const double l0 = 0.01;
+  write_stl_binary((temp_dir() / "cube.stl").string(), cube_mesh(0.2));
+  const ParticleSet c = run(domain(l0, {{{"stl", "cube.stl"}}}), "stlcube");
+  REQUIRE(c.size() == 20 * 20 * 20);
+  const TriangleMesh torus = torus_mesh(0.3, 0.1, 128, 64, Eigen::Vector3d(0.001, 0.002, 0.003));
+  REQUIRE(open_or_inconsistent_edges(torus) == 0);
+  write_ascii_stl(temp_dir() / "torus.stl", torus);
+  const ParticleSet t = run(domain(l0, {{{"stl", "torus.stl"}}}), "stltorus");
+  const double vt = t.size() * l0 * l0 * l0, mesh = signed_volume(torus);
+  INFO("torus " << vt << " vs mesh " << mesh << " vs analytic " << 2 * M_PI * M_PI * 0.3 * 0.01);
+  REQUIRE(std::abs(vt / mesh - 1) < 0.01);
+}
+
+TEST_CASE("an STL that is not closed is rejected with its path", "[geometry]") {
+  TriangleMesh m = cube_mesh(0.1);
+  m.triangles.pop_back();
+  write_stl_binary((temp_dir() / "open.stl").string(), m);
+  REQUIRE_THAT(error_of(domain(0.01, {{{"stl", "open.stl"}}}), "open"),
+               Catch::StartsWith("/bodies/0/stl: the mesh in") && Catch::Contains("not closed"));
+  REQUIRE_THAT(error_of(domain(0.01, {{{"stl", "missing.stl"}}}), "missing"),
+               Catch::StartsWith("/bodies/0/stl: cannot read STL file"));
+}
+
+TEST_CASE("roles: void is never solid, non-design always", "[geometry]") {
+  const double l0 = 0.01;
+  json bodies = {
+      {{"name", "block"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.4, 0.1, 0.2}}}}},
+      {{"name", "passage"}, {"role", "void"},
+       {"cylinder", {{"p0", {0.2, -0.1, 0}}, {"p1", {0.2, 0.2, 0}}, {"radius", 0.1}}}},
+      {{"name", "deck"}, {"role", "non-design"},
+       {"box", {{"min", {0, 0, 0.15}}, {"max", {0.4, 0.1, 0.2}}}}},
+      {{"name", "hole"}, {"op", "subtract"},
+       {"box", {{"min", {0, 0, 0}}, {"max", {0.05, 0.1, 0.05}}}}}};
+  VoxelizeStats st;
+  const ParticleSet ps = run(domain(l0, bodies), "roles", &st);
+  REQUIRE(st.non_design == 40 * 10 * 5);
+  for (int i = 0; i < ps.size(); ++i) {
+    const Eigen::Vector3d x = ps.x.col(i);
+    const double radial = std::hypot(x[0] - 0.2, x[2]);
+    if (ps.role[i] == 0) {
+      REQUIRE(radial >= 0.1 - 1e-12);                        // not in the passage
+      REQUIRE_FALSE((x[0] < 0.05 && x[2] < 0.05));           // not in the subtracted hole
+    }
+    if (x[2] > 0.15) REQUIRE(ps.role[i] == 1);               // the deck stays
+  }
+  REQUIRE(st.design > 0);
+}
+
+TEST_CASE("voxelisation is exactly reproducible and unit-independent", "[geometry]") {
+  json d = domain(0.01, {{{"sphere", {{"center", {0, 0, 0}}, {"radius", 0.08}}}},
+                         {{"cylinder", {{"p0", {0, 0, 0}}, {"p1", {0.2, 0.1, 0}}, {"radius", 0.03}}}}});
+  const ParticleSet a = run(d, "rep1"), b = run(d, "rep2");
+  REQUIRE(a.size() == b.size());
+  REQUIRE((a.x - b.x).cwiseAbs().maxCoeff() == 0.0);
+  json mm = d;
+  mm["units"] = "mm";
+  mm["l0"] = 10;
+  mm["bodies"][0]["sphere"] = {{"center", {0, 0, 0}}, {"radius", 80}};
+  mm["bodies"][1]["cylinder"] = {{"p0", {0, 0, 0}}, {"p1", {200, 100, 0}}, {"radius", 30}};
+  const ParticleSet c = run(mm, "mm");
+  REQUIRE(c.size() == a.size());
+  REQUIRE((c.x - a.x).cwiseAbs().maxCoeff() < 1e-12);
+}
+
+TEST_CASE("supports and loads that select nothing are errors", "[geometry]") {
+  json d = domain(0.01, {{{"box", {{"min", {0, 0, 0}}, {"max", {0.1, 0.1, 0.1}}}}}});
+  d["supports"] = {{{"region", {{"box", {{"min", {1, 1, 1}}, {"max", {2, 2, 2}}}}}}, {"fix", {"x"}}}};
+  REQUIRE_THAT(error_of(d, "sup"), Catch::StartsWith("/supports/0/region: selects no particle"));
+  d.erase("supports");
+  d["load_cases"] = {{{"name", "wind"},
+                      {"loads", {{{"region", {{"box", {{"min", {1, 1, 1}}, {"max", {2, 2, 2}}}}}},
+                                  {"force", {1, 0, 0}}}}}}};
+  REQUIRE_THAT(error_of(d, "load"), Catch::StartsWith("/load_cases/0/loads/0/region: selects no"));
+  d = domain(0.01, {{{"sphere", {{"center", {0, 0, 0}}, {"radius", 0.001}}}}});
+  REQUIRE_THAT(error_of(d, "empty"), Catch::Contains("empty domain"));
+  d = domain(0.01, {{{"cone", 1}}});
+  REQUIRE_THAT(error_of(d, "cone"), Catch::StartsWith("/bodies/0: expected exactly one shape"));
+}
