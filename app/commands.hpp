@@ -33,6 +33,17 @@ struct VoxelizeArgs {
 };
 int run_voxelize(const VoxelizeArgs& args);
 
+/// `hmps mesh RESULT --out form.stl`.
+struct MeshArgs {
+  std::string result;      ///< particle VTU or result folder
+  std::string out;         ///< STL file
+  bool ascii = false;      ///< ASCII instead of binary STL
+  std::string units = "m"; ///< "m" or "mm" for the STL coordinates
+  int smoothing = 0;       ///< level-set smoothing steps
+  double l0 = 0;           ///< spacing [m]; 0: inferred from the particles
+};
+int run_mesh(const MeshArgs& args);
+
 /// `hmps bench kernel [--json FILE]`.
 struct BenchArgs {
   std::string json_file;

@@ -34,6 +34,15 @@ int main(int argc, char** argv) {
   voxelize->add_option("domain", vx.domain_file, "design-domain JSON")->required();
   voxelize->add_option("--out", vx.out_dir, "output folder (created)")->required();
 
+  hmps::app::MeshArgs me;
+  CLI::App* mesh = app.add_subcommand("mesh", "watertight STL surface of a particle set");
+  mesh->add_option("result", me.result, "particle VTU or result folder")->required();
+  mesh->add_option("--out", me.out, "STL file")->required();
+  mesh->add_flag("--ascii", me.ascii, "ASCII STL (default binary)");
+  mesh->add_option("--units", me.units, "STL units")->check(CLI::IsMember({"m", "mm"}));
+  mesh->add_option("--smooth", me.smoothing, "level-set smoothing steps");
+  mesh->add_option("--l0", me.l0, "particle spacing [m] (default: inferred)");
+
   hmps::app::BenchArgs be;
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
   CLI::App* kernel = bench->add_subcommand("kernel", "ns per neighbour entry per step");
@@ -50,6 +59,7 @@ int main(int argc, char** argv) {
   if (*analyze) return hmps::app::run_analyze(an);
   if (*verify) return hmps::app::run_verify(ve);
   if (*voxelize) return hmps::app::run_voxelize(vx);
+  if (*mesh) return hmps::app::run_mesh(me);
   if (*kernel) return hmps::app::run_bench_kernel(be);
   return 2;
 }

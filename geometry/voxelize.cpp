@@ -4,6 +4,8 @@
 #include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/TopologyToLevelSet.h>
+#include <openvdb/tools/VolumeToMesh.h>
 
 #include <algorithm>
 #include <chrono>
@@ -12,6 +14,7 @@
 
 #include "solver/json_reader.hpp"
 #include "stl.hpp"
+#include "surface.hpp"
 
 namespace hmps::geometry {
 
@@ -199,6 +202,45 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return ps;
+}
+
+}  // namespace hmps::geometry
+
+// ---- surface extraction (kept here: this is the OpenVDB translation unit) ----
+
+namespace hmps::geometry {
+
+TriangleMesh extract_surface(const Eigen::Matrix3Xd& x, double l0, const SurfaceOptions& o) {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+  // occupancy mask in the lattice frame: voxel ijk has its centre at (ijk + ½) l0
+  openvdb::BoolGrid::Ptr mask = openvdb::BoolGrid::create(false);
+  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(l0);
+  xf->postTranslate(openvdb::Vec3d(0.5 * l0));
+  mask->setTransform(xf);
+  auto acc = mask->getAccessor();
+  for (int i = 0; i < x.cols(); ++i) {
+    const Eigen::Vector3d q = x.col(i) / l0 - Eigen::Vector3d::Constant(0.5);
+    acc.setValueOn(openvdb::Coord(int(std::lround(q[0])), int(std::lround(q[1])),
+                                  int(std::lround(q[2]))),
+                   true);
+  }
+  openvdb::FloatGrid::Ptr ls =
+      openvdb::tools::topologyToLevelSet(*mask, 3, o.closing_steps, 0, o.smoothing_steps);
+  ls->setTransform(xf->copy());
+  std::vector<openvdb::Vec3s> pts;
+  std::vector<openvdb::Vec3I> tris;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*ls, pts, tris, quads, 0.0, 0.0);
+  TriangleMesh m;
+  for (const auto& p : pts) m.vertices.emplace_back(p[0], p[1], p[2]);
+  // OpenVDB's polygons wind the other way round from counter-clockwise-outward
+  for (const auto& t : tris) m.triangles.push_back({int(t[0]), int(t[2]), int(t[1])});
+  for (const auto& q : quads) {
+    m.triangles.push_back({int(q[0]), int(q[2]), int(q[1])});
+    m.triangles.push_back({int(q[0]), int(q[3]), int(q[2])});
+  }
+  return m;
 }
 
 }  // namespace hmps::geometry

@@ -2,7 +2,7 @@
 # Idempotent set-up: installs the Debian packages hmps needs, only those that are missing.
 # Called by `make demo`, `make test` and `make bench`; safe to run any number of times.
 set -euo pipefail
-packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libopenvdb-dev
+packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libopenvdb-dev libcgal-dev
           libboost-iostreams-dev)
 missing=()
 for p in "${packages[@]}"; do

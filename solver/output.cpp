@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -178,6 +179,58 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
   }
   os << "</svg>\n";
   return os.str();
+}
+
+}  // namespace hmps::solver
+
+namespace hmps::solver {
+
+namespace {
+// the value of attribute `key` in `tag`
+std::string attribute(const std::string& tag, const std::string& key) {
+  const std::string k = key + "=\"";
+  const size_t a = tag.find(k);
+  if (a == std::string::npos) return "";
+  const size_t b = tag.find('"', a + k.size());
+  return tag.substr(a + k.size(), b - a - k.size());
+}
+}  // namespace
+
+VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + file.string());
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t blob_at = data.find("<AppendedData encoding=\"raw\">");
+  const size_t piece = data.find("<Piece ");
+  if (blob_at == std::string::npos || piece == std::string::npos)
+    throw std::runtime_error(file.string() + " is not a raw-appended VTU written by hmps");
+  const size_t start = data.find('_', blob_at) + 1;
+  const long n = std::stol(attribute(data.substr(piece, 200), "NumberOfPoints"));
+  auto read_block = [&](size_t offset, long comps) {
+    std::uint64_t bytes = 0;
+    if (start + offset + 8 > data.size()) throw std::runtime_error(file.string() + " is truncated");
+    std::memcpy(&bytes, data.data() + start + offset, 8);
+    if (bytes != std::uint64_t(n * comps * 8) || start + offset + 8 + bytes > data.size())
+      throw std::runtime_error(file.string() + " has an unexpected array size");
+    Eigen::MatrixXd m(comps, n);
+    std::memcpy(m.data(), data.data() + start + offset + 8, bytes);
+    return m;
+  };
+  VtuPoints out;
+  const size_t pts = data.find("<Points>");
+  const size_t pa = data.find("<DataArray", pts);
+  const std::string ptag = data.substr(pa, data.find('>', pa) - pa);
+  out.points = read_block(std::stoul(attribute(ptag, "offset")), 3);
+  if (!array_name.empty()) {
+    const size_t a = data.find("Name=\"" + array_name + "\"");
+    if (a != std::string::npos && a < blob_at) {
+      const size_t t0 = data.rfind("<DataArray", a);
+      const std::string tag = data.substr(t0, data.find('>', t0) - t0);
+      const long comps = std::stol(attribute(tag, "NumberOfComponents"));
+      out.array = read_block(std::stoul(attribute(tag, "offset")), comps);
+    }
+  }
+  return out;
 }
 
 }  // namespace hmps::solver

@@ -44,3 +44,17 @@ struct PlotOptions {
 std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
 }  // namespace hmps::solver
+
+namespace hmps::solver {
+
+/// Points [m] and one optional point array of a VTU written by vtu_points (raw appended data).
+struct VtuPoints {
+  Eigen::Matrix3Xd points;  ///< 3×n
+  Eigen::MatrixXd array;    ///< components×n of the requested array (empty when absent)
+};
+
+/// Reads the points (and the array named `array_name`, if present) of a VTU file written by
+/// vtu_points. Throws std::runtime_error for other layouts.
+VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name = "");
+
+}  // namespace hmps::solver

@@ -1,5 +1,6 @@
 add_executable(hmps_tests
   main.cpp
+  geometry/test_surface.cpp
   geometry/test_voxelize.cpp
   solver/test_case_input.cpp
   solver/test_dynamics.cpp

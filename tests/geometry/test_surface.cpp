@@ -1,0 +1,81 @@
+// Surface extraction: closed, manifold, outward, self-intersection free; shells, genus, volume.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "geometry/surface.hpp"
+#include "solver/lattice.hpp"
+
+using namespace hmps;
+
+namespace {
+
+geometry::MeshReport mesh_of(const Eigen::Matrix3Xd& x, double l0) {
+  geometry::TriangleMesh m = geometry::extract_surface(x, l0, geometry::SurfaceOptions{});
+  return geometry::check_and_orient(m);
+}
+
+}  // namespace
+
+TEST_CASE("a block gives one closed outward shell of genus 0 near the particle volume",
+          "[surface]") {
+  const double l0 = 0.01;
+  const Eigen::Matrix3Xd x = solver::fill_boxes(
+      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.3, 0.1, 0.2)}}, l0);
+  const geometry::MeshReport r = mesh_of(x, l0);
+  REQUIRE(r.ok());
+  REQUIRE(r.shells == 1);
+  REQUIRE(r.genus == 0);
+  const double vp = x.cols() * l0 * l0 * l0;
+  INFO("mesh volume " << r.volume << " vs particles " << vp);
+  // the isosurface of the occupancy level set bevels edges and corners: a loss of about
+  // (edge length) x l0² / 2 relative to the cubes; 1.5 % here
+  REQUIRE(std::abs(r.volume / vp - 1) < 0.03);
+}
+
+TEST_CASE("a frame has genus 1; two blocks are two shells", "[surface]") {
+  const double l0 = 0.01;
+  // a square ring: outer 0.2 x 0.2, hole 0.1 x 0.1, thickness 0.05
+  std::vector<solver::Box> ring{
+      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.2, 0.05, 0.05)},
+      {Eigen::Vector3d(0, 0.15, 0), Eigen::Vector3d(0.2, 0.2, 0.05)},
+      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.2, 0.05)},
+      {Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.2, 0.2, 0.05)}};
+  const geometry::MeshReport r = mesh_of(solver::fill_boxes(ring, l0), l0);
+  REQUIRE(r.ok());
+  REQUIRE(r.shells == 1);
+  REQUIRE(r.genus == 1);
+  const geometry::MeshReport two = mesh_of(
+      solver::fill_boxes({{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.05, 0.05)},
+                          {Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.15, 0.05, 0.05)}},
+                         l0),
+      l0);
+  REQUIRE(two.ok());
+  REQUIRE(two.shells == 2);
+  REQUIRE(two.genus == 0);
+}
+
+#include <filesystem>
+
+#include "geometry/voxelize.hpp"
+
+TEST_CASE("every bundled design domain voxelises and meshes with all checks passing",
+          "[surface][cases]") {
+  namespace fs = std::filesystem;
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(std::string(HMPS_CASES_DIR) + "/domains")) {
+    if (e.path().extension() != ".json") continue;
+    ++count;
+    geometry::VoxelizeStats st;
+    const geometry::ParticleSet ps = geometry::voxelize(geometry::load_domain(e.path()), &st);
+    geometry::TriangleMesh m =
+        geometry::extract_surface(ps.x, ps.l0, geometry::SurfaceOptions{});
+    const geometry::MeshReport r = geometry::check_and_orient(m);
+    INFO(e.path().filename() << ": " << ps.size() << " particles, mesh volume " << r.volume
+                             << " vs " << st.volume);
+    REQUIRE(ps.size() > 1000);
+    REQUIRE(r.ok());
+    REQUIRE(r.shells == 1);
+    REQUIRE(std::abs(r.volume / st.volume - 1) < 0.03);
+  }
+  REQUIRE(count >= 4);
+}
