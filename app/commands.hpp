@@ -51,6 +51,9 @@ struct BenchArgs {
 };
 int run_bench_kernel(const BenchArgs& args);
 
+/// `hmps bench voxelize [--json FILE]`.
+int run_bench_voxelize(const BenchArgs& args);
+
 /// Creates `dir` (and parents) and checks that a file can be written there; returns an error
 /// message or "" when it is writable.
 std::string prepare_output_dir(const std::string& dir);

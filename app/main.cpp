@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
   CLI::App* kernel = bench->add_subcommand("kernel", "ns per neighbour entry per step");
   kernel->add_option("--json", be.json_file, "write the rows as a JSON array");
   kernel->add_option("--repeats", be.repeats, "repeats per configuration (median)");
+  CLI::App* vbench = bench->add_subcommand("voxelize", "voxeliser particles/s and memory");
+  vbench->add_option("--json", be.json_file, "write the rows as a JSON array");
+  vbench->add_option("--repeats", be.repeats, "repeats per configuration (median)");
   bench->require_subcommand(1);
 
   try {
@@ -61,5 +64,6 @@ int main(int argc, char** argv) {
   if (*voxelize) return hmps::app::run_voxelize(vx);
   if (*mesh) return hmps::app::run_mesh(me);
   if (*kernel) return hmps::app::run_bench_kernel(be);
+  if (*vbench) return hmps::app::run_bench_voxelize(be);
   return 2;
 }
