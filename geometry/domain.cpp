@@ -1,5 +1,6 @@
 #include "domain.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "solver/json_reader.hpp"
@@ -12,17 +13,62 @@ using solver::ObjectReader;
 
 namespace {
 
-SelectBox read_box(const json& v, const std::string& path, double scale) {
+int read_axis(const std::string& a, const std::string& path) {
+  if (a == "x") return 0;
+  if (a == "y") return 1;
+  if (a == "z") return 2;
+  throw InputError(path, "expected \"x\", \"y\" or \"z\"");
+}
+
+// a region: {"box": {min, max}}, {"point": [..]}, {"plane": {axis, at}} or
+// {"face": {body, side}} (side "-x", "+x", ...; the body must be an earlier box body)
+SelectBox read_region(const json& v, const std::string& path, double scale,
+                      const std::vector<Body>& bodies) {
   ObjectReader r(v, path);
-  if (!r.has("box")) throw InputError(path + "/box", "missing required object");
-  ObjectReader b(*r.get("box"), path + "/box");
   SelectBox s;
-  s.lo = b.vector3("min") * scale;
-  s.hi = b.vector3("max") * scale;
-  b.finish();
+  int kinds = 0;
+  if (const json* b = r.get("box")) {
+    ++kinds;
+    ObjectReader q(*b, path + "/box");
+    s.kind = SelectBox::Kind::box;
+    s.lo = q.vector3("min") * scale;
+    s.hi = q.vector3("max") * scale;
+    q.finish();
+    if ((s.hi.array() <= s.lo.array()).any())
+      throw InputError(path + "/box", "max must exceed min in every component");
+  }
+  if (r.has("point")) {
+    ++kinds;
+    s.kind = SelectBox::Kind::point;
+    s.point = r.vector3("point") * scale;
+  }
+  if (const json* p = r.get("plane")) {
+    ++kinds;
+    ObjectReader q(*p, path + "/plane");
+    s.kind = SelectBox::Kind::plane;
+    s.axis = read_axis(q.string("axis", ""), path + "/plane/axis");
+    s.at = q.number("at") * scale;
+    q.finish();
+  }
+  if (const json* f = r.get("face")) {
+    ++kinds;
+    ObjectReader q(*f, path + "/face");
+    s.kind = SelectBox::Kind::face;
+    const std::string name = q.string("body", "");
+    const std::string side = q.string("side", "", {"-x", "+x", "-y", "+y", "-z", "+z"});
+    q.finish();
+    auto it = std::find_if(bodies.begin(), bodies.end(), [&](const Body& b) { return b.name == name; });
+    if (it == bodies.end()) throw InputError(path + "/face/body", "no body named \"" + name + "\"");
+    if (it->shape != Shape::box)
+      throw InputError(path + "/face/body", "faces are defined for box bodies only");
+    s.axis = read_axis(side.substr(1), path + "/face/side");
+    s.side = side[0] == '-' ? -1 : 1;
+    s.lo = it->lo;
+    s.hi = it->hi;
+  }
+  if (kinds != 1)
+    throw InputError(path, "expected exactly one of \"box\", \"point\", \"plane\", \"face\"");
   r.finish();
-  if ((s.hi.array() <= s.lo.array()).any())
-    throw InputError(path + "/box", "max must exceed min in every component");
   return s;
 }
 
@@ -133,7 +179,7 @@ Domain load_domain(const std::filesystem::path& file) {
       sp.name = r.string("name", "support" + std::to_string(k));
       const json* reg = r.get("region");
       if (!reg) throw InputError(p + "/region", "missing required object");
-      sp.region = read_box(*reg, p + "/region", s);
+      sp.region = read_region(*reg, p + "/region", s, d.bodies);
       const json* fix = r.get("fix");
       if (!fix) throw InputError(p + "/fix", "missing required array");
       sp.fix = read_fix(*fix, p + "/fix");
@@ -164,7 +210,7 @@ Domain load_domain(const std::filesystem::path& file) {
           l.path = lp;
           const json* reg = lr.get("region");
           if (!reg) throw InputError(lp + "/region", "missing required object");
-          l.region = read_box(*reg, lp + "/region", s);
+          l.region = read_region(*reg, lp + "/region", s, d.bodies);
           l.force = lr.vector3("force");
           lr.finish();
           lc.loads.push_back(l);

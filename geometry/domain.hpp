@@ -39,9 +39,20 @@ struct Body {
   std::string path;                      ///< JSON pointer, for messages
 };
 
-/// An axis-aligned selection box [m].
+/// Where supports and loads act, chosen by geometry.
 struct SelectBox {
-  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  enum class Kind {
+    box,    ///< particles strictly inside [lo, hi]
+    point,  ///< the particle nearest to `point` (within l0)
+    plane,  ///< particles whose centre lies within l0/2 of the plane x_axis = `at`
+    face,   ///< the particle layer just inside one face of a box body
+  };
+  Kind kind = Kind::box;
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  ///< box [m]
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();                           ///< point [m]
+  int axis = 0;     ///< plane, face: 0 x, 1 y, 2 z
+  double at = 0;    ///< plane: coordinate [m]
+  int side = 1;     ///< face: −1 for the min face, +1 for the max face
 };
 
 /// Fixed components on the particles inside a box.

@@ -169,10 +169,39 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
   auto select = [&](const SelectBox& s) {
     std::vector<int> sel;
     const double tol = 1e-9 * l0;
-    for (int i = 0; i < n; ++i)
-      if ((ps.x.col(i).array() > s.lo.array() - tol).all() &&
-          (ps.x.col(i).array() < s.hi.array() + tol).all())
-        sel.push_back(i);
+    switch (s.kind) {
+      case SelectBox::Kind::box:
+        for (int i = 0; i < n; ++i)
+          if ((ps.x.col(i).array() > s.lo.array() - tol).all() &&
+              (ps.x.col(i).array() < s.hi.array() + tol).all())
+            sel.push_back(i);
+        break;
+      case SelectBox::Kind::point: {
+        int best = -1;
+        double bd = l0 * l0 * (1 + 1e-9);
+        for (int i = 0; i < n; ++i) {
+          const double d2 = (ps.x.col(i) - s.point).squaredNorm();
+          if (d2 <= bd) bd = d2, best = i;
+        }
+        if (best >= 0) sel.push_back(best);
+        break;
+      }
+      case SelectBox::Kind::plane:
+        for (int i = 0; i < n; ++i)
+          if (std::abs(ps.x(s.axis, i) - s.at) <= 0.5 * l0 + tol) sel.push_back(i);
+        break;
+      case SelectBox::Kind::face: {
+        // the first layer of centres inside the face, within the face's rectangle
+        const double plane = s.side < 0 ? s.lo[s.axis] + 0.5 * l0 : s.hi[s.axis] - 0.5 * l0;
+        for (int i = 0; i < n; ++i) {
+          bool in = std::abs(ps.x(s.axis, i) - plane) <= 0.5 * l0 + tol;
+          for (int a = 0; a < 3 && in; ++a)
+            if (a != s.axis) in = ps.x(a, i) > s.lo[a] - tol && ps.x(a, i) < s.hi[a] + tol;
+          if (in) sel.push_back(i);
+        }
+        break;
+      }
+    }
     return sel;
   };
   for (const Support& s : d.supports) {

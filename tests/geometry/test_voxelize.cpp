@@ -202,3 +202,29 @@ TEST_CASE("supports and loads that select nothing are errors", "[geometry]") {
   d = domain(0.01, {{{"cone", 1}}});
   REQUIRE_THAT(error_of(d, "cone"), Catch::StartsWith("/bodies/0: expected exactly one shape"));
 }
+
+TEST_CASE("supports and loads by point, plane and body face", "[geometry]") {
+  json d = domain(0.01, {{{"name", "beam"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.2, 0.05, 0.03}}}}}});
+  d["supports"] = {{{"region", {{"face", {{"body", "beam"}, {"side", "-x"}}}}}, {"fix", {"x", "y", "z"}}},
+                   {{"region", {{"plane", {{"axis", "z"}, {"at", 0.0}}}}}, {"fix", {"z"}}}};
+  d["load_cases"] = {{{"name", "tip"},
+                      {"loads", {{{"region", {{"point", {0.2, 0.025, 0.03}}}}, {"force", {0, 0, -5}}}}}}};
+  const ParticleSet ps = run(d, "regions");
+  int face = 0, plane = 0, loaded = 0;
+  for (int i = 0; i < ps.size(); ++i) {
+    if (ps.fixed[i] == 7) {
+      ++face;
+      REQUIRE(ps.x(0, i) == Approx(0.005));
+    }
+    if (ps.fixed[i] & 4) plane += ps.x(2, i) < 0.01 ? 1 : 0;
+    if (ps.loads[0].col(i).norm() > 0) {
+      ++loaded;
+      REQUIRE(ps.loads[0](2, i) == Approx(-5));
+    }
+  }
+  REQUIRE(face == 5 * 3);     // the x = 0 face layer
+  REQUIRE(plane == 20 * 5);   // the bottom layer (centres at z = 0.005)
+  REQUIRE(loaded == 1);       // a point load on one particle
+  d["supports"][0]["region"] = {{"face", {{"body", "nope"}, {"side", "-x"}}}};
+  REQUIRE_THAT(error_of(d, "noface"), Catch::StartsWith("/supports/0/region/face/body: no body"));
+}
