@@ -38,7 +38,7 @@ struct MeshArgs {
   std::string result;      ///< particle VTU or result folder
   std::string out;         ///< STL file
   bool ascii = false;      ///< ASCII instead of binary STL
-  std::string units = "m"; ///< "m" or "mm" for the STL coordinates
+  std::string units;       ///< "m" or "mm" for the STL; "": the result's summary.json, else m
   int smoothing = 0;       ///< level-set smoothing steps
   double l0 = 0;           ///< spacing [m]; 0: inferred from the particles
 };

@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
   mesh->add_option("result", me.result, "particle VTU or result folder")->required();
   mesh->add_option("--out", me.out, "STL file")->required();
   mesh->add_flag("--ascii", me.ascii, "ASCII STL (default binary)");
-  mesh->add_option("--units", me.units, "STL units")->check(CLI::IsMember({"m", "mm"}));
+  mesh->add_option("--units", me.units, "STL units (default: the domain's, else m)")
+      ->check(CLI::IsMember({"m", "mm"}));
   mesh->add_option("--smooth", me.smoothing, "level-set smoothing steps");
   mesh->add_option("--l0", me.l0, "particle spacing [m] (default: inferred)");
 

@@ -88,8 +88,14 @@ int run_mesh(const MeshArgs& a) {
     std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
     return 1;
   }
-  // STL in the requested units, written atomically
-  const double scale = a.units == "mm" ? 1e3 : 1.0;
+  // STL in the domain's units (from the result's summary.json) unless given, written atomically
+  std::string units = a.units;
+  if (units.empty() && fs::is_directory(a.result) && fs::exists(fs::path(a.result) / "summary.json")) {
+    std::ifstream sj(fs::path(a.result) / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(sj, nullptr, false);
+    if (s.is_object() && s.contains("units") && s["units"].is_string()) units = s["units"];
+  }
+  const double scale = units == "mm" ? 1e3 : 1.0;
   for (auto& v : mesh.vertices) v *= scale;
   const fs::path out(a.out);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
@@ -116,8 +122,8 @@ int run_mesh(const MeshArgs& a) {
     std::fprintf(stderr, "hmps mesh: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "hmps mesh: wrote %s (%ld triangles, %s)\n", a.out.c_str(), rep.triangles,
-               a.ascii ? "ASCII" : "binary");
+  std::fprintf(stderr, "hmps mesh: wrote %s (%ld triangles, %s, %s)\n", a.out.c_str(),
+               rep.triangles, a.ascii ? "ASCII" : "binary", units == "mm" ? "mm" : "m");
   return 0;
 }
 

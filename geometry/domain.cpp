@@ -222,6 +222,39 @@ Domain load_domain(const std::filesystem::path& file) {
       d.load_cases.push_back(lc);
     }
   }
+  if (const json* sj = root.get("symmetry")) {
+    if (!sj->is_array()) throw InputError("/symmetry", "expected an array");
+    for (size_t k = 0; k < sj->size(); ++k) {
+      const std::string p = "/symmetry/" + std::to_string(k);
+      ObjectReader r((*sj)[k], p);
+      SymmetryPlane sp;
+      sp.path = p;
+      sp.axis = read_axis(r.string("axis", ""), p + "/axis");
+      sp.at = r.number("at") * s;
+      r.finish();
+      // the mirror of a lattice centre must be a lattice centre: at on a face or centre plane
+      const double q = 2 * sp.at / d.l0;
+      if (std::abs(q - std::round(q)) > 1e-6)
+        throw InputError(p + "/at", "must lie on a lattice plane (a multiple of l0/2)");
+      d.symmetry.push_back(sp);
+    }
+  }
+  if (const json* fj = root.get("form_finding")) {
+    ObjectReader r(*fj, "/form_finding");
+    d.form_finding.min_member_size = r.number("min_member_size", 0.0) * s;
+    if (d.form_finding.min_member_size < 0)
+      throw InputError("/form_finding/min_member_size", "must be >= 0");
+    if (const json* ko = r.get("keep_out")) {
+      if (!ko->is_array()) throw InputError("/form_finding/keep_out", "expected an array");
+      for (size_t k = 0; k < ko->size(); ++k) {
+        const std::string p = "/form_finding/keep_out/" + std::to_string(k);
+        SelectBox b = read_region((*ko)[k], p, s, d.bodies);
+        if (b.kind != SelectBox::Kind::box) throw InputError(p, "keep-out regions are boxes");
+        d.form_finding.keep_out.push_back(b);
+      }
+    }
+    r.finish();
+  }
   root.finish();
   return d;
 }

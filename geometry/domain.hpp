@@ -79,6 +79,19 @@ struct LoadCase {
   std::string path;
 };
 
+/// A mirror plane x_axis = at [m] of the domain (its geometry must be symmetric about it).
+struct SymmetryPlane {
+  int axis = 0;     ///< 0 x, 1 y, 2 z
+  double at = 0;    ///< [m], on a lattice face or centre plane
+  std::string path;
+};
+
+/// Settings that the form finder reads from the domain.
+struct FormFindingSettings {
+  double min_member_size = 0;       ///< smallest member thickness [m]; 0: no rule
+  std::vector<SelectBox> keep_out;  ///< boxes where the optimiser never adds material
+};
+
 /// A design domain with all defaults filled and lengths in metres.
 struct Domain {
   std::filesystem::path file;
@@ -89,6 +102,8 @@ struct Domain {
   std::vector<Body> bodies;
   std::vector<Support> supports;
   std::vector<LoadCase> load_cases;
+  std::vector<SymmetryPlane> symmetry;
+  FormFindingSettings form_finding;
 };
 
 /// Reads and validates a domain JSON; throws solver::InputError with the JSON path.

@@ -165,6 +165,29 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
     ps.role[i] = items[i].role;
   }
 
+  // symmetry planes: every particle needs a mirror image of the same role
+  for (const SymmetryPlane& sp : d.symmetry) {
+    std::vector<std::pair<Eigen::Vector3i, std::uint8_t>> keys(n);
+    for (int i = 0; i < n; ++i) keys[i] = {ps.ijk[i], ps.role[i]};
+    auto less = [](const std::pair<Eigen::Vector3i, std::uint8_t>& a,
+                   const std::pair<Eigen::Vector3i, std::uint8_t>& b) {
+      return std::lexicographical_compare(a.first.data(), a.first.data() + 3, b.first.data(),
+                                          b.first.data() + 3) ||
+             (a.first == b.first && a.second < b.second);
+    };
+    std::sort(keys.begin(), keys.end(), less);
+    const int m2 = static_cast<int>(std::lround(2 * sp.at / l0)) - 1;  // i' = m2 − i
+    long missing = 0;
+    for (int i = 0; i < n; ++i) {
+      auto key = keys[i];
+      key.first[sp.axis] = m2 - key.first[sp.axis];
+      if (!std::binary_search(keys.begin(), keys.end(), key, less)) ++missing;
+    }
+    if (missing > 0)
+      throw InputError(sp.path, "the particle set is not symmetric about this plane (" +
+                                    std::to_string(missing) + " particles without a mirror image)");
+  }
+
   // supports and loads by region
   auto select = [&](const SelectBox& s) {
     std::vector<int> sel;

@@ -34,7 +34,8 @@ struct VoxelizeStats {
 
 /// Voxelises the bodies (union/subtract per role; solid = non-design ∪ (design − void)), then
 /// applies supports and loads. Throws solver::InputError (with the JSON path) for an STL that is
-/// not closed, an empty particle set, or a support or load region that selects no particle.
+/// not closed, an empty particle set, a support or load region that selects no particle, or a
+/// symmetry plane about which the particle set (with its roles) is not symmetric.
 ParticleSet voxelize(const Domain& domain, VoxelizeStats* stats = nullptr);
 
 }  // namespace hmps::geometry

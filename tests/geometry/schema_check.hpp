@@ -1,7 +1,7 @@
 #pragma once
 // A minimal JSON Schema checker for the keywords docs/design-domain.schema.json uses: type,
 // enum, properties, required, additionalProperties (false), items, minItems, maxItems,
-// exclusiveMinimum, exclusiveMaximum, oneOf, $ref to "#/$defs/...". Returns the JSON pointer
+// minimum, exclusiveMinimum, exclusiveMaximum, oneOf, $ref to "#/$defs/...". Returns the JSON pointer
 // of the first violation, or "" when the instance conforms.
 #include <nlohmann/json.hpp>
 #include <string>
@@ -30,6 +30,8 @@ inline std::string schema_violation(const nlohmann::json& schema, const nlohmann
   if (v.is_number()) {
     if (schema.contains("exclusiveMinimum") && !(v.get<double>() > schema["exclusiveMinimum"].get<double>()))
       return path + " (exclusiveMinimum)";
+    if (schema.contains("minimum") && !(v.get<double>() >= schema["minimum"].get<double>()))
+      return path + " (minimum)";
     if (schema.contains("exclusiveMaximum") && !(v.get<double>() < schema["exclusiveMaximum"].get<double>()))
       return path + " (exclusiveMaximum)";
   }

@@ -228,3 +228,14 @@ TEST_CASE("supports and loads by point, plane and body face", "[geometry]") {
   d["supports"][0]["region"] = {{"face", {{"body", "nope"}, {"side", "-x"}}}};
   REQUIRE_THAT(error_of(d, "noface"), Catch::StartsWith("/supports/0/region/face/body: no body"));
 }
+
+TEST_CASE("symmetry planes are checked against the particle set", "[geometry]") {
+  json d = domain(0.01, {{{"box", {{"min", {0, 0, 0}}, {"max", {0.2, 0.05, 0.03}}}}},
+                         {{"role", "non-design"}, {"box", {{"min", {0, 0, 0.02}}, {"max", {0.2, 0.05, 0.03}}}}}});
+  d["symmetry"] = {{{"axis", "x"}, {"at", 0.1}}, {{"axis", "y"}, {"at", 0.025}}};
+  REQUIRE(error_of(d, "sym") == "");
+  d["symmetry"] = {{{"axis", "z"}, {"at", 0.015}}};  // the non-design top layer has no mirror
+  REQUIRE_THAT(error_of(d, "asym"), Catch::StartsWith("/symmetry/0: the particle set is not symmetric"));
+  d["symmetry"] = {{{"axis", "x"}, {"at", 0.1003}}};
+  REQUIRE_THAT(error_of(d, "offlattice"), Catch::StartsWith("/symmetry/0/at: must lie on a lattice plane"));
+}
