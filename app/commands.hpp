@@ -41,6 +41,7 @@ struct MeshArgs {
   std::string units;       ///< "m" or "mm" for the STL; "": the result's summary.json, else m
   int smoothing = 0;       ///< level-set smoothing steps
   double l0 = 0;           ///< spacing [m]; 0: inferred from the particles
+  double remesh = 0;       ///< isotropic remeshing target edge [m]; 0: off
 };
 int run_mesh(const MeshArgs& args);
 

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"m", "mm"}));
   mesh->add_option("--smooth", me.smoothing, "level-set smoothing steps");
   mesh->add_option("--l0", me.l0, "particle spacing [m] (default: inferred)");
+  mesh->add_option("--remesh", me.remesh, "isotropic remeshing to this edge length [m]");
 
   hmps::app::BenchArgs be;
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");

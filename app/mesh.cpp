@@ -64,10 +64,15 @@ int run_mesh(const MeshArgs& a) {
   SurfaceOptions so;
   so.smoothing_steps = a.smoothing;
   TriangleMesh mesh = extract_surface(x, l0, so);
-  const MeshReport rep = check_and_orient(mesh);
+  MeshReport rep = check_and_orient(mesh);
+  if (a.remesh > 0 && rep.ok()) {
+    isotropic_remesh(mesh, a.remesh);
+    rep = check_and_orient(mesh);  // the exported mesh is the one checked
+  }
   const double vp_vol = double(x.cols()) * l0 * l0 * l0;
   const double rel = vp_vol > 0 ? rep.volume / vp_vol - 1 : 0;
-  const bool volume_ok = std::abs(rel) <= so.volume_tolerance;
+  const double offset = rep.area > 0 ? std::abs(rep.volume - vp_vol) / (rep.area * l0) : 0;
+  const bool volume_ok = offset <= so.offset_tolerance;
   nlohmann::json r;
   r["particles"] = x.cols();
   r["l0"] = l0;
@@ -81,8 +86,10 @@ int run_mesh(const MeshArgs& a) {
   r["genus"] = rep.genus;
   r["mesh_volume"] = rep.volume;
   r["particle_volume"] = vp_vol;
+  r["area"] = rep.area;
   r["volume_error"] = rel;
-  r["volume_tolerance"] = so.volume_tolerance;
+  r["mean_offset_l0"] = offset;
+  r["offset_tolerance_l0"] = so.offset_tolerance;
   std::printf("%s\n", r.dump(2).c_str());
   if (!rep.ok() || !volume_ok) {
     std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");

@@ -6,6 +6,7 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
@@ -22,6 +23,47 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
+
+namespace {
+
+Mesh to_cgal(const TriangleMesh& tm) {
+  std::vector<Point> points;
+  std::vector<std::array<std::size_t, 3>> polys;
+  for (const auto& v : tm.vertices) points.emplace_back(v[0], v[1], v[2]);
+  for (const auto& t : tm.triangles)
+    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  Mesh mesh;
+  PMP::polygon_soup_to_polygon_mesh(points, polys, mesh);
+  return mesh;
+}
+
+TriangleMesh from_cgal(const Mesh& mesh) {
+  TriangleMesh out;
+  std::vector<int> index(mesh.number_of_vertices() + mesh.number_of_removed_vertices(), -1);
+  for (auto v : mesh.vertices()) {
+    index[v.idx()] = static_cast<int>(out.vertices.size());
+    const Point& p = mesh.point(v);
+    out.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  for (auto f : mesh.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      if (k < 3) t[k++] = index[v.idx()];
+    if (k == 3) out.triangles.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace
+
+void isotropic_remesh(TriangleMesh& tm, double target_edge, int iterations) {
+  Mesh mesh = to_cgal(tm);
+  PMP::isotropic_remeshing(faces(mesh), target_edge, mesh,
+                           CGAL::parameters::number_of_iterations(iterations));
+  mesh.collect_garbage();
+  tm = from_cgal(mesh);
+}
 
 MeshReport check_and_orient(TriangleMesh& tm) {
   MeshReport rep;
@@ -40,6 +82,7 @@ MeshReport check_and_orient(TriangleMesh& tm) {
   rep.self_intersecting = PMP::does_self_intersect(mesh);
   rep.volume = rep.closed ? PMP::volume(mesh) : 0.0;
   rep.outward = rep.closed && rep.volume > 0;
+  rep.area = PMP::area(mesh);
   auto fcc = mesh.add_property_map<Mesh::Face_index, std::size_t>("f:cc", 0).first;
   rep.shells = static_cast<long>(PMP::connected_components(mesh, fcc));
   rep.vertices = static_cast<long>(mesh.number_of_vertices());
@@ -48,22 +91,7 @@ MeshReport check_and_orient(TriangleMesh& tm) {
                    static_cast<long>(mesh.number_of_edges()) +
                    static_cast<long>(mesh.number_of_faces());
   rep.genus = (2 * rep.shells - chi) / 2;
-  // copy back the oriented mesh
-  TriangleMesh out;
-  std::vector<int> index(mesh.number_of_vertices() + mesh.number_of_removed_vertices(), -1);
-  for (auto v : mesh.vertices()) {
-    index[v.idx()] = static_cast<int>(out.vertices.size());
-    const Point& p = mesh.point(v);
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  for (auto f : mesh.faces()) {
-    std::array<int, 3> t{};
-    int k = 0;
-    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-      if (k < 3) t[k++] = index[v.idx()];
-    if (k == 3) out.triangles.push_back(t);
-  }
-  tm = std::move(out);
+  tm = from_cgal(mesh);
   return rep;
 }
 

@@ -12,11 +12,21 @@ namespace hmps::geometry {
 struct SurfaceOptions {
   int smoothing_steps = 0;  ///< level-set smoothing iterations of OpenVDB's topologyToLevelSet
   int closing_steps = 0;    ///< morphological closing steps (fill one-voxel gaps)
-  double volume_tolerance = 0.03;  ///< allowed |V_mesh / V_particles − 1| [-]
+  /// Subvoxels per particle and axis of the meshing grid. The isosurface bevels edges by a
+  /// fraction of a meshing voxel: with 2, a 2 × 2 l0 strut keeps about 93 % of its section.
+  int refinement = 2;
+  /// Allowed mean normal offset of the surface from the particles' cube union, in units of l0:
+  /// the check is |V_mesh − V_particles| ≤ offset_tolerance · A_mesh · l0. The isosurface bevels
+  /// edges and corners by a fraction of a meshing voxel, so a fixed volume ratio would fail thin
+  /// members while being loose for bulky ones; for a 20 l0 cube 0.1 allows 3 %, for a 100 l0
+  /// cube 0.6 %, for a 2 × 2 l0 strut 20 % (measured: −6.7 % at refinement 2).
+  double offset_tolerance = 0.1;
 };
 
-/// Occupancy level set of the particles (cubes of side l0 at the centres x [m]) → isosurface by
-/// OpenVDB's volumeToMesh, quads split into triangles. Vertices in metres.
+/// Occupancy level set of the particles (cubes of side l0 at the centres x [m], sampled at
+/// `refinement` subvoxels per axis; with smoothing or closing OpenVDB's topologyToLevelSet,
+/// else the cube union's exact distance at the subvoxel centres) → isosurface by OpenVDB's
+/// volumeToMesh, quads split into triangles. Vertices in metres.
 TriangleMesh extract_surface(const Eigen::Matrix3Xd& x, double l0, const SurfaceOptions& options);
 
 /// The checks of an exported mesh.
@@ -29,6 +39,7 @@ struct MeshReport {
   long genus = 0;                   ///< total genus, from V − E + F per shell
   long vertices = 0, triangles = 0; ///< counts after repair
   double volume = 0;                ///< enclosed volume [m³]
+  double area = 0;                  ///< surface area [m²]
   /// Whether every check passes (volume checked by the caller against the particle volume).
   bool ok() const { return manifold && closed && outward && !self_intersecting; }
 };
@@ -36,5 +47,9 @@ struct MeshReport {
 /// Repairs (duplicate points, degenerate faces), orients and checks the mesh with CGAL's
 /// Polygon Mesh Processing; replaces `mesh` with the oriented result.
 MeshReport check_and_orient(TriangleMesh& mesh);
+
+/// CGAL's isotropic remeshing toward edge length `target_edge` [m] (`iterations` passes),
+/// preserving the volume's boundary; the result must be checked again with check_and_orient.
+void isotropic_remesh(TriangleMesh& mesh, double target_edge, int iterations = 3);
 
 }  // namespace hmps::geometry

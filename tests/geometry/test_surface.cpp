@@ -27,9 +27,9 @@ TEST_CASE("a block gives one closed outward shell of genus 0 near the particle v
   REQUIRE(r.genus == 0);
   const double vp = x.cols() * l0 * l0 * l0;
   INFO("mesh volume " << r.volume << " vs particles " << vp);
-  // the isosurface of the occupancy level set bevels edges and corners: a loss of about
-  // (edge length) x l0² / 2 relative to the cubes; 1.5 % here
-  REQUIRE(std::abs(r.volume / vp - 1) < 0.03);
+  // the isosurface of the occupancy level set bevels edges and corners: the mean normal offset
+  // |V_mesh − V| / (A l0) stays within the product's tolerance (0.1 l0)
+  REQUIRE(std::abs(r.volume - vp) / (r.area * l0) < geometry::SurfaceOptions{}.offset_tolerance);
 }
 
 TEST_CASE("a frame has genus 1; two blocks are two shells", "[surface]") {
@@ -75,7 +75,41 @@ TEST_CASE("every bundled design domain voxelises and meshes with all checks pass
     REQUIRE(ps.size() > 1000);
     REQUIRE(r.ok());
     REQUIRE(r.shells == 1);
-    REQUIRE(std::abs(r.volume / st.volume - 1) < 0.03);
+    REQUIRE(std::abs(r.volume - st.volume) / (r.area * ps.l0) <
+            geometry::SurfaceOptions{}.offset_tolerance);
   }
   REQUIRE(count >= 4);
+}
+
+TEST_CASE("isotropic remeshing keeps a closed, outward, self-intersection-free surface",
+          "[surface]") {
+  const double l0 = 0.01;
+  const Eigen::Matrix3Xd x = solver::fill_boxes(
+      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0.1, 0.1)}}, l0);
+  geometry::TriangleMesh m = geometry::extract_surface(x, l0, geometry::SurfaceOptions{});
+  REQUIRE(geometry::check_and_orient(m).ok());
+  const size_t before = m.triangles.size();
+  geometry::isotropic_remesh(m, 0.5 * l0);
+  const geometry::MeshReport r = geometry::check_and_orient(m);
+  REQUIRE(r.ok());
+  REQUIRE(r.shells == 1);
+  REQUIRE(m.triangles.size() > before);  // edges halved: more triangles
+  const double vp = x.cols() * l0 * l0 * l0;
+  INFO("volume " << r.volume << " vs " << vp << ", mean offset " << std::abs(r.volume - vp) / (r.area * l0) << " l0");
+  REQUIRE(std::abs(r.volume - vp) / (r.area * l0) < geometry::SurfaceOptions{}.offset_tolerance);
+}
+
+TEST_CASE("a strut two particles thick keeps its section in the mesh", "[surface]") {
+  const double l0 = 0.01;
+  const Eigen::Matrix3Xd x = solver::fill_boxes(
+      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0.02, 0.02)}}, l0);
+  geometry::TriangleMesh m = geometry::extract_surface(x, l0, geometry::SurfaceOptions{});
+  const geometry::MeshReport r = geometry::check_and_orient(m);
+  REQUIRE(r.ok());
+  const double vp = x.cols() * l0 * l0 * l0;
+  INFO("volume " << r.volume << " vs " << vp);
+  // the bevels of the isosurface at half-voxel meshing resolution remove 6.7 % of a 2 x 2 section
+  // (42 % at resolution 1 from OpenVDB's topologyToLevelSet, before this was changed)
+  REQUIRE(r.volume / vp > 0.92);
+  REQUIRE(std::abs(r.volume - vp) / (r.area * l0) < geometry::SurfaceOptions{}.offset_tolerance);
 }
