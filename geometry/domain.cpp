@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/analysis_case.hpp"
 #include "solver/json_reader.hpp"
 
 namespace hmps::geometry {
@@ -72,19 +73,6 @@ SelectBox read_region(const json& v, const std::string& path, double scale,
   return s;
 }
 
-std::uint8_t read_fix(const json& v, const std::string& path) {
-  if (!v.is_array() || v.empty()) throw InputError(path, "expected an array of \"x\", \"y\", \"z\"");
-  std::uint8_t bits = 0;
-  for (size_t k = 0; k < v.size(); ++k) {
-    const std::string s = v[k].is_string() ? v[k].get<std::string>() : "";
-    if (s == "x") bits |= 1;
-    else if (s == "y") bits |= 2;
-    else if (s == "z") bits |= 4;
-    else throw InputError(path + "/" + std::to_string(k), "expected \"x\", \"y\" or \"z\"");
-  }
-  return bits;
-}
-
 double positive(ObjectReader& r, const std::string& key, double scale) {
   const double v = r.number(key);
   if (!(v > 0)) throw InputError(r.at(key), "must be > 0");
@@ -106,15 +94,7 @@ Domain load_domain(const std::filesystem::path& file) {
   {
     const json* mj = root.get("material");
     if (!mj) throw InputError("/material", "missing required object");
-    ObjectReader m(*mj, "/material");
-    d.material.youngs_modulus = m.number("E");
-    d.material.poisson_ratio = m.number("poisson");
-    d.material.density = m.number("density");
-    m.finish();
-    if (!(d.material.youngs_modulus > 0)) throw InputError("/material/E", "must be > 0 [Pa]");
-    if (!(d.material.poisson_ratio > -1 && d.material.poisson_ratio < 0.5))
-      throw InputError("/material/poisson", "must lie in (-1, 0.5)");
-    if (!(d.material.density > 0)) throw InputError("/material/density", "must be > 0 [kg/m^3]");
+    d.material = solver::parse_material(*mj, "/material");
   }
   const json& bodies = root.array("bodies");
   if (bodies.empty()) throw InputError("/bodies", "the domain has no body");
@@ -182,7 +162,7 @@ Domain load_domain(const std::filesystem::path& file) {
       sp.region = read_region(*reg, p + "/region", s, d.bodies);
       const json* fix = r.get("fix");
       if (!fix) throw InputError(p + "/fix", "missing required array");
-      sp.fix = read_fix(*fix, p + "/fix");
+      sp.fix = solver::parse_fix(*fix, p + "/fix");
       r.finish();
       d.supports.push_back(sp);
     }

@@ -31,21 +31,6 @@ Region read_region(const json& v, const std::string& path) {
   return out;
 }
 
-std::uint8_t read_fix(const json& v, const std::string& path) {
-  if (!v.is_array() || v.empty()) throw InputError(path, "expected an array of \"x\", \"y\", \"z\"");
-  std::uint8_t bits = 0;
-  for (size_t k = 0; k < v.size(); ++k) {
-    const std::string p = path + "/" + std::to_string(k);
-    if (!v[k].is_string()) throw InputError(p, "expected \"x\", \"y\" or \"z\"");
-    const std::string s = v[k].get<std::string>();
-    if (s == "x") bits |= kFixX;
-    else if (s == "y") bits |= kFixY;
-    else if (s == "z") bits |= kFixZ;
-    else throw InputError(p, "unknown component \"" + s + "\" (expected \"x\", \"y\" or \"z\")");
-  }
-  return bits;
-}
-
 void read_component(ProbeSpec& p, const std::string& s, const std::string& path) {
   auto axis = [](char c) { return c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1; };
   if (p.quantity == ProbeSpec::Quantity::displacement) {
@@ -62,6 +47,35 @@ void read_component(ProbeSpec& p, const std::string& s, const std::string& path)
 
 }  // namespace
 
+std::uint8_t parse_fix(const json& v, const std::string& path) {
+  if (!v.is_array() || v.empty()) throw InputError(path, "expected an array of \"x\", \"y\", \"z\"");
+  std::uint8_t bits = 0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const std::string p = path + "/" + std::to_string(k);
+    if (!v[k].is_string()) throw InputError(p, "expected \"x\", \"y\" or \"z\"");
+    const std::string s = v[k].get<std::string>();
+    if (s == "x") bits |= kFixX;
+    else if (s == "y") bits |= kFixY;
+    else if (s == "z") bits |= kFixZ;
+    else throw InputError(p, "unknown component \"" + s + "\" (expected \"x\", \"y\" or \"z\")");
+  }
+  return bits;
+}
+
+Material parse_material(const json& v, const std::string& path) {
+  ObjectReader m(v, path);
+  Material out;
+  out.youngs_modulus = m.number("E");
+  out.poisson_ratio = m.number("poisson");
+  out.density = m.number("density");
+  m.finish();
+  if (!(out.youngs_modulus > 0)) throw InputError(path + "/E", "must be > 0 [Pa]");
+  if (!(out.poisson_ratio > -1 && out.poisson_ratio < 0.5))
+    throw InputError(path + "/poisson", "must lie in (-1, 0.5)");
+  if (!(out.density > 0)) throw InputError(path + "/density", "must be > 0 [kg/m^3]");
+  return out;
+}
+
 AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   AnalysisCase c;
   c.file = file;
@@ -72,15 +86,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   {  // material
     const json* mj = root.get("material");
     if (!mj) throw InputError("/material", "missing required object");
-    ObjectReader m(*mj, "/material");
-    c.material.youngs_modulus = m.number("E");
-    c.material.poisson_ratio = m.number("poisson");
-    c.material.density = m.number("density");
-    m.finish();
-    if (!(c.material.youngs_modulus > 0)) throw InputError("/material/E", "must be > 0 [Pa]");
-    if (!(c.material.poisson_ratio > -1 && c.material.poisson_ratio < 0.5))
-      throw InputError("/material/poisson", "must lie in (-1, 0.5)");
-    if (!(c.material.density > 0)) throw InputError("/material/density", "must be > 0 [kg/m^3]");
+    c.material = parse_material(*mj, "/material");
   }
   {  // lattice
     const json* lj = root.get("lattice");
@@ -117,7 +123,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
       s.region = read_region(*reg, p + "/region");
       const json* fix = r.get("fix");
       if (!fix) throw InputError(p + "/fix", "missing required array");
-      s.fix = read_fix(*fix, p + "/fix");
+      s.fix = parse_fix(*fix, p + "/fix");
       r.finish();
       c.constraints.push_back(s);
     }

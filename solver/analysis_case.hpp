@@ -77,6 +77,13 @@ struct AnalysisCase {
   OutputSpec output;
 };
 
+/// Reads a material object {E, poisson, density} at `path`, checking E > 0, ν in (−1, 0.5),
+/// ρ > 0; shared by every JSON format of the project.
+Material parse_material(const nlohmann::json& value, const std::string& path);
+
+/// Reads an array of "x", "y", "z" at `path` into FixedBits.
+std::uint8_t parse_fix(const nlohmann::json& value, const std::string& path);
+
 /// Parses and validates an analysis JSON; throws InputError with the JSON path.
 AnalysisCase load_case(const std::filesystem::path& file);
 
