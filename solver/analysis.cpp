@@ -192,6 +192,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   if (so.strategy == Strategy::newton) {
     NewtonOptions no;
     no.tolerance = so.tolerance;
+    no.block_jacobi = pc.spec.solver.block_jacobi;
     NewtonStats stats;
     res.solve = solve_newton(m, st, no, &stats);
     res.cg_iterations = stats.cg_iterations;

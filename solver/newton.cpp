@@ -1,5 +1,6 @@
 #include "newton.hpp"
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <sstream>
 
@@ -32,6 +33,22 @@ double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums
 
 }  // namespace
 
+Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& m) {
+  Eigen::Matrix<double, 9, Eigen::Dynamic> D = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, m.n);
+  auto add = [&](int i, const Eigen::Vector3d& c) {
+    Eigen::Map<Eigen::Matrix3d> B(D.col(i).data());
+    B += m.volume * (m.mu * c.squaredNorm() * Eigen::Matrix3d::Identity() +
+                     (m.lambda + m.mu) * c * c.transpose());
+  };
+  for (int k = 0; k < m.n; ++k) {
+    const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
+    for (int e = m.offset[k]; e < m.offset[k + 1]; ++e)
+      add(m.neighbor[e], Ak * m.pair_table.col(m.pair[e]).head<3>());
+    add(k, -(Ak * m.wr_sum.col(k)));
+  }
+  return D;
+}
+
 StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats) {
   StaticResult res;
   NewtonStats local;
@@ -40,6 +57,30 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   Eigen::Matrix3Xd r(3, m.n), x(3, m.n), p(3, m.n), q(3, m.n), z(3, m.n), u0(3, m.n);
   TangentScratch scratch;
   StressSums ss;
+  // block-Jacobi preconditioner: inverse diagonal blocks on the free components
+  std::vector<Eigen::Matrix3d> Minv;
+  if (o.block_jacobi) {
+    const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
+    Minv.resize(m.n);
+    for (int i = 0; i < m.n; ++i) {
+      Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
+      for (int c = 0; c < 3; ++c)
+        if (m.fixed[i] >> c & 1) {
+          B.row(c).setZero();
+          B.col(c).setZero();
+          B(c, c) = 1;
+        }
+      Minv[i] = B.inverse();
+    }
+  }
+  auto precondition = [&](const Eigen::Matrix3Xd& r_in, Eigen::Matrix3Xd& z_out) {
+    if (Minv.empty()) {
+      z_out = r_in;
+      return;
+    }
+    for (int i = 0; i < m.n; ++i) z_out.col(i) = Minv[i] * r_in.col(i);
+    mask(m, z_out);
+  };
   double rn = residual(m, st, r, &ss);
   auto fill = [&](double rel) {
     res.last.step = ns.newton_iterations;
@@ -65,12 +106,13 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     // conjugate gradients on K x = r, K = −V ∂f/∂u, from x = 0
     const double cg_tol = std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
     x.setZero();
-    p = r;
-    double rz = dot(r, r);
-    const double r0 = std::sqrt(rz);
-    Eigen::Matrix3Xd rc = r;
+    Eigen::Matrix3Xd rc = r, zc(3, m.n);
+    precondition(rc, zc);
+    p = zc;
+    double rz = dot(rc, zc);
+    const double r0 = r.norm();
     long k = 0;
-    for (; k < o.max_cg && std::sqrt(rz) > cg_tol * r0; ++k) {
+    for (; k < o.max_cg && rc.norm() > cg_tol * r0; ++k) {
       tangent_product(m, st, p, scratch, q);
       q *= -m.volume;
       mask(m, q);
@@ -85,8 +127,9 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
       const double a = rz / pq;
       x += a * p;
       rc -= a * q;
-      const double rz1 = dot(rc, rc);
-      p = rc + (rz1 / rz) * p;
+      precondition(rc, zc);
+      const double rz1 = dot(rc, zc);
+      p = zc + (rz1 / rz) * p;
       rz = rz1;
     }
     ns.cg_iterations += k;

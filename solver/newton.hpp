@@ -11,6 +11,7 @@ struct NewtonOptions {
   int max_newton = 50;      ///< Newton iterations
   long max_cg = 100000;     ///< conjugate-gradient iterations per Newton step
   int line_search = 12;     ///< halvings of the step before giving up
+  bool block_jacobi = true; ///< precondition CG with the inverse 3×3 diagonal blocks of K
 };
 
 /// Work counts of a Newton solve.
@@ -18,6 +19,11 @@ struct NewtonStats {
   int newton_iterations = 0;  ///< Newton steps taken
   long cg_iterations = 0;     ///< conjugate-gradient iterations in all
 };
+
+/// The 3×3 diagonal blocks of the small-strain stiffness K = −V ∂f/∂u at the reference state,
+/// exactly: K_ii = V Σ_k [μ |c_ki|² I + (λ + μ) c_ki c_kiᵀ], with c_ki = A_k⁻¹ w0 r0_ki for
+/// the neighbours i of k and c_kk = −A_k⁻¹ Σ_j w0 r0_kj. Column-major, 9×n.
+Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& model);
 
 /// Solves V f(u) + f_ext = 0 on the free components by Newton's method: each step solves
 /// K du = r (K = −V ∂f/∂u from tangent_product, symmetric) by conjugate gradients with a

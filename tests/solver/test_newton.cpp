@@ -55,3 +55,37 @@ TEST_CASE("Newton reaches the dynamic relaxation equilibrium", "[newton]") {
                      << " CG iterations)");
   REQUIRE(nw.probes[0] == Approx(dr.probes[0]).epsilon(1e-5));
 }
+
+TEST_CASE("the diagonal blocks of K equal the tangent's", "[newton]") {
+  // at the reference state K e = −V df(e); probing with unit vectors on a few particles
+  const solver::Model m = test::box_model(6, 5, 5);
+  solver::State s = solver::make_state(m);
+  solver::compute_stress(m, s);
+  const auto D = solver::stiffness_diagonal_blocks(m);
+  solver::TangentScratch scratch;
+  Eigen::Matrix3Xd df;
+  for (int i : {0, 7, m.n / 2, m.n - 1})
+    for (int b = 0; b < 3; ++b) {
+      Eigen::Matrix3Xd e = Eigen::Matrix3Xd::Zero(3, m.n);
+      e(b, i) = 1;
+      solver::tangent_product(m, s, e, scratch, df);
+      const Eigen::Vector3d col = -m.volume * df.col(i);
+      const Eigen::Map<const Eigen::Matrix3d> B(D.col(i).data());
+      REQUIRE((B.col(b) - col).norm() < 1e-9 * B.norm());
+    }
+}
+
+TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[newton]") {
+  using namespace hmps::solver;
+  const PreparedCase pc =
+      prepare_case(load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json"));
+  NewtonOptions plain, jacobi;
+  plain.block_jacobi = false;
+  NewtonStats sp, sj;
+  State a = make_state(pc.cm.model), b = make_state(pc.cm.model);
+  REQUIRE(solve_newton(pc.cm.model, a, plain, &sp).stop == Stop::converged);
+  REQUIRE(solve_newton(pc.cm.model, b, jacobi, &sj).stop == Stop::converged);
+  INFO("CG iterations: plain " << sp.cg_iterations << ", block Jacobi " << sj.cg_iterations);
+  REQUIRE((a.u - b.u).norm() < 1e-5 * a.u.norm());
+  REQUIRE(sj.cg_iterations < sp.cg_iterations);
+}
