@@ -40,9 +40,15 @@ int run_analyze(const AnalyzeArgs& a) {
     return 2;
   }
   const Model& m = pc.cm.model;
-  std::fprintf(stderr, "%s: %d particles, %d neighbour entries, dt %.3e s (alpha %.3f of limit %.3f), "
-               "viscosity %.3g m^2/s\n", pc.spec.name.c_str(), m.n, m.entries(), pc.dt, pc.alpha,
-               pc.alpha_max, pc.nu);
+  if (pc.spec.solver.strategy == Strategy::newton)
+    std::fprintf(stderr, "%s: %d particles, %d neighbour entries, Newton-CG (%s)\n",
+                 pc.spec.name.c_str(), m.n, m.entries(),
+                 pc.spec.solver.block_jacobi ? "block-Jacobi" : "no preconditioner");
+  else
+    std::fprintf(stderr,
+                 "%s: %d particles, %d neighbour entries, dt %.3e s (alpha %.3f of limit %.3f), "
+                 "viscosity %.3g m^2/s\n",
+                 pc.spec.name.c_str(), m.n, m.entries(), pc.dt, pc.alpha, pc.alpha_max, pc.nu);
   RunOptions ro;
   ro.out_dir = a.out_dir;
   ro.threads = a.threads;
