@@ -8,13 +8,18 @@
 
 namespace hmps::solver {
 
+namespace {
+// doubles per particle in State::Q: three padded stress columns, the velocity, a pad
+constexpr int kQStride = 16;
+}  // namespace
+
 State make_state(const Model& model) {
   State s;
   s.u.setZero(3, model.n);
   s.v.setZero(3, model.n);
   s.v_next.setZero(3, model.n);
   s.H.setZero(9, model.n);
-  s.Q.setZero(12, model.n);
+  s.Q.setZero(kQStride, model.n);
   s.f.setZero(3, model.n);
   s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
   return s;
@@ -96,48 +101,44 @@ inline void moment_row(const int* __restrict nb, const int* __restrict pid,
 template <int KK, bool Visc>
 inline void force_row(const int* __restrict nb, const int* __restrict pid,
                       const double* __restrict table, int count, const double* __restrict Q,
-                      const double* __restrict v, const double* __restrict vi, double* f,
-                      double* lv) {
+                      const double* __restrict vi, double* f, double* lv) {
   // two interleaved accumulator sets halve the floating-point dependency chains
-  v4 fa = {0, 0, 0, 0}, fb = {0, 0, 0, 0};
-  double l0 = 0, l1 = 0, l2 = 0, m0 = 0, m1 = 0, m2 = 0;
+  v4 fa = {0, 0, 0, 0}, fb = fa, la = fa, lb = fa;
+  const v4 viv = Visc ? load4(vi) : fa;
   const int K = KK > 0 ? KK : count;
-  auto entry = [&](int k, v4& acc, double& b0, double& b1, double& b2) {
-    const int j = nb[k];
-    const double* Qj = Q + 12 * j;
+  auto entry = [&](int k, v4& acc, v4& lacc) {
+    const double* Qj = Q + kQStride * nb[k];
     const double* t = table + 4 * (KK > 0 ? k : pid[k]);
     acc += load4(Qj) * t[0] + load4(Qj + 4) * t[1] + load4(Qj + 8) * t[2];
-    if (Visc) {
-      const double* vj = v + 3 * j;
-      const double w = t[3];
-      b0 += w * (vj[0] - vi[0]), b1 += w * (vj[1] - vi[1]), b2 += w * (vj[2] - vi[2]);
-    }
+    if (Visc) lacc += (load4(Qj + 12) - viv) * t[3];  // the velocity block, pad 0
   };
   int k = 0;
   for (; k + 1 < K; k += 2) {
-    entry(k, fa, l0, l1, l2);
-    entry(k + 1, fb, m0, m1, m2);
+    entry(k, fa, la);
+    entry(k + 1, fb, lb);
   }
-  if (k < K) entry(k, fa, l0, l1, l2);
+  if (k < K) entry(k, fa, la);
   const v4 fs = fa + fb;
   f[0] = fs[0], f[1] = fs[1], f[2] = fs[2];
-  if (Visc) lv[0] = l0 + m0, lv[1] = l1 + m1, lv[2] = l2 + m2;
+  if (Visc) {
+    const v4 ls = la + lb;
+    lv[0] = ls[0], lv[1] = ls[1], lv[2] = ls[2];
+  }
 }
 
 // elastic force per unit volume of particle i (and the viscous sum when Visc)
 template <bool Visc>
-inline void force_at(const Model& m, const double* Q, const double* v, int i, double* f,
-                     double* lv) {
+inline void force_at(const Model& m, const double* Q, int i, double* f, double* lv) {
   const int b = m.offset[i], cnt = m.offset[i + 1] - b;
   const int* nb = m.neighbor.data() + b;
   const double* table = m.pair_table.data();
-  const double* vi = v + 3 * i;
+  const double* vi = Q + kQStride * i + 12;  // own velocity block
   if (m.kind[i] == StencilKind::full && cnt == 32) {
-    force_row<32, Visc>(nb, nullptr, table, cnt, Q, v, vi, f, lv);
+    force_row<32, Visc>(nb, nullptr, table, cnt, Q, vi, f, lv);
   } else {
-    force_row<0, Visc>(nb, m.pair.data() + b, table, cnt, Q, v, vi, f, lv);
+    force_row<0, Visc>(nb, m.pair.data() + b, table, cnt, Q, vi, f, lv);
     // own term Q_i Σ_j w r0 (zero for complete stencils)
-    const double* Qi = Q + 12 * i;
+    const double* Qi = Q + kQStride * i;
     const double* s = m.wr_sum.data() + 3 * i;
     for (int r = 0; r < 3; ++r) f[r] += Qi[r] * s[0] + Qi[4 + r] * s[1] + Qi[8 + r] * s[2];
   }
@@ -149,6 +150,7 @@ StressSums compute_stress(const Model& m, State& st) {
   const int K = m.stencil_size;
   const double* table = m.pair_table.data();
   const double* u = st.u.data();
+  const double* v = st.v.data();
   const int* nbr = m.neighbor.data();
   const int* pid = m.pair.data();
   const int* off = m.offset.data();
@@ -168,9 +170,10 @@ StressSums compute_stress(const Model& m, State& st) {
     const double psi = svk(H, m.lambda, m.mu, P, det);
     double Q[9];
     mul33(P, Ai, Q);
-    double* Qi = st.Q.data() + 12 * i;  // padded columns
+    double* Qi = st.Q.data() + kQStride * i;  // padded columns, then the velocity
     for (int c = 0; c < 3; ++c)
       Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
+    Qi[12] = v[3 * i], Qi[13] = v[3 * i + 1], Qi[14] = v[3 * i + 2];
     s.a += psi;
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;
@@ -192,7 +195,7 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double lv[3];
-    force_at<false>(m, Q, st.v.data(), i, f.data() + 3 * i, lv);
+    force_at<false>(m, Q, i, f.data() + 3 * i, lv);
   }
 }
 
@@ -208,8 +211,8 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   const double half_mass = 0.5 * m.material.density * m.volume;
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double f[3], lv[3] = {0, 0, 0};
-    if (p.visc != 0) force_at<true>(m, Q, v, i, f, lv);
-    else force_at<false>(m, Q, v, i, f, lv);
+    if (p.visc != 0) force_at<true>(m, Q, i, f, lv);
+    else force_at<false>(m, Q, i, f, lv);
     const std::uint8_t fx = m.fixed[i];
     double ke = 0;
     for (int c = 0; c < 3; ++c) {
@@ -253,7 +256,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   const int* nbr = m.neighbor.data();
   const int* pid = m.pair.data();
   const int* off = m.offset.data();
-  sc.dQ.resize(12, m.n);
+  sc.dQ.setZero(kQStride, m.n);
   // pass 1: δQ_i from δu
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
@@ -274,7 +277,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     const Eigen::Matrix3d dP = dHm * S + F * dS;
     double dQ[9];
     mul33(dP.data(), Ai, dQ);
-    double* q = sc.dQ.data() + 12 * i;
+    double* q = sc.dQ.data() + kQStride * i;
     for (int c = 0; c < 3; ++c)
       q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2],
       q[4 * c + 3] = 0;
@@ -284,7 +287,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double lv[3];
-    force_at<false>(m, sc.dQ.data(), d, i, df.data() + 3 * i, lv);
+    force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
   }
 }
 

@@ -25,9 +25,10 @@ struct State {
   Eigen::Matrix3Xd v;       ///< velocity [m/s], 3×n
   Eigen::Matrix3Xd v_next;  ///< velocity scratch of the fused update [m/s], 3×n
   TensorField H;            ///< displacement gradient F − I [-], 9×n
-  /// First Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], 12×n: three columns padded
-  /// to four (the fourth entry is 0) for vector loads in the force pass.
-  Eigen::Matrix<double, 12, Eigen::Dynamic> Q;
+  /// Per particle, what the force pass gathers from a neighbour, in one 128-byte block (16×n):
+  /// rows 0–11 the first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], as three columns
+  /// padded to four; rows 12–14 the velocity at the stress pass [m/s]; row 15 zero.
+  Eigen::Matrix<double, 16, Eigen::Dynamic> Q;
   Eigen::Matrix3Xd f;       ///< elastic force per unit volume of the last step [N/m³], 3×n
   std::vector<BlockSums> blocks;  ///< reduction scratch, one per particle block
   double time = 0;          ///< simulated time [s]
