@@ -55,19 +55,13 @@ double lanczos_max(const Model& m, const std::function<void(const Eigen::Matrix3
 Spectrum estimate_spectrum(const Model& m) {
   Spectrum sp;
   if (m.n == 0) return sp;
-  // elastic: y = −(1/ρ) df/du · x by central differences at the reference state
+  // elastic: y = −(1/ρ) (∂f/∂u) x at the reference state, by the exact tangent product
   State st = make_state(m);
-  Eigen::Matrix3Xd fp(3, m.n), fm(3, m.n);
-  const double eps = 1e-7 * m.l0;
+  compute_stress(m, st);
+  TangentScratch scratch;
   auto elastic = [&](const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& y) {
-    const double s = eps / std::max(x.cwiseAbs().maxCoeff(), 1e-300);
-    st.u = s * x;
-    compute_stress(m, st);
-    compute_force(m, st, fp);
-    st.u = -s * x;
-    compute_stress(m, st);
-    compute_force(m, st, fm);
-    y = -(fp - fm) / (2 * s * m.material.density);
+    tangent_product(m, st, x, scratch, y);
+    y /= -m.material.density;
   };
   const double lam_el = lanczos_max(m, elastic);
   // viscous: y_i = (2d/(λ n0)) Σ_j w (x_i − x_j)

@@ -12,8 +12,7 @@ struct Spectrum {
 };
 
 /// Estimates the spectrum with Lanczos (40 steps, full re-orthogonalisation) on the free
-/// components: the elastic operator is the linearised −f/ρ (its products are central
-/// differences of the force, exact for the quadratic-in-F model up to round-off), the viscous
+/// components: the elastic operator is the linearised −f/ρ (products by tangent_product), the viscous
 /// one is the weighted graph Laplacian (2d/(λ n0)) Σ_j w (v_i − v_j). The largest Ritz value is
 /// a lower bound; it is enlarged by a 3 % margin.
 Spectrum estimate_spectrum(const Model& model);
