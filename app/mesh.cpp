@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "app/commands.hpp"
 #include "geometry/surface.hpp"
@@ -109,18 +108,7 @@ int run_mesh(const MeshArgs& a) {
   const fs::path tmp = out.parent_path() / ("." + out.filename().string() + ".tmp");
   try {
     if (a.ascii) {
-      std::ostringstream os;
-      os.precision(9);
-      os << "solid hmps\n";
-      for (const auto& t : mesh.triangles) {
-        const Eigen::Vector3d p = mesh.vertices[t[0]], q = mesh.vertices[t[1]], s = mesh.vertices[t[2]];
-        const Eigen::Vector3d nn = (q - p).cross(s - p).normalized();
-        os << "facet normal " << nn[0] << " " << nn[1] << " " << nn[2] << "\nouter loop\n";
-        for (const auto* v : {&p, &q, &s}) os << "vertex " << (*v)[0] << " " << (*v)[1] << " " << (*v)[2] << "\n";
-        os << "endloop\nendfacet\n";
-      }
-      os << "endsolid hmps\n";
-      solver::write_file_atomic(out, os.str());
+      solver::write_file_atomic(out, stl_ascii(mesh));
     } else {
       write_stl_binary(tmp.string(), mesh);
       fs::rename(tmp, out);

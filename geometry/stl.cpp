@@ -114,6 +114,24 @@ void write_stl_binary(const std::string& file, const TriangleMesh& mesh) {
   if (!out) throw std::runtime_error("cannot write " + file);
 }
 
+std::string stl_ascii(const TriangleMesh& mesh) {
+  std::ostringstream os;
+  os.precision(9);
+  os << "solid hmps\n";
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    const Eigen::Vector3d& b = mesh.vertices[t[1]];
+    const Eigen::Vector3d& c = mesh.vertices[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    os << "facet normal " << n[0] << " " << n[1] << " " << n[2] << "\nouter loop\n";
+    for (const Eigen::Vector3d* v : {&a, &b, &c})
+      os << "vertex " << (*v)[0] << " " << (*v)[1] << " " << (*v)[2] << "\n";
+    os << "endloop\nendfacet\n";
+  }
+  os << "endsolid hmps\n";
+  return os.str();
+}
+
 long open_or_inconsistent_edges(const TriangleMesh& mesh) {
   std::map<std::pair<int, int>, int> directed;
   for (const auto& t : mesh.triangles)

@@ -22,6 +22,9 @@ TriangleMesh read_stl(const std::string& file);
 /// Writes a binary STL.
 void write_stl_binary(const std::string& file, const TriangleMesh& mesh);
 
+/// Serialises an ASCII STL (9 significant digits), with facet normals.
+std::string stl_ascii(const TriangleMesh& mesh);
+
 /// Edges used by other than exactly two triangles, or twice in the same direction (0: the mesh
 /// is closed and consistently oriented).
 long open_or_inconsistent_edges(const TriangleMesh& mesh);

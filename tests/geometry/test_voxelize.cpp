@@ -75,20 +75,6 @@ TriangleMesh torus_mesh(double R, double r, int nu, int nv, const Eigen::Vector3
   return m;
 }
 
-void write_ascii_stl(const fs::path& f, const TriangleMesh& m) {
-  std::ofstream out(f);
-  out.precision(17);
-  out << "solid t\n";
-  for (const auto& t : m.triangles) {
-    out << "facet normal 0 0 0\nouter loop\n";
-    for (int k = 0; k < 3; ++k)
-      out << "vertex " << m.vertices[t[k]][0] << " " << m.vertices[t[k]][1] << " "
-          << m.vertices[t[k]][2] << "\n";
-    out << "endloop\nendfacet\n";
-  }
-  out << "endsolid t\n";
-}
-
 }  // namespace
 
 TEST_CASE("a box gives the exact particle count", "[geometry]") {
@@ -130,7 +116,7 @@ TEST_CASE("STL cube (binary) and torus (ASCII) voxelise to their volumes", "[geo
   REQUIRE(c.size() == 20 * 20 * 20);
   const TriangleMesh torus = torus_mesh(0.3, 0.1, 128, 64, Eigen::Vector3d(0.001, 0.002, 0.003));
   REQUIRE(open_or_inconsistent_edges(torus) == 0);
-  write_ascii_stl(temp_dir() / "torus.stl", torus);
+  std::ofstream(temp_dir() / "torus.stl") << stl_ascii(torus);
   const ParticleSet t = run(domain(l0, {{{"stl", "torus.stl"}}}), "stltorus");
   const double vt = t.size() * l0 * l0 * l0, mesh = signed_volume(torus);
   INFO("torus " << vt << " vs mesh " << mesh << " vs analytic " << 2 * M_PI * M_PI * 0.3 * 0.01);
