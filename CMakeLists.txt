@@ -26,6 +26,7 @@ endif()
 
 add_subdirectory(solver)
 add_subdirectory(geometry)
+add_subdirectory(formfinding)
 add_subdirectory(bench)
 add_subdirectory(app)
 

@@ -15,8 +15,8 @@ build: setup $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
-	$(HMPS) analyze cases/cantilever_L0.08_l0_0.004.json --out results/demo
-	@echo "demo: results in results/demo (summary.json, history.csv, particles.pvd for ParaView)"
+	$(HMPS) formfind cases/domains/cantilever_2x1x1_demo.json --out results/demo
+	@echo "demo: results in results/demo (form.stl, summary.json, history.csv/svg, form.pvd for ParaView)"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure

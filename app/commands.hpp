@@ -45,6 +45,17 @@ struct MeshArgs {
 };
 int run_mesh(const MeshArgs& args);
 
+/// `hmps formfind DOMAIN --out DIR` or `hmps formfind --resume DIR`.
+struct FormFindArgs {
+  std::string domain_file;
+  std::string out_dir;
+  std::string resume_dir;  ///< continue the run whose checkpoint is in this folder
+  int threads = 0;
+  bool quiet = false;      ///< no progress lines
+  int stop_after = 0;      ///< stop (as if interrupted) after this many iterations (tests)
+};
+int run_formfind(const FormFindArgs& args);
+
 /// `hmps bench kernel [--json FILE]`.
 struct BenchArgs {
   std::string json_file;

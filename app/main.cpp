@@ -45,6 +45,15 @@ int main(int argc, char** argv) {
   mesh->add_option("--l0", me.l0, "particle spacing [m] (default: inferred)");
   mesh->add_option("--remesh", me.remesh, "isotropic remeshing to this edge length [m]");
 
+  hmps::app::FormFindArgs fo;
+  CLI::App* formfind = app.add_subcommand("formfind", "evolve a structural form in a design domain");
+  formfind->add_option("domain", fo.domain_file, "design-domain JSON");
+  formfind->add_option("--out", fo.out_dir, "output folder (created)");
+  formfind->add_option("--resume", fo.resume_dir, "continue the interrupted run in this folder");
+  formfind->add_option("--threads", fo.threads, "threads (0: all cores)");
+  formfind->add_flag("--quiet", fo.quiet, "no progress lines");
+  formfind->add_option("--stop-after", fo.stop_after, "stop after this many iterations (tests)");
+
   hmps::app::BenchArgs be;
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
   CLI::App* kernel = bench->add_subcommand("kernel", "ns per neighbour entry per step");
@@ -65,6 +74,7 @@ int main(int argc, char** argv) {
   if (*verify) return hmps::app::run_verify(ve);
   if (*voxelize) return hmps::app::run_voxelize(vx);
   if (*mesh) return hmps::app::run_mesh(me);
+  if (*formfind) return hmps::app::run_formfind(fo);
   if (*kernel) return hmps::app::run_bench_kernel(be);
   if (*vbench) return hmps::app::run_bench_voxelize(be);
   return 2;

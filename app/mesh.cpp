@@ -60,62 +60,30 @@ int run_mesh(const MeshArgs& a) {
     return 2;
   }
   const double l0 = a.l0 > 0 ? a.l0 : infer_spacing(x);
-  SurfaceOptions so;
-  so.smoothing_steps = a.smoothing;
-  TriangleMesh mesh = extract_surface(x, l0, so);
-  MeshReport rep = check_and_orient(mesh);
-  if (a.remesh > 0 && rep.ok()) {
-    isotropic_remesh(mesh, a.remesh);
-    rep = check_and_orient(mesh);  // the exported mesh is the one checked
-  }
-  const double vp_vol = double(x.cols()) * l0 * l0 * l0;
-  const double rel = vp_vol > 0 ? rep.volume / vp_vol - 1 : 0;
-  const double offset = rep.area > 0 ? std::abs(rep.volume - vp_vol) / (rep.area * l0) : 0;
-  const bool volume_ok = offset <= so.offset_tolerance;
-  nlohmann::json r;
-  r["particles"] = x.cols();
-  r["l0"] = l0;
-  r["vertices"] = rep.vertices;
-  r["triangles"] = rep.triangles;
-  r["closed"] = rep.closed;
-  r["manifold"] = rep.manifold;
-  r["outward"] = rep.outward;
-  r["self_intersecting"] = rep.self_intersecting;
-  r["shells"] = rep.shells;
-  r["genus"] = rep.genus;
-  r["mesh_volume"] = rep.volume;
-  r["particle_volume"] = vp_vol;
-  r["area"] = rep.area;
-  r["volume_error"] = rel;
-  r["mean_offset_l0"] = offset;
-  r["offset_tolerance_l0"] = so.offset_tolerance;
-  std::printf("%s\n", r.dump(2).c_str());
-  if (!rep.ok() || !volume_ok) {
-    std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
-    return 1;
-  }
-  // STL in the domain's units (from the result's summary.json) unless given, written atomically
+  // STL in the domain's units (from the result's summary.json) unless given
   std::string units = a.units;
   if (units.empty() && fs::is_directory(a.result) && fs::exists(fs::path(a.result) / "summary.json")) {
     std::ifstream sj(fs::path(a.result) / "summary.json");
     const nlohmann::json s = nlohmann::json::parse(sj, nullptr, false);
     if (s.is_object() && s.contains("units") && s["units"].is_string()) units = s["units"];
   }
-  const double scale = units == "mm" ? 1e3 : 1.0;
-  for (auto& v : mesh.vertices) v *= scale;
-  const fs::path out(a.out);
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  const fs::path tmp = out.parent_path() / ("." + out.filename().string() + ".tmp");
+  ExportOptions eo;
+  eo.surface.smoothing_steps = a.smoothing;
+  eo.remesh_edge = a.remesh;
+  eo.scale = units == "mm" ? 1e3 : 1.0;
+  eo.ascii = a.ascii;
+  SurfaceExport ex;
   try {
-    if (a.ascii) {
-      solver::write_file_atomic(out, stl_ascii(mesh));
-    } else {
-      write_stl_binary(tmp.string(), mesh);
-      fs::rename(tmp, out);
-    }
+    ex = export_surface(x, l0, eo, a.out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmps mesh: %s\n", e.what());
     return 2;
+  }
+  const MeshReport& rep = ex.report;
+  std::printf("%s\n", mesh_report_json(ex, l0, eo.surface.offset_tolerance).dump(2).c_str());
+  if (!ex.written) {
+    std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
+    return 1;
   }
   std::fprintf(stderr, "hmps mesh: wrote %s (%ld triangles, %s, %s)\n", a.out.c_str(),
                rep.triangles, a.ascii ? "ASCII" : "binary", units == "mm" ? "mm" : "m");

@@ -86,10 +86,30 @@ struct SymmetryPlane {
   std::string path;
 };
 
-/// Settings that the form finder reads from the domain.
+/// How the form finder's inner analysis treats geometric nonlinearity.
+enum class InnerAnalysis {
+  automatic,  ///< linear while the measured nonlinearity stays below its tolerance, then nonlinear
+  linear,     ///< small-strain stiffness at the reference state throughout
+  nonlinear,  ///< geometric-nonlinear (St. Venant–Kirchhoff) equilibrium throughout
+};
+
+/// Settings that the form finder reads from the domain (docs/design-domain.md, defaults here).
 struct FormFindingSettings {
   double min_member_size = 0;       ///< smallest member thickness [m]; 0: no rule
   std::vector<SelectBox> keep_out;  ///< boxes where the optimiser never adds material
+  double target_volume_fraction = 0.3;  ///< final solid design volume / design-domain volume [-]
+  double evolution_rate = 0.02;     ///< volume removed per iteration, fraction of the current [-]
+  double max_addition_ratio = 0.02; ///< most particles added per iteration / design sites [-]
+  double filter_radius = 0;         ///< sensitivity filter radius [m]; 0: 3 l0
+  bool history_average = true;      ///< average each sensitivity with the previous iteration's
+  double convergence_tolerance = 1e-3;  ///< on the objective's change over 2 × 5 iterations [-]
+  int max_iterations = 100;         ///< outer iterations
+  double inner_tolerance = 1e-5;    ///< relative residual of each inner static solve [-]
+  InnerAnalysis analysis = InnerAnalysis::automatic;  ///< inner analysis model
+  double nonlinearity_tolerance = 0.01;  ///< automatic: |C_nl − C_lin| / C_nl that switches [-]
+  int nonlinearity_interval = 5;    ///< automatic: iterations between nonlinearity checks
+  double min_moment_ratio = 0.1;    ///< remove design particles whose λmin/λmax(A_i) is below [-]
+  int frame_interval = 1;           ///< iterations between ParaView frames (0: final only)
 };
 
 /// A design domain with all defaults filled and lengths in metres.

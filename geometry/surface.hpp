@@ -2,6 +2,8 @@
 /// \file Particle sets → closed, checked triangle surfaces → STL.
 
 #include <Eigen/Core>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "stl.hpp"
@@ -51,5 +53,34 @@ MeshReport check_and_orient(TriangleMesh& mesh);
 /// CGAL's isotropic remeshing toward edge length `target_edge` [m] (`iterations` passes),
 /// preserving the volume's boundary; the result must be checked again with check_and_orient.
 void isotropic_remesh(TriangleMesh& mesh, double target_edge, int iterations = 3);
+
+/// What export_surface did.
+struct SurfaceExport {
+  MeshReport report;            ///< checks of the exported (oriented) mesh
+  double particle_volume = 0;   ///< n l0³ [m³]
+  double volume_error = 0;      ///< V_mesh / V_particles − 1 [-]
+  double mean_offset_l0 = 0;    ///< |V_mesh − V_particles| / (A_mesh l0) [-]
+  bool volume_ok = false;       ///< mean_offset_l0 ≤ options.offset_tolerance
+  bool written = false;         ///< the STL was written
+  /// Whether every check passes.
+  bool ok() const { return report.ok() && volume_ok; }
+};
+
+/// Settings of export_surface beyond the extraction's.
+struct ExportOptions {
+  SurfaceOptions surface;   ///< extraction settings
+  double remesh_edge = 0;   ///< isotropic remeshing target edge [m]; 0: off
+  double scale = 1;         ///< STL units per metre (1000 for mm)
+  bool ascii = false;       ///< ASCII instead of binary STL
+};
+
+/// Extracts, repairs, orients and checks the surface of the particles (cubes of side l0 at x
+/// [m]) and, only when every check passes, writes it as STL to `file` atomically (vertices
+/// times options.scale). Throws std::runtime_error when the file cannot be written.
+SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportOptions& options,
+                             const std::filesystem::path& file);
+
+/// The export's checks as a JSON object (particles, l0, mesh counts, checks, volumes).
+nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, double offset_tolerance);
 
 }  // namespace hmps::geometry

@@ -299,6 +299,16 @@ void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen
   F = Eigen::Matrix3d::Identity() + H;
 }
 
+Eigen::VectorXd strain_energy_density(const Model& m, const State& st) {
+  Eigen::VectorXd psi(m.n);
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
+    const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
+    psi[i] = m.mu * E.squaredNorm() + 0.5 * m.lambda * E.trace() * E.trace();
+  }
+  return psi;
+}
+
 Eigen::Matrix3d cauchy_at(const Model& m, const State& st, int i) {
   Eigen::Matrix3d F, S;
   stress_at(m, st, i, F, S);

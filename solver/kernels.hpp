@@ -56,6 +56,10 @@ Eigen::Matrix3d cauchy_at(const Model& model, const State& state, int i);
 /// Cauchy stress per particle, column-major 3×3 [Pa] (output only; needs state.H current).
 TensorField cauchy_stress(const Model& model, const State& state);
 
+/// Strain-energy density ψ_i = μ E:E + ½ λ (tr E)² of the St. Venant–Kirchhoff model per
+/// particle from state.H [J/m³] (the form finder's sensitivity; needs state.H current).
+Eigen::VectorXd strain_energy_density(const Model& model, const State& state);
+
 /// Hourglass indicator h_i = |Σ_j w (r_ij − F_i r0_ij)| / Σ_j w [m]: the residual of the local
 /// least-squares fit, zero for affine motion (output only).
 Eigen::VectorXd hourglass_indicator(const Model& model, const State& state);

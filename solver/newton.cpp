@@ -81,7 +81,21 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     for (int i = 0; i < m.n; ++i) z_out.col(i) = Minv[i] * r_in.col(i);
     mask(m, z_out);
   };
-  double rn = residual(m, st, r, &ss);
+  // linear: the tangent at the reference state, and the residual f_ext − K0 u
+  State ref;
+  if (o.linear) {
+    ref = make_state(m);
+    compute_stress(m, ref);
+  }
+  const State& tan = o.linear ? ref : st;
+  auto eval = [&](Eigen::Matrix3Xd& out) {
+    if (!o.linear) return residual(m, st, out, &ss);
+    tangent_product(m, ref, st.u, scratch, out);
+    out = m.volume * out + m.load;
+    mask(m, out);
+    return out.allFinite() ? out.norm() : INFINITY;
+  };
+  double rn = eval(r);
   auto fill = [&](double rel) {
     res.last.step = ns.newton_iterations;
     res.last.residual = rel;
@@ -94,6 +108,11 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     const double rel = fnorm > 0 ? rn / fnorm : 0;
     fill(rel);
     if (rel < o.tolerance) {
+      if (o.linear) {
+        ss = compute_stress(m, st);  // H at the solution, for outputs
+        res.last.elastic = ss.elastic_energy;
+        res.last.min_det = ss.min_det;
+      }
       res.stop = Stop::converged;
       std::ostringstream os;
       os << "converged: residual " << rel << " below " << o.tolerance << " after "
@@ -104,7 +123,9 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     }
     if (it == o.max_newton) break;
     // conjugate gradients on K x = r, K = −V ∂f/∂u, from x = 0
-    const double cg_tol = std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
+    // forcing term: Newton aims a decade below the target; a linear solve hits it in one go
+    const double cg_tol = o.linear ? std::min(0.5, std::max(1e-14, 0.5 * o.tolerance / rel))
+                                   : std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
     x.setZero();
     Eigen::Matrix3Xd rc = r, zc(3, m.n);
     precondition(rc, zc);
@@ -113,7 +134,7 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     const double r0 = r.norm();
     long k = 0;
     for (; k < o.max_cg && rc.norm() > cg_tol * r0; ++k) {
-      tangent_product(m, st, p, scratch, q);
+      tangent_product(m, tan, p, scratch, q);
       q *= -m.volume;
       mask(m, q);
       const double pq = dot(p, q);
@@ -140,7 +161,7 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     bool accepted = false;
     for (int ls = 0; ls <= o.line_search; ++ls, step *= 0.5) {
       st.u = u0 + step * x;
-      const double rn1 = residual(m, st, z, &ss);
+      const double rn1 = eval(z);
       if (rn1 < rn) {
         rn = rn1;
         r = z;

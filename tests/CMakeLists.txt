@@ -1,5 +1,6 @@
 add_executable(hmps_tests
   main.cpp
+  formfinding/test_formfind.cpp
   geometry/test_schema.cpp
   geometry/test_surface.cpp
   geometry/test_voxelize.cpp
@@ -14,7 +15,7 @@ target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                               HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
                                               HMPS_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-target_link_libraries(hmps_tests PRIVATE hmps::solver hmps::geometry Catch2::Catch2)
+target_link_libraries(hmps_tests PRIVATE hmps::solver hmps::geometry hmps::formfinding Catch2::Catch2)
 include(Catch)
 catch_discover_tests(hmps_tests)
 

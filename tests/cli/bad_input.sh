@@ -38,6 +38,34 @@ mutate 'd["loads"][0]["region"] = {"point": [9, 9, 9]}' "$tmp/load.json"; check 
 mutate 'd["constraints"][0]["region"] = {"point": [9, 9, 9]}' "$tmp/con.json"; check constraint_region "/constraints/0/region: selects no particle" "$tmp/con.json"
 mutate 'd["solver"]["alpha"] = 3.0' "$tmp/alpha.json"; check unstable_alpha "/solver/alpha" "$tmp/alpha.json"
 mutate 'del d["constraints"]' "$tmp/free.json"; check no_constraints "/constraints: no particle is constrained" "$tmp/free.json"
+# form finding: the domain format's checks, and a run that cannot start
+check_ff() {  # name, expected message part, json file
+  local name=$1 expect=$2 file=$3 out=$tmp/ff-$1
+  "$hmps" formfind "$file" --out "$out" --quiet >"$tmp/stdout" 2>"$tmp/stderr"
+  local code=$?
+  if [ $code -ne 2 ]; then echo "FAIL ff_$name: exit $code, expected 2"; fail=1; fi
+  if ! grep -qF -- "$expect" "$tmp/stderr"; then
+    echo "FAIL ff_$name: stderr lacks '$expect':"; cat "$tmp/stderr"; fail=1
+  fi
+  if [ -e "$out" ]; then echo "FAIL ff_$name: output folder created"; fail=1; fi
+  [ $fail -eq 0 ] && echo "ok   ff_$name: $(head -c 160 "$tmp/stderr")"
+}
+mutate_ff() {
+  python3 - "$data/small_domain.json" "$2" <<PY
+import json, sys
+d = json.load(open(sys.argv[1]))
+$1
+json.dump(d, open(sys.argv[2], "w"))
+PY
+}
+mutate_ff 'd["form_finding"]["evolution_speed"] = 0.1' "$tmp/ff1.json"; check_ff unknown_key "/form_finding/evolution_speed: unknown key" "$tmp/ff1.json"
+mutate_ff 'd["form_finding"]["target_volume_fraction"] = 1.5' "$tmp/ff2.json"; check_ff volume "/form_finding/target_volume_fraction: must lie in (0, 1]" "$tmp/ff2.json"
+mutate_ff 'd["form_finding"]["analysis"] = "quadratic"' "$tmp/ff3.json"; check_ff analysis "/form_finding/analysis" "$tmp/ff3.json"
+mutate_ff 'del d["supports"]' "$tmp/ff4.json"; check_ff no_support "/supports: form finding needs a support" "$tmp/ff4.json"
+mutate_ff 'd["form_finding"]["filter_radius"] = 0.01' "$tmp/ff5.json"; check_ff filter "/form_finding/filter_radius: must be at least l0" "$tmp/ff5.json"
+"$hmps" formfind --resume "$tmp/nowhere" >"$tmp/stdout" 2>"$tmp/stderr"
+if [ $? -ne 2 ] || ! grep -qF "checkpoint" "$tmp/stderr"; then echo "FAIL ff_resume_missing"; cat "$tmp/stderr"; fail=1; else echo "ok   ff_resume_missing: $(head -c 160 "$tmp/stderr")"; fi
+
 touch "$tmp/a_file"
 check unwritable_out "cannot create output folder" "$data/small_cantilever.json" "$tmp/a_file/out"
 exit $fail

@@ -1,7 +1,7 @@
 #pragma once
 // A minimal JSON Schema checker for the keywords docs/design-domain.schema.json uses: type,
 // enum, properties, required, additionalProperties (false), items, minItems, maxItems,
-// minimum, exclusiveMinimum, exclusiveMaximum, oneOf, $ref to "#/$defs/...". Returns the JSON pointer
+// minimum, maximum, exclusiveMinimum, exclusiveMaximum, oneOf, $ref to "#/$defs/...". Returns the JSON pointer
 // of the first violation, or "" when the instance conforms.
 #include <nlohmann/json.hpp>
 #include <string>
@@ -19,6 +19,7 @@ inline std::string schema_violation(const nlohmann::json& schema, const nlohmann
     const std::string t = schema["type"];
     const bool ok = (t == "object" && v.is_object()) || (t == "array" && v.is_array()) ||
                     (t == "string" && v.is_string()) || (t == "number" && v.is_number()) ||
+                    (t == "integer" && v.is_number_integer()) ||
                     (t == "boolean" && v.is_boolean());
     if (!ok) return path + " (type " + t + ")";
   }
@@ -32,6 +33,8 @@ inline std::string schema_violation(const nlohmann::json& schema, const nlohmann
       return path + " (exclusiveMinimum)";
     if (schema.contains("minimum") && !(v.get<double>() >= schema["minimum"].get<double>()))
       return path + " (minimum)";
+    if (schema.contains("maximum") && !(v.get<double>() <= schema["maximum"].get<double>()))
+      return path + " (maximum)";
     if (schema.contains("exclusiveMaximum") && !(v.get<double>() < schema["exclusiveMaximum"].get<double>()))
       return path + " (exclusiveMaximum)";
   }

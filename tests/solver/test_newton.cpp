@@ -89,3 +89,33 @@ TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[
   REQUIRE((a.u - b.u).norm() < 1e-5 * a.u.norm());
   REQUIRE(sj.cg_iterations < sp.cg_iterations);
 }
+
+TEST_CASE("the linear solve is linear in the load and matches Newton at small loads", "[newton]") {
+  using namespace hmps::solver;
+  PreparedCase pc =
+      prepare_case(load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json"));
+  Model& m = pc.cm.model;
+  NewtonOptions lin, nl;
+  lin.linear = true;
+  lin.tolerance = nl.tolerance = 1e-9;
+  State a = make_state(m), b = make_state(m), c = make_state(m);
+  REQUIRE(solve_newton(m, a, lin).stop == Stop::converged);
+  REQUIRE(solve_newton(m, b, nl).stop == Stop::converged);
+  // the strain energies per particle add up to the stress pass's elastic energy
+  const double w = compute_stress(m, a).elastic_energy;
+  REQUIRE(m.volume * strain_energy_density(m, a).sum() == Approx(w).epsilon(1e-12));
+  // at 5 mN the tip moves 4e-10 m: geometric nonlinearity is far below the tolerance
+  REQUIRE((a.u - b.u).norm() < 1e-7 * b.u.norm());
+  // 2e7 times the load (100 kN, P L² / EI ≈ 0.23): the linear answer scales exactly, the
+  // nonlinear one does not
+  m.load *= 2e7;
+  State d = make_state(m);
+  REQUIRE(solve_newton(m, c, lin).stop == Stop::converged);
+  REQUIRE(solve_newton(m, d, nl).stop == Stop::converged);
+  REQUIRE((c.u - 2e7 * a.u).norm() < 1e-7 * c.u.norm());
+  const double tip_lin = c.u.row(2).minCoeff(), tip_nl = d.u.row(2).minCoeff();
+  INFO("tip w at 100 kN: linear " << tip_lin << ", nonlinear " << tip_nl);
+  // measured 7e-4 (the elastica gives 6e-3 here; issue 6 studies the difference); a linear
+  // solve posing as the nonlinear one would give < 1e-7
+  REQUIRE(std::abs(tip_nl - tip_lin) > 2e-4 * std::abs(tip_lin));
+}

@@ -1,0 +1,101 @@
+// `hmps formfind DOMAIN --out DIR` and `hmps formfind --resume DIR`: the form-finding loop.
+#include <omp.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "app/commands.hpp"
+#include "formfinding/checkpoint.hpp"
+#include "formfinding/formfind.hpp"
+#include "formfinding/report.hpp"
+#include "solver/json_reader.hpp"
+
+namespace hmps::app {
+
+namespace {
+std::atomic<bool> g_interrupt{false};
+extern "C" void on_sigint(int) { g_interrupt.store(true); }
+}  // namespace
+
+int run_formfind(const FormFindArgs& a) {
+  namespace fs = std::filesystem;
+  using namespace hmps::formfinding;
+  FormFindOptions o;
+  o.progress = !a.quiet;
+  o.stop_after = a.stop_after;
+  std::string domain_file = a.domain_file;
+  if (!a.resume_dir.empty()) {
+    o.out_dir = a.resume_dir;
+    o.resume = true;
+    try {
+      domain_file = load_checkpoint(o.out_dir / "checkpoint.bin").domain_file;
+    } catch (const solver::InputError& e) {
+      std::fprintf(stderr, "hmps formfind: %s\n", e.what());
+      return 2;
+    }
+  } else {
+    o.out_dir = a.out_dir;
+  }
+  if (domain_file.empty() || o.out_dir.empty()) {
+    std::fprintf(stderr, "hmps formfind: give DOMAIN --out DIR, or --resume DIR\n");
+    return 2;
+  }
+  geometry::Domain d;
+  try {
+    d = geometry::load_domain(domain_file);
+  } catch (const solver::InputError& e) {
+    std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
+    return 2;
+  }
+  if (a.threads > 0) omp_set_num_threads(a.threads);
+  if (!o.resume && fs::exists(o.out_dir)) {
+    // a fresh run replaces the files of an earlier one in the folder
+    for (const auto& e : fs::directory_iterator(o.out_dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("frame_", 0) == 0 || n == "checkpoint.bin" || n == "form.stl" ||
+          n == "summary.json" || n.rfind("form_", 0) == 0)
+        fs::remove(e.path());
+    }
+  }
+  o.interrupt = &g_interrupt;
+  std::signal(SIGINT, on_sigint);
+  FormFindResult r;
+  try {
+    r = form_find(d, o);
+  } catch (const solver::InputError& e) {
+    std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps formfind: %s\n", e.what());
+    return 1;
+  }
+  std::signal(SIGINT, SIG_DFL);
+  if (r.status == Status::interrupted) {
+    std::fprintf(stderr, "hmps formfind: %s\n", r.message.c_str());
+    return 130;
+  }
+  ReportResult rep;
+  try {
+    rep = write_report(d, r, o.out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps formfind: writing the report: %s\n", e.what());
+    return 1;
+  }
+  std::fprintf(stderr, "hmps formfind: %s: %s\n", status_name(r.status), r.message.c_str());
+  if (r.status == Status::failed) return 1;
+  std::printf(
+      "%s: %s after %zu iterations, %.1f s; volume fraction %.4f; compliance / full domain %.4f, "
+      "/ uniform thinning %.4f; results in %s\n",
+      d.name.c_str(), status_name(r.status), r.history.size(), r.wall_s,
+      r.history.back().volume_fraction, r.final_objective / r.solid_objective,
+      r.final_objective / r.baseline_objective, o.out_dir.string().c_str());
+  if (!rep.ok) {
+    std::fprintf(stderr, "hmps formfind: %s\n", rep.message.c_str());
+    return 1;
+  }
+  return r.status == Status::converged ? 0 : 1;
+}
+
+}  // namespace hmps::app

@@ -1,0 +1,11 @@
+add_library(hmps_formfinding STATIC
+  checkpoint.cpp
+  formfind.cpp
+  inner.cpp
+  report.cpp
+  sites.cpp
+  update.cpp
+)
+add_library(hmps::formfinding ALIAS hmps_formfinding)
+target_include_directories(hmps_formfinding PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(hmps_formfinding PUBLIC hmps::solver hmps::geometry)

@@ -1,0 +1,166 @@
+#include "checkpoint.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <type_traits>
+
+#include "solver/json_reader.hpp"
+#include "solver/output.hpp"
+
+namespace hmps::formfinding {
+
+namespace {
+
+constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '1'};
+
+struct Writer {
+  std::string buf;
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  void put_bytes(const void* p, size_t n) { buf.append(static_cast<const char*>(p), n); }
+  void put_string(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    buf += s;
+  }
+  template <class T>
+  void put_vector(const std::vector<T>& v) {
+    put<std::uint64_t>(v.size());
+    put_bytes(v.data(), v.size() * sizeof(T));
+  }
+  void put_matrix(const Eigen::MatrixXd& m) {
+    put<std::uint64_t>(m.rows());
+    put<std::uint64_t>(m.cols());
+    put_bytes(m.data(), sizeof(double) * m.size());
+  }
+};
+
+struct Reader {
+  const std::string& buf;
+  size_t pos = 0;
+  void need(size_t n) {
+    if (pos + n > buf.size()) throw solver::InputError("checkpoint", "truncated checkpoint file");
+  }
+  template <class T>
+  T get() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, buf.data() + pos, sizeof(T));
+    pos += sizeof(T);
+    return v;
+  }
+  std::uint64_t count(size_t elem) {
+    const auto n = get<std::uint64_t>();
+    need(n * elem);
+    return n;
+  }
+  std::string get_string() {
+    const auto n = count(1);
+    std::string s = buf.substr(pos, n);
+    pos += n;
+    return s;
+  }
+  template <class T>
+  std::vector<T> get_vector() {
+    const auto n = count(sizeof(T));
+    std::vector<T> v(n);
+    std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+    return v;
+  }
+  Eigen::MatrixXd get_matrix() {
+    const auto r = get<std::uint64_t>();
+    const auto c = count(r * sizeof(double));
+    Eigen::MatrixXd m(r, c);
+    std::memcpy(m.data(), buf.data() + pos, sizeof(double) * r * c);
+    pos += sizeof(double) * r * c;
+    return m;
+  }
+};
+
+}  // namespace
+
+void save_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
+  Writer w;
+  w.put_bytes(kMagic, sizeof(kMagic));
+  w.put_string(c.domain_file);
+  w.put<std::int32_t>(c.sites);
+  w.put(c.l0);
+  w.put<std::int32_t>(c.next_iteration);
+  w.put<std::uint8_t>(c.done);
+  w.put<std::int32_t>(c.status);
+  w.put_string(c.message);
+  w.put<std::uint8_t>(c.linear);
+  w.put<std::int64_t>(c.target);
+  w.put(c.solid_objective);
+  w.put_vector(c.solid);
+  w.put_vector(c.pinned);
+  w.put_vector(c.warm_valid);
+  w.put_matrix(c.alpha_prev);
+  w.put<std::uint64_t>(c.warm.size());
+  for (const auto& m : c.warm) w.put_matrix(m);
+  w.put<std::uint64_t>(c.history.size());
+  for (const IterationRecord& r : c.history) {
+    w.put<std::int32_t>(r.iteration);
+    w.put_vector(r.compliance);
+    w.put(r.objective);
+    w.put(r.volume_fraction);
+    for (long v : {r.particles, r.removed, r.added, r.cleaned, r.newton, r.cg})
+      w.put<std::int64_t>(v);
+    w.put<std::uint8_t>(r.linear);
+    for (double v : {r.nonlinearity, r.build_s, r.solve_s, r.update_s, r.io_s}) w.put(v);
+  }
+  w.put_vector(c.frames);
+  solver::write_file_atomic(file, w.buf);
+}
+
+Checkpoint load_checkpoint(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw solver::InputError("checkpoint", "cannot read " + file.string());
+  const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (buf.size() < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
+    throw solver::InputError("checkpoint", file.string() + " is not an hmps form-finding checkpoint");
+  Reader r{buf, sizeof(kMagic)};
+  Checkpoint c;
+  c.domain_file = r.get_string();
+  c.sites = r.get<std::int32_t>();
+  c.l0 = r.get<double>();
+  c.next_iteration = r.get<std::int32_t>();
+  c.done = r.get<std::uint8_t>();
+  c.status = r.get<std::int32_t>();
+  c.message = r.get_string();
+  c.linear = r.get<std::uint8_t>();
+  c.target = r.get<std::int64_t>();
+  c.solid_objective = r.get<double>();
+  c.solid = r.get_vector<std::uint8_t>();
+  c.pinned = r.get_vector<std::uint8_t>();
+  c.warm_valid = r.get_vector<std::uint8_t>();
+  c.alpha_prev = r.get_matrix();
+  const auto cases = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < cases; ++k) c.warm.push_back(r.get_matrix());
+  const auto rows = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < rows; ++k) {
+    IterationRecord h;
+    h.iteration = r.get<std::int32_t>();
+    h.compliance = r.get_vector<double>();
+    h.objective = r.get<double>();
+    h.volume_fraction = r.get<double>();
+    for (long* v : {&h.particles, &h.removed, &h.added, &h.cleaned, &h.newton, &h.cg})
+      *v = r.get<std::int64_t>();
+    h.linear = r.get<std::uint8_t>();
+    for (double* v : {&h.nonlinearity, &h.build_s, &h.solve_s, &h.update_s, &h.io_s})
+      *v = r.get<double>();
+    c.history.push_back(h);
+  }
+  c.frames = r.get_vector<int>();
+  if (r.pos != buf.size()) throw solver::InputError("checkpoint", "trailing bytes in " + file.string());
+  if (static_cast<int>(c.solid.size()) != c.sites || static_cast<int>(c.warm_valid.size()) != c.sites ||
+      static_cast<int>(c.pinned.size()) != c.sites)
+    throw solver::InputError("checkpoint", "inconsistent site counts in " + file.string());
+  return c;
+}
+
+}  // namespace hmps::formfinding

@@ -1,0 +1,327 @@
+#include "formfind.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "checkpoint.hpp"
+#include "geometry/voxelize.hpp"
+#include "inner.hpp"
+#include "solver/json_reader.hpp"
+#include "solver/output.hpp"
+#include "update.hpp"
+
+namespace hmps::formfinding {
+
+namespace fs = std::filesystem;
+
+const char* status_name(Status s) {
+  switch (s) {
+    case Status::converged: return "converged";
+    case Status::max_iterations: return "max_iterations";
+    case Status::interrupted: return "interrupted";
+    case Status::failed: return "failed";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// relative change of the objective's sum over the last 5 iterations against the 5 before
+double objective_change(const std::vector<IterationRecord>& h) {
+  const size_t n = h.size();
+  if (n < 10) return INFINITY;
+  double a = 0, b = 0;
+  for (size_t i = 0; i < 5; ++i) a += h[n - 1 - i].objective, b += h[n - 6 - i].objective;
+  return std::abs(a - b) / a;
+}
+
+std::string history_csv(const std::vector<IterationRecord>& h, const geometry::Domain& d) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "iteration,objective";
+  for (const auto& lc : d.load_cases) os << ",compliance_" << lc.name;
+  os << ",volume_fraction,particles,removed,added,cleaned,newton,cg,linear,nonlinearity,"
+        "build_s,solve_s,update_s,io_s\n";
+  for (const IterationRecord& r : h) {
+    os << r.iteration << "," << r.objective;
+    for (double c : r.compliance) os << "," << c;
+    os << "," << r.volume_fraction << "," << r.particles << "," << r.removed << "," << r.added
+       << "," << r.cleaned << "," << r.newton << "," << r.cg << "," << (r.linear ? 1 : 0) << ","
+       << r.nonlinearity << "," << r.build_s << "," << r.solve_s << "," << r.update_s << ","
+       << r.io_s << "\n";
+  }
+  return os.str();
+}
+
+std::string history_svg(const std::vector<IterationRecord>& h) {
+  solver::PlotSeries obj{"objective / full domain's", {}, {}}, vol{"volume fraction", {}, {}};
+  const double c0 = h.empty() ? 1 : h.front().objective;
+  for (const IterationRecord& r : h) {
+    obj.x.push_back(r.iteration), obj.y.push_back(r.objective / c0);
+    vol.x.push_back(r.iteration), vol.y.push_back(r.volume_fraction);
+  }
+  solver::PlotOptions po;
+  po.title = "form finding";
+  po.xlabel = "iteration";
+  po.ylabel = "ratio [-]";
+  return solver::svg_line_plot({obj, vol}, po);
+}
+
+}  // namespace
+
+FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
+  const auto t_start = Clock::now();
+  const geometry::FormFindingSettings& ff = d.form_finding;
+  if (d.load_cases.empty()) throw solver::InputError("/load_cases", "form finding needs a load case");
+  if (d.supports.empty()) throw solver::InputError("/supports", "form finding needs a support");
+  const geometry::ParticleSet ps = geometry::voxelize(d);
+  FormFindResult res;
+  res.sites = std::make_shared<const Sites>(make_sites(d, ps, o.re_factor, ff.filter_radius));
+  const Sites& s = *res.sites;
+  if (s.design_sites == 0) throw solver::InputError("/bodies", "the domain has no design particle");
+  const int cases = static_cast<int>(d.load_cases.size());
+  const bool write = !o.out_dir.empty();
+  const fs::path ckpt = o.out_dir / "checkpoint.bin";
+  if (write) fs::create_directories(o.out_dir);
+
+  // loop state
+  Checkpoint c;
+  c.domain_file = fs::absolute(d.file).lexically_normal().string();
+  c.sites = s.n;
+  c.l0 = s.l0;
+  c.linear = ff.analysis != geometry::InnerAnalysis::nonlinear;
+  c.target = solid_design(s, std::vector<std::uint8_t>(s.n, 1));
+  c.solid.assign(s.n, 1);
+  c.warm_valid.assign(s.n, 1);
+  c.pinned = s.frozen;
+  c.warm.assign(cases, Eigen::Matrix3Xd::Zero(3, s.n));
+  if (o.resume) {
+    Checkpoint r = load_checkpoint(ckpt);
+    if (r.sites != s.n || r.l0 != s.l0 || static_cast<int>(r.warm.size()) != cases)
+      throw solver::InputError("checkpoint", "the checkpoint in " + o.out_dir.string() +
+                                                 " belongs to another domain or spacing");
+    c = std::move(r);
+  }
+  const long target_final =
+      std::max(1L, std::lround(ff.target_volume_fraction * double(s.design_sites)));
+  int orbit_max = 1;
+  {
+    std::vector<int> size(s.n, 0);
+    for (int i = 0; i < s.n; ++i) orbit_max = std::max(orbit_max, ++size[s.orbit[i]]);
+  }
+
+  auto finish = [&](Status st, const std::string& msg) {
+    c.done = true;
+    c.status = static_cast<int>(st);
+    c.message = msg;
+    if (write) save_checkpoint(ckpt, c);
+  };
+
+  int iterations_this_call = 0;
+  while (!c.done) {
+    const int k = c.next_iteration;
+    IterationRecord rec;
+    rec.iteration = k;
+    // inner analysis of the current form
+    InnerOptions io;
+    io.linear = c.linear;
+    io.tolerance = ff.inner_tolerance;
+    const std::vector<std::uint8_t> valid = c.warm_valid;
+    InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &valid);
+    if (!ir.ok) {
+      finish(Status::failed, "iteration " + std::to_string(k) + ": " + ir.message);
+      break;
+    }
+    rec.linear = c.linear;
+    if (ff.analysis == geometry::InnerAnalysis::automatic && c.linear &&
+        k % ff.nonlinearity_interval == 0) {
+      // measure the nonlinearity: the nonlinear equilibrium from the linear solution
+      std::vector<Eigen::Matrix3Xd> wn = c.warm;
+      InnerOptions nl = io;
+      nl.linear = false;
+      InnerResult irn = analyse(s, c.solid, d.material, nl, wn, nullptr);
+      if (!irn.ok) {
+        finish(Status::failed, "iteration " + std::to_string(k) + " (nonlinear check): " + irn.message);
+        break;
+      }
+      rec.nonlinearity = std::abs(irn.objective - ir.objective) / std::abs(irn.objective);
+      irn.build_s += ir.build_s, irn.solve_s += ir.solve_s;
+      irn.newton += ir.newton, irn.cg += ir.cg;
+      if (rec.nonlinearity > ff.nonlinearity_tolerance) {
+        c.linear = false;
+        rec.linear = false;
+        c.warm = std::move(wn);
+        ir = std::move(irn);
+      } else {
+        ir.build_s = irn.build_s, ir.solve_s = irn.solve_s, ir.newton = irn.newton, ir.cg = irn.cg;
+      }
+    }
+    rec.compliance = ir.compliance;
+    rec.objective = ir.objective;
+    rec.particles = ir.particles;
+    rec.newton = ir.newton;
+    rec.cg = ir.cg;
+    rec.build_s = ir.build_s;
+    rec.solve_s = ir.solve_s;
+    const long design_now = solid_design(s, c.solid);
+    rec.volume_fraction = double(design_now) / double(s.design_sites);
+    if (k == 0) c.solid_objective = ir.objective;
+
+    // sensitivity: filter, symmetrise, average with the previous iteration's
+    const auto t_up = Clock::now();
+    Eigen::VectorXd alpha = filter_sensitivity(s, ir.sensitivity);
+    if (ff.history_average && c.alpha_prev.size() == s.n) alpha = 0.5 * (alpha + c.alpha_prev);
+    symmetrize(s, alpha);
+
+    // stop tests on the analysed form (it is the result)
+    std::vector<IterationRecord> h = c.history;
+    h.push_back(rec);
+    const bool volume_reached = design_now <= target_final + orbit_max;
+    const double change = objective_change(h);
+    Status stop = Status::converged;
+    bool stopping = false;
+    if (volume_reached && change < ff.convergence_tolerance) stopping = true;
+    else if (k >= ff.max_iterations) stopping = true, stop = Status::max_iterations;
+
+    if (!stopping) {
+      // next volume: V_{k+1} = max(V*, V_k (1 − ER)) (or up to V* when below it)
+      const double vk = double(c.target);
+      c.target = c.target > target_final
+                     ? std::max(target_final, std::lround(vk * (1 - ff.evolution_rate)))
+                     : std::min(target_final, std::lround(vk * (1 + ff.evolution_rate)));
+      c.warm_valid = c.solid;
+      UpdateOptions uo;
+      uo.target_design = c.target;
+      uo.max_addition_ratio = ff.max_addition_ratio;
+      const UpdateCounts uc = beso_update(s, alpha, uo, c.pinned, c.solid);
+      CleanupOptions co;
+      co.min_moment_ratio = ff.min_moment_ratio;
+      co.min_member_size = ff.min_member_size;
+      const CleanupCounts cc = cleanup(s, co, c.pinned, c.solid);
+      rec.removed = uc.removed;
+      rec.added = uc.added;
+      rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored;  // net
+      if (!cc.problem.empty()) {
+        c.history.push_back(rec);
+        finish(Status::failed, "iteration " + std::to_string(k) + ": " + cc.problem);
+        break;
+      }
+      c.alpha_prev = alpha;
+    }
+    rec.update_s = since(t_up);
+
+    // outputs of this iteration
+    const auto t_io = Clock::now();
+    const bool frame = write && ((ff.frame_interval > 0 && k % ff.frame_interval == 0) || stopping);
+    if (frame) {
+      // the analysed form (before this iteration's update)
+      const std::vector<std::uint8_t>& shown = stopping ? c.solid : c.warm_valid;
+      std::vector<int> site;
+      for (int i = 0; i < s.n; ++i)
+        if (shown[i]) site.push_back(i);
+      const int n = static_cast<int>(site.size());
+      Eigen::Matrix3Xd x(3, n), u(3, n);
+      Eigen::VectorXd sens(n), psi(n), vm(n), role(n);
+      for (int p = 0; p < n; ++p) {
+        const int i = site[p];
+        x.col(p) = s.x.col(i);
+        u.col(p) = ir.displacement.col(i);
+        sens[p] = alpha[i];
+        psi[p] = ir.sensitivity[i] / std::pow(s.l0, 3);
+        vm[p] = ir.von_mises[i];
+        role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
+      }
+      Eigen::Matrix3Xd ux = u;  // point-major already (3×n column-major)
+      const std::string vtu = solver::vtu_points(
+          x, {{"displacement", 3, ux.data()}, {"sensitivity", 1, sens.data()},
+              {"energy_density", 1, psi.data()}, {"von_mises", 1, vm.data()},
+              {"frozen", 1, role.data()}});
+      char name[32];
+      std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
+      solver::write_file_atomic(o.out_dir / name, vtu);
+      c.frames.push_back(k);
+      std::vector<std::pair<double, std::string>> list;
+      for (int f : c.frames) {
+        std::snprintf(name, sizeof(name), "frame_%04d.vtu", f);
+        list.emplace_back(double(f), name);
+      }
+      solver::write_file_atomic(o.out_dir / "form.pvd", solver::pvd_collection(list));
+    }
+    rec.io_s = since(t_io);
+    c.history.push_back(rec);
+    c.next_iteration = k + 1;
+    if (write) {
+      solver::write_file_atomic(o.out_dir / "history.csv", history_csv(c.history, d));
+      solver::write_file_atomic(o.out_dir / "history.svg", history_svg(c.history));
+    }
+    ++iterations_this_call;
+    if (o.progress) {
+      const double per = since(t_start) / iterations_this_call;
+      const double vf = double(solid_design(s, c.solid)) / double(s.design_sites);
+      const double left_vol =
+          vf > ff.target_volume_fraction + 1e-12
+              ? std::log(ff.target_volume_fraction / vf) / std::log(1 - ff.evolution_rate)
+              : 0;
+      const double eta = per * (std::ceil(left_vol) + std::max(0.0, 10.0 - double(c.history.size())));
+      std::fprintf(stderr,
+                   "formfind: it %3d  C/C0 %.4f  vf %.4f  -%ld +%ld (cleanup %ld)  %s %ld Newton"
+                   " %ld CG  %.2f s/it  ETA >= %.0f s\n",
+                   k, rec.objective / c.solid_objective, vf, rec.removed, rec.added, rec.cleaned,
+                   rec.linear ? "linear" : "nonlinear", rec.newton, rec.cg, per, eta);
+    }
+    if (stopping) {
+      finish(stop, stop == Status::converged
+                       ? "converged: volume fraction reached and objective change " +
+                             std::to_string(change) + " < " +
+                             std::to_string(ff.convergence_tolerance)
+                       : "iteration limit " + std::to_string(ff.max_iterations) + " reached");
+      break;
+    }
+    if (write) save_checkpoint(ckpt, c);
+    if ((o.interrupt && o.interrupt->load()) ||
+        (o.stop_after > 0 && iterations_this_call >= o.stop_after)) {
+      res.status = Status::interrupted;
+      res.message = "interrupted after iteration " + std::to_string(k) +
+                    "; continue with --resume " + o.out_dir.string();
+      res.history = c.history;
+      res.solid = c.solid;
+      res.wall_s = since(t_start);
+      return res;
+    }
+  }
+
+  res.status = static_cast<Status>(c.status);
+  res.message = c.message;
+  res.history = c.history;
+  res.solid = c.solid;
+  res.solid_objective = c.solid_objective;
+  res.linear = c.linear;
+  res.wall_s = since(t_start);
+  if (res.status == Status::failed) return res;
+  res.final_objective = c.history.back().objective;
+  long n = 0;
+  for (auto v : c.solid) n += v;
+  res.particles.resize(3, n);
+  for (int i = 0, p = 0; i < s.n; ++i)
+    if (c.solid[i]) res.particles.col(p++) = s.x.col(i);
+  // equal-mass uniform thinning: the full domain with E scaled by the particle-count ratio
+  {
+    InnerOptions io;
+    io.linear = c.linear;
+    io.tolerance = ff.inner_tolerance;
+    io.stiffness_scale = double(n) / double(s.n);
+    std::vector<Eigen::Matrix3Xd> w(cases, Eigen::Matrix3Xd::Zero(3, s.n));
+    const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, io, w);
+    res.baseline_objective = b.ok ? b.objective : NAN;
+  }
+  res.wall_s = since(t_start);
+  return res;
+}
+
+}  // namespace hmps::formfinding

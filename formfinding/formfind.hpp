@@ -1,0 +1,71 @@
+#pragma once
+/// \file The form-finding loop: inner HMPS analyses and bidirectional particle updates (BESO).
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry/domain.hpp"
+#include "sites.hpp"
+
+namespace hmps::formfinding {
+
+/// Settings of a run that are not part of the domain (those are geometry::FormFindingSettings).
+struct FormFindOptions {
+  std::filesystem::path out_dir;  ///< output folder; empty: write nothing
+  bool resume = false;            ///< continue from out_dir/checkpoint.bin
+  bool progress = false;          ///< a progress line per iteration on stderr
+  double re_factor = 2.1;         ///< radius of influence re / l0 of the inner analysis
+  /// Stop as if interrupted after this many iterations of this call (0: never); for tests.
+  int stop_after = 0;
+  /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.
+  const std::atomic<bool>* interrupt = nullptr;
+};
+
+/// One row of history.csv.
+struct IterationRecord {
+  int iteration = 0;                ///< 0: the full design domain
+  std::vector<double> compliance;   ///< per load case [J]
+  double objective = 0;             ///< Σ weight · compliance [J]
+  double volume_fraction = 0;       ///< solid design sites / design sites [-]
+  long particles = 0;               ///< particles analysed
+  long removed = 0, added = 0;      ///< by the threshold update after this analysis
+  long cleaned = 0;                 ///< removed by the cleanup rules after the update
+  long newton = 0, cg = 0;          ///< inner iterations of this analysis
+  bool linear = false;              ///< the inner analysis was linear
+  double nonlinearity = -1;         ///< |C_nl − C_lin| / C_nl when measured, else −1
+  double build_s = 0, solve_s = 0, update_s = 0, io_s = 0;  ///< wall times [s]
+};
+
+/// How a run ended.
+enum class Status { converged, max_iterations, interrupted, failed };
+
+/// The result of form_find.
+struct FormFindResult {
+  Status status = Status::failed;
+  std::string message;
+  std::vector<IterationRecord> history;
+  std::vector<std::uint8_t> solid;  ///< final solid mask over the sites
+  Eigen::Matrix3Xd particles;       ///< final particle centres [m], 3×n
+  double solid_objective = 0;       ///< objective of the full design domain [J]
+  double baseline_objective = 0;    ///< uniform thinning to the final volume (E × mass ratio) [J]
+  double final_objective = 0;       ///< objective of the final form [J]
+  double wall_s = 0;                ///< wall time of this call [s]
+  std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
+  bool linear = true;               ///< the last inner analysis was linear
+};
+
+/// Runs the form finding of `domain` (settings in domain.form_finding). Writes into out_dir
+/// (when set): checkpoint.bin every iteration, history.csv, history.svg, frames and
+/// form.pvd, and at the end summary.json (form.stl and the re-analysis are the caller's,
+/// see report.hpp). Throws solver::InputError for an unusable domain or checkpoint.
+FormFindResult form_find(const geometry::Domain& domain, const FormFindOptions& options);
+
+/// Name of a Status as written in summaries.
+const char* status_name(Status s);
+
+}  // namespace hmps::formfinding

@@ -1,0 +1,45 @@
+#pragma once
+/// \file The inner HMPS analysis of the current form, for every load case.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sites.hpp"
+#include "solver/material.hpp"
+
+namespace hmps::formfinding {
+
+/// Settings of one inner analysis.
+struct InnerOptions {
+  bool linear = false;       ///< small-strain stiffness instead of the nonlinear equilibrium
+  double tolerance = 1e-5;   ///< relative residual of each static solve [-]
+  double stiffness_scale = 1;  ///< factor on E (the uniform-thinning baseline) [-]
+};
+
+/// What an inner analysis produced.
+struct InnerResult {
+  bool ok = false;                 ///< every load case converged
+  std::string message;             ///< why not
+  std::vector<double> compliance;  ///< per load case, end compliance f_ext · u [J]
+  double objective = 0;            ///< Σ weight_c · compliance_c [J]
+  Eigen::VectorXd sensitivity;     ///< per site, Σ weight_c V ψ_c [J]; 0 on void sites
+  Eigen::VectorXd von_mises;       ///< per site, max over load cases [Pa]; 0 on void sites
+  Eigen::Matrix3Xd displacement;   ///< per site, of the first load case [m], 3×n
+  long newton = 0, cg = 0;         ///< Newton and CG iterations over the load cases
+  int particles = 0;               ///< particles analysed
+  double build_s = 0;              ///< wall time of the model build (neighbour lists, A_i) [s]
+  double solve_s = 0;              ///< wall time of the static solves [s]
+};
+
+/// Builds the model of the solid sites and solves each load case by Newton–CG (block-Jacobi
+/// preconditioned), warm-started from `warm` (per load case, site-indexed 3×n displacements;
+/// sites without a previous value take the mean of their solid face neighbours'). On success
+/// `warm` holds the new solutions.
+InnerResult analyse(const Sites& sites, const std::vector<std::uint8_t>& solid,
+                    const solver::Material& material, const InnerOptions& options,
+                    std::vector<Eigen::Matrix3Xd>& warm,
+                    const std::vector<std::uint8_t>* warm_valid = nullptr);
+
+}  // namespace hmps::formfinding

@@ -1,0 +1,178 @@
+#include "report.hpp"
+
+#include <cmath>
+#include <map>
+
+#include "geometry/surface.hpp"
+#include "solver/analysis.hpp"
+#include "solver/output.hpp"
+
+namespace hmps::formfinding {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// boxes covering the given sites exactly: runs of consecutive k at equal (i, j)
+json run_boxes(const Sites& s, const std::vector<int>& sites) {
+  json boxes = json::array();
+  const double l0 = s.l0;
+  size_t a = 0;
+  while (a < sites.size()) {
+    size_t b = a;
+    const Eigen::Vector3i k0 = s.ijk[sites[a]];
+    while (b + 1 < sites.size()) {
+      const Eigen::Vector3i kn = s.ijk[sites[b + 1]];
+      if (kn[0] != k0[0] || kn[1] != k0[1] || kn[2] != s.ijk[sites[b]][2] + 1) break;
+      ++b;
+    }
+    const Eigen::Vector3i k1 = s.ijk[sites[b]];
+    boxes.push_back({{"min", {k0[0] * l0, k0[1] * l0, k0[2] * l0}},
+                     {"max", {(k1[0] + 1) * l0, (k1[1] + 1) * l0, (k1[2] + 1) * l0}}});
+    a = b + 1;
+  }
+  return boxes;
+}
+
+json fix_names(std::uint8_t f) {
+  json a = json::array();
+  const char* names[3] = {"x", "y", "z"};
+  for (int c = 0; c < 3; ++c)
+    if (f >> c & 1) a.push_back(names[c]);
+  return a;
+}
+
+}  // namespace
+
+json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int c) {
+  const Sites& s = *r.sites;
+  std::vector<int> solid;
+  for (int i = 0; i < s.n; ++i)
+    if (r.solid[i]) solid.push_back(i);
+  json doc;
+  doc["name"] = d.name + "_form_" + d.load_cases[c].name;
+  doc["description"] = "The final form of hmps formfind on " + d.file.filename().string() +
+                       ", load case " + d.load_cases[c].name + ", for re-analysis.";
+  doc["material"] = {{"E", d.material.youngs_modulus}, {"poisson", d.material.poisson_ratio},
+                     {"density", d.material.density}};
+  doc["lattice"] = {{"l0", s.l0}, {"re_factor", s.re / s.l0}, {"boxes", run_boxes(s, solid)}};
+  // constraints: one entry per fixed-bit pattern
+  std::map<int, std::vector<int>> by_fix;
+  for (int i : solid)
+    if (s.fixed[i]) by_fix[s.fixed[i]].push_back(i);
+  json cons = json::array();
+  for (const auto& [f, list] : by_fix)
+    for (const json& b : run_boxes(s, list))
+      cons.push_back({{"region", {{"box", b}}}, {"fix", fix_names(std::uint8_t(f))}});
+  doc["constraints"] = cons;
+  // loads: particles with equal force vectors share boxes; each box carries its particles' sum
+  std::map<std::array<double, 3>, std::vector<int>> by_force;
+  for (int i : solid) {
+    const Eigen::Vector3d f = s.loads[c].col(i);
+    if (f.squaredNorm() > 0) by_force[{f[0], f[1], f[2]}].push_back(i);
+  }
+  json loads = json::array();
+  for (const auto& [f, list] : by_force) {
+    const json boxes = run_boxes(s, list);
+    for (const json& b : boxes) {
+      const double cnt = std::round((b["max"][2].get<double>() - b["min"][2].get<double>()) / s.l0);
+      loads.push_back({{"region", {{"box", b}}}, {"force", {f[0] * cnt, f[1] * cnt, f[2] * cnt}}});
+    }
+  }
+  doc["loads"] = loads;
+  doc["solver"] = {{"strategy", "newton"}, {"tolerance", 1e-6}};
+  doc["output"] = {{"history_interval", 1}};
+  return doc;
+}
+
+ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
+                          const fs::path& out) {
+  ReportResult rr;
+  json& sm = rr.summary;
+  sm["name"] = d.name;
+  sm["domain"] = fs::absolute(d.file).lexically_normal().string();
+  sm["units"] = d.units;
+  sm["status"] = status_name(r.status);
+  sm["message"] = r.message;
+  sm["iterations"] = r.history.size();
+  sm["wall_s"] = r.wall_s;
+  const Sites* s = r.sites.get();
+  if (s) {
+    sm["l0"] = s->l0;
+    sm["sites"] = s->n;
+    sm["design_sites"] = s->design_sites;
+  }
+  sm["target_volume_fraction"] = d.form_finding.target_volume_fraction;
+  if (!r.history.empty()) {
+    double build = 0, solve = 0, update = 0, io = 0;
+    long newton = 0, cg = 0, lin = 0;
+    json nl = json::array();
+    for (const IterationRecord& h : r.history) {
+      build += h.build_s, solve += h.solve_s, update += h.update_s, io += h.io_s;
+      newton += h.newton, cg += h.cg, lin += h.linear;
+      if (h.nonlinearity >= 0) nl.push_back({{"iteration", h.iteration}, {"value", h.nonlinearity}});
+    }
+    sm["time_split_s"] = {{"model_build", build}, {"inner_solves", solve},
+                          {"sensitivity_update", update}, {"output", io}};
+    sm["inner_iterations"] = {{"newton", newton}, {"cg", cg}};
+    sm["linear_iterations"] = lin;
+    sm["nonlinearity_checks"] = nl;
+    sm["volume_fraction"] = r.history.back().volume_fraction;
+  }
+  const bool finished = r.status == Status::converged || r.status == Status::max_iterations;
+  if (!finished) {
+    rr.message = r.message;
+    solver::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
+    return rr;
+  }
+  sm["particles"] = r.particles.cols();
+  sm["objective"] = {{"full_domain", r.solid_objective},
+                     {"uniform_thinning", r.baseline_objective},
+                     {"form", r.final_objective},
+                     {"form_over_full_domain", r.final_objective / r.solid_objective},
+                     {"form_over_uniform_thinning", r.final_objective / r.baseline_objective},
+                     {"inner_analysis", r.linear ? "linear" : "nonlinear"}};
+  rr.ok = true;
+
+  // the STL for architects, in the domain's units
+  geometry::ExportOptions eo;
+  eo.scale = d.units == "mm" ? 1e3 : 1.0;
+  const geometry::SurfaceExport ex = geometry::export_surface(r.particles, s->l0, eo, out / "form.stl");
+  sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface.offset_tolerance);
+  if (!ex.written) {
+    rr.ok = false;
+    rr.message = "the surface of the form fails its checks (see summary.json/mesh); no form.stl";
+  }
+
+  // re-analysis of the form through the analysis JSON, per load case (nonlinear, Newton)
+  json re = json::array();
+  for (int c = 0; c < static_cast<int>(d.load_cases.size()); ++c) {
+    const std::string file = "form_" + d.load_cases[c].name + ".json";
+    solver::write_file_atomic(out / file, form_analysis_json(d, r, c).dump(1) + "\n");
+    json row = {{"load_case", d.load_cases[c].name}, {"file", file},
+                {"optimiser_compliance", r.history.back().compliance[c]}};
+    try {
+      const solver::PreparedCase pc = solver::prepare_case(solver::load_case(out / file));
+      const solver::AnalysisResult ar = solver::run_analysis(pc, solver::RunOptions{});
+      row["stop"] = solver::stop_name(ar.solve.stop);
+      row["reanalysed_compliance"] = ar.solve.last.external_work;
+      row["relative_difference"] =
+          ar.solve.last.external_work / r.history.back().compliance[c] - 1;
+      if (ar.solve.stop != solver::Stop::converged) {
+        rr.ok = false;
+        rr.message = "the re-analysis of " + file + " did not converge: " + ar.solve.message;
+      }
+    } catch (const std::exception& e) {
+      rr.ok = false;
+      rr.message = "the re-analysis of " + file + " failed: " + e.what();
+      row["error"] = e.what();
+    }
+    re.push_back(row);
+  }
+  sm["reanalysis"] = re;
+  solver::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
+  return rr;
+}
+
+}  // namespace hmps::formfinding

@@ -1,0 +1,58 @@
+#pragma once
+/// \file The candidate lattice of a form-finding run and what the optimiser may do at each site.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "geometry/domain.hpp"
+#include "geometry/voxelize.hpp"
+
+namespace hmps::formfinding {
+
+/// Every lattice site of the voxelised design domain (all solid at the start), fixed for a run.
+/// The changing solid set is a mask over these sites.
+struct Sites {
+  int n = 0;                          ///< number of sites
+  double l0 = 0;                      ///< spacing [m]
+  double re = 0;                      ///< radius of influence of the inner analysis [m]
+  Eigen::Matrix3Xd x;                 ///< centres [m], 3×n
+  std::vector<Eigen::Vector3i> ijk;   ///< lattice indices
+  std::vector<std::uint8_t> role;     ///< 0 design, 1 non-design
+  /// 1: always solid (non-design, supported or loaded, or a mirror image of such a site)
+  std::vector<std::uint8_t> frozen;
+  std::vector<std::uint8_t> no_add;   ///< 1: inside a keep-out box (never re-added)
+  std::vector<std::uint8_t> fixed;    ///< support bits (1 x, 2 y, 4 z)
+  std::vector<Eigen::Matrix3Xd> loads;  ///< per load case, force per site [N], 3×n
+  std::vector<double> case_weight;    ///< per load case, weight in the objective [-]
+  std::vector<std::array<int, 6>> face;  ///< face neighbours (−x, +x, −y, +y, −z, +z), −1: none
+  /// Sites within re of each site (CSR, ascending), with the lattice offset of each entry.
+  std::vector<int> near_offset, near_index;
+  std::vector<Eigen::Vector3i> near_delta;
+  /// Filter neighbourhood within the filter radius (CSR, the site itself included) and the
+  /// weights r_min − d [m].
+  std::vector<int> filter_offset, filter_index;
+  std::vector<double> filter_weight;
+  std::vector<int> orbit;             ///< smallest site index of the site's mirror orbit
+  long design_sites = 0;              ///< sites of role design (the volume fraction's base)
+};
+
+/// Builds the site set of a voxelised domain: neighbourhoods, filter weights for radius
+/// `filter_radius` [m], mirror orbits of the domain's symmetry planes, frozen and keep-out flags.
+Sites make_sites(const geometry::Domain& domain, const geometry::ParticleSet& particles,
+                 double re_factor, double filter_radius);
+
+/// Filtered sensitivity: out_k = Σ_j w_kj a_j / Σ_j w_kj over the filter neighbourhood, with
+/// a_j = 0 on void sites (a mesh-independent smoothing; it also spreads sensitivity to void
+/// sites next to the surface, which makes additions possible).
+Eigen::VectorXd filter_sensitivity(const Sites& sites, const Eigen::VectorXd& a);
+
+/// Replaces each value by the mean over its mirror orbit (exact symmetry of the update).
+void symmetrize(const Sites& sites, Eigen::VectorXd& a);
+
+/// Smallest over largest eigenvalue of the moment matrix Σ w r0 r0ᵀ of site i's solid
+/// neighbours (0 when it has none; 1 for a complete stencil).
+double moment_ratio(const Sites& sites, const std::vector<std::uint8_t>& solid, int i);
+
+}  // namespace hmps::formfinding

@@ -1,0 +1,61 @@
+#include <cmath>
+
+#include "solver/output.hpp"
+#include "surface.hpp"
+
+namespace hmps::geometry {
+
+SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportOptions& o,
+                             const std::filesystem::path& file) {
+  namespace fs = std::filesystem;
+  SurfaceExport ex;
+  TriangleMesh mesh = extract_surface(x, l0, o.surface);
+  ex.report = check_and_orient(mesh);
+  if (o.remesh_edge > 0 && ex.report.ok()) {
+    isotropic_remesh(mesh, o.remesh_edge);
+    ex.report = check_and_orient(mesh);  // the exported mesh is the one checked
+  }
+  ex.particle_volume = double(x.cols()) * l0 * l0 * l0;
+  ex.volume_error = ex.particle_volume > 0 ? ex.report.volume / ex.particle_volume - 1 : 0;
+  ex.mean_offset_l0 = ex.report.area > 0
+                          ? std::abs(ex.report.volume - ex.particle_volume) / (ex.report.area * l0)
+                          : 0;
+  ex.volume_ok = ex.mean_offset_l0 <= o.surface.offset_tolerance;
+  if (!ex.ok()) return ex;
+  for (auto& v : mesh.vertices) v *= o.scale;
+  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  if (o.ascii) {
+    solver::write_file_atomic(file, stl_ascii(mesh));
+  } else {
+    const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp");
+    write_stl_binary(tmp.string(), mesh);
+    fs::rename(tmp, file);
+  }
+  ex.written = true;
+  return ex;
+}
+
+nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, double offset_tolerance) {
+  const MeshReport& rep = ex.report;
+  nlohmann::json r;
+  r["particles"] = std::lround(ex.particle_volume / (l0 * l0 * l0));
+  r["l0"] = l0;
+  r["vertices"] = rep.vertices;
+  r["triangles"] = rep.triangles;
+  r["closed"] = rep.closed;
+  r["manifold"] = rep.manifold;
+  r["outward"] = rep.outward;
+  r["self_intersecting"] = rep.self_intersecting;
+  r["shells"] = rep.shells;
+  r["genus"] = rep.genus;
+  r["mesh_volume"] = rep.volume;
+  r["particle_volume"] = ex.particle_volume;
+  r["area"] = rep.area;
+  r["volume_error"] = ex.volume_error;
+  r["mean_offset_l0"] = ex.mean_offset_l0;
+  r["offset_tolerance_l0"] = offset_tolerance;
+  r["written"] = ex.written;
+  return r;
+}
+
+}  // namespace hmps::geometry

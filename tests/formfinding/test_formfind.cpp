@@ -1,0 +1,230 @@
+// Form finding: the BESO update and cleanup rules, and coarse runs of the whole loop.
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "formfinding/formfind.hpp"
+#include "formfinding/report.hpp"
+#include "formfinding/sites.hpp"
+#include "formfinding/update.hpp"
+#include "geometry/voxelize.hpp"
+
+using namespace hmps;
+using namespace hmps::formfinding;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir() {
+  static const fs::path dir = [] {
+    fs::path p = fs::temp_directory_path() / ("hmps-ff-test-" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return dir;
+}
+
+// the 2 : 1 : 1 cantilever domain with n × n/2 × n/2 sites, clamped at x = 0, a line load
+// along the bottom edge of the free end
+json cantilever(int n, double vf, json extra = json::object()) {
+  const double l0 = 2.0 / n;
+  json ff = {{"target_volume_fraction", vf}, {"max_iterations", 120}};
+  for (auto& [k, v] : extra.items()) ff[k] = v;
+  return {{"name", "cantilever_" + std::to_string(n)},
+          {"units", "m"},
+          {"l0", l0},
+          {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
+          {"bodies", {{{"name", "domain"}, {"box", {{"min", {0, 0, 0}}, {"max", {2, 1, 1}}}}}}},
+          {"supports",
+           {{{"name", "wall"},
+             {"region", {{"box", {{"min", {0, 0, 0}}, {"max", {l0, 1, 1}}}}}},
+             {"fix", {"x", "y", "z"}}}}},
+          {"load_cases",
+           {{{"name", "edge"},
+             {"loads",
+              {{{"region", {{"box", {{"min", {2 - l0, 0, 0}}, {"max", {2, 1, l0}}}}}},
+                {"force", {0, 0, -1e6}}}}}}}},
+          {"form_finding", ff}};
+}
+
+geometry::Domain write_domain(const json& d, const std::string& name) {
+  const fs::path f = temp_dir() / (name + ".json");
+  std::ofstream(f) << d.dump(2);
+  return geometry::load_domain(f);
+}
+
+// every solid site is face-connected to a supported one
+bool connected(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  std::vector<std::uint8_t> seen(s.n, 0);
+  std::vector<int> q;
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i] && s.fixed[i]) seen[i] = 1, q.push_back(i);
+  for (size_t k = 0; k < q.size(); ++k)
+    for (int j : s.face[q[k]])
+      if (j >= 0 && solid[j] && !seen[j]) seen[j] = 1, q.push_back(j);
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i] && !seen[i]) return false;
+  return true;
+}
+
+Sites sites_of(const geometry::Domain& d) {
+  return make_sites(d, geometry::voxelize(d), 2.1, d.form_finding.filter_radius);
+}
+
+}  // namespace
+
+TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]") {
+  const geometry::Domain d = write_domain(cantilever(16, 0.5), "update");
+  const Sites s = sites_of(d);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0, 1);
+  Eigen::VectorXd alpha(s.n);
+  for (int i = 0; i < s.n; ++i) alpha[i] = uni(rng);
+  std::vector<std::uint8_t> solid(s.n, 1), pinned = s.frozen;
+  // removal only (all solid): exactly the target, the lowest-ranked movable sites go
+  UpdateOptions uo;
+  uo.target_design = 700;
+  uo.max_addition_ratio = 0.01;
+  UpdateCounts uc = beso_update(s, alpha, uo, pinned, solid);
+  REQUIRE(solid_design(s, solid) == 700);
+  REQUIRE(uc.added == 0);
+  REQUIRE(uc.removed == s.design_sites - 700);
+  double worst_kept = 1, best_gone = 0;
+  for (int i = 0; i < s.n; ++i) {
+    if (pinned[i]) continue;
+    if (solid[i]) worst_kept = std::min(worst_kept, alpha[i]);
+    else best_gone = std::max(best_gone, alpha[i]);
+  }
+  REQUIRE(best_gone < worst_kept);
+  // new random sensitivities: additions are capped at 1 % of the design sites
+  for (int i = 0; i < s.n; ++i) alpha[i] = uni(rng);
+  uc = beso_update(s, alpha, uo, pinned, solid);
+  REQUIRE(uc.added <= static_cast<long>(0.01 * double(s.design_sites)));
+  REQUIRE(uc.added > 0);
+  REQUIRE(solid_design(s, solid) == 700);
+  for (int i = 0; i < s.n; ++i)
+    if (pinned[i]) REQUIRE(solid[i]);
+}
+
+TEST_CASE("the filter preserves constants and symmetrize makes mirror images equal", "[formfinding]") {
+  json dj = cantilever(16, 0.5);
+  dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+  const geometry::Domain d = write_domain(dj, "filter");
+  const Sites s = sites_of(d);
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(s.n);
+  REQUIRE((filter_sensitivity(s, one) - one).cwiseAbs().maxCoeff() < 1e-14);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(0, 1);
+  Eigen::VectorXd a(s.n);
+  for (int i = 0; i < s.n; ++i) a[i] = uni(rng);
+  symmetrize(s, a);
+  int pairs = 0;
+  for (int i = 0; i < s.n; ++i)
+    for (int j = 0; j < s.n; ++j)
+      if (s.ijk[j] == Eigen::Vector3i(s.ijk[i][0], 7 - s.ijk[i][1], s.ijk[i][2])) {
+        REQUIRE(a[i] == a[j]);
+        ++pairs;
+      }
+  REQUIRE(pairs == s.n);
+}
+
+TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable", "[formfinding]") {
+  const geometry::Domain d = write_domain(cantilever(16, 0.5), "cleanup");
+  const Sites s = sites_of(d);
+  std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
+  int island = -1;
+  for (int i = 0; i < s.n; ++i) {
+    const Eigen::Vector3i k = s.ijk[i];
+    if (s.frozen[i]) solid[i] = 1;                         // the wall and the loaded edge
+    if (k[0] == 1 && k[2] >= 2) solid[i] = 1;              // a one-particle sheet on the wall
+    if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) solid[i] = 1; // a 2 × 2 beam to the loaded edge
+    if ((k.array() >= Eigen::Array3i(8, 5, 5)).all() && (k.array() <= Eigen::Array3i(9, 6, 6)).all())
+      solid[i] = 1, island = i;  // a free-floating 2 × 2 × 2 cube
+  }
+  CleanupOptions co;
+  const CleanupCounts cc = cleanup(s, co, pinned, solid);
+  REQUIRE(cc.problem.empty());
+  REQUIRE(solid[island] == 0);
+  REQUIRE(cc.islands >= 1);
+  REQUIRE(connected(s, solid));
+  // every solid site has a well-conditioned moment matrix; the 2 × 2 beam survives
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i]) REQUIRE(moment_ratio(s, solid, i) >= co.min_moment_ratio);
+  for (int i = 0; i < s.n; ++i) {
+    const Eigen::Vector3i k = s.ijk[i];
+    if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) REQUIRE(solid[i]);
+  }
+}
+
+TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses", "[formfinding]") {
+  const geometry::Domain d = write_domain(cantilever(16, 0.5), "coarse");
+  FormFindOptions o;
+  o.out_dir = temp_dir() / "coarse";
+  const FormFindResult r = form_find(d, o);
+  REQUIRE(r.status == Status::converged);
+  const Sites& s = *r.sites;
+  // the cleanup after the last update may take a few sites more than the target
+  REQUIRE(std::abs(r.history.back().volume_fraction - 0.5) <= 0.005);
+  REQUIRE(connected(s, r.solid));
+  REQUIRE(r.final_objective > r.solid_objective);  // less material is less stiff
+  const ReportResult rep = write_report(d, r, o.out_dir);
+  INFO(rep.message);
+  REQUIRE(rep.ok);
+  REQUIRE(rep.summary["mesh"]["closed"].get<bool>());
+  REQUIRE(rep.summary["mesh"]["shells"].get<long>() == 1);
+  REQUIRE(fs::exists(o.out_dir / "form.stl"));
+  // the nonlinear re-analysis of the written analysis JSON agrees with the optimiser's value
+  const double rel = rep.summary["reanalysis"][0]["relative_difference"].get<double>();
+  INFO("re-analysis / optimiser - 1 = " << rel);
+  REQUIRE(std::abs(rel) < 1e-3);
+}
+
+TEST_CASE("the form beats uniform thinning of the same mass", "[formfinding]") {
+  // 32 × 16 × 16 sites; at 16 × 8 × 8 the plain HMPS model's soft two-particle members make the
+  // form no stiffer than uniform thinning (see README)
+  const geometry::Domain d = write_domain(cantilever(32, 0.5), "baseline");
+  FormFindOptions o;
+  const FormFindResult r = form_find(d, o);
+  REQUIRE(r.status == Status::converged);
+  INFO("form / full domain " << r.final_objective / r.solid_objective << ", form / uniform thinning "
+                             << r.final_objective / r.baseline_objective);
+  REQUIRE(r.final_objective < 0.95 * r.baseline_objective);
+}
+
+TEST_CASE("symmetry planes give exactly symmetric forms, even under an asymmetric load", "[formfinding]") {
+  json dj = cantilever(16, 0.5);
+  dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+  // the load on one half of the edge only
+  dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
+  const geometry::Domain d = write_domain(dj, "symmetric");
+  const FormFindResult r = form_find(d, FormFindOptions{});
+  REQUIRE(r.status == Status::converged);
+  const Sites& s = *r.sites;
+  for (int i = 0; i < s.n; ++i)
+    REQUIRE(r.solid[i] == r.solid[s.orbit[i]]);
+}
+
+TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[formfinding]") {
+  const geometry::Domain d = write_domain(cantilever(16, 0.5, {{"analysis", "auto"}}), "resume");
+  FormFindOptions whole;
+  whole.out_dir = temp_dir() / "whole";
+  const FormFindResult a = form_find(d, whole);
+  FormFindOptions part = whole;
+  part.out_dir = temp_dir() / "part";
+  part.stop_after = 7;
+  const FormFindResult first = form_find(d, part);
+  REQUIRE(first.status == Status::interrupted);
+  REQUIRE(first.history.size() == 7);
+  part.stop_after = 0;
+  part.resume = true;
+  const FormFindResult b = form_find(d, part);
+  REQUIRE(b.status == a.status);
+  REQUIRE(b.solid == a.solid);
+  REQUIRE(b.history.size() == a.history.size());
+  for (size_t k = 0; k < a.history.size(); ++k) REQUIRE(b.history[k].objective == a.history[k].objective);
+}
