@@ -19,12 +19,16 @@ struct VerifyArgs {
   std::string only;  ///< run only the cases whose file name contains this
   bool no_sweep = false;  ///< skip the viscosity sweep
   std::string strategy;   ///< override the cases' strategy (e.g. "newton")
+  std::string model = "both";  ///< "seed", "stabilised" or "both"
+  bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
   std::string json_file;
   std::string out_dir = "results/verify";
   std::string cases_dir = HMPS_CASES_DIR;
   int threads = 0;
 };
 int run_verify(const VerifyArgs& args);
+/// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
+int run_stabilisation_study(const VerifyArgs& args);
 
 /// `hmps voxelize DOMAIN --out DIR`.
 struct VoxelizeArgs {

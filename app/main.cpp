@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
   verify->add_option("--strategy", ve.strategy,
                      "solve every case with this strategy instead (relaxation, newton)")
       ->check(CLI::IsMember({"relaxation", "newton"}));
+  verify->add_option("--model", ve.model, "seed (the thesis's plain model), stabilised, or both")
+      ->check(CLI::IsMember({"seed", "stabilised", "both"}));
+  verify->add_flag("--stabilisation-study", ve.stabilisation_study,
+                   "cantilever tip deflection against the penalty coefficient c (Newton)");
   verify->add_option("--out", ve.out_dir, "folder for the viscosity sweep CSV/SVG");
   verify->add_option("--cases", ve.cases_dir, "folder of the case JSONs");
   verify->add_option("--threads", ve.threads, "threads (0: all cores)");

@@ -21,7 +21,7 @@ using namespace hmps::solver;
 
 // one row of the table
 struct Row {
-  std::string case_name, strategy, quantity;
+  std::string case_name, model, strategy, quantity;
   double L = 0, l0 = 0, theory = 0, theory_timoshenko = NAN, thesis = NAN, hmps = NAN;
   long steps = 0;
   double wall_s = 0;
@@ -160,6 +160,7 @@ int run_verify(const VerifyArgs& a) {
     std::fprintf(stderr, "hmps verify: %s\n", err.c_str());
     return 2;
   }
+  if (a.stabilisation_study) return run_stabilisation_study(a);
   std::vector<Row> rows;
   bool all_converged = true;
   for (const Entry& e : entries()) {
@@ -168,44 +169,52 @@ int run_verify(const VerifyArgs& a) {
     // with a strategy override the load-increment files would repeat the relaxation rows
     if (!a.strategy.empty() && e.file.find("load_increment") != std::string::npos) continue;
     const std::string file = a.cases_dir + "/" + e.file;
-    PreparedCase pc;
-    try {
-      AnalysisCase spec = load_case(file);
-      if (a.strategy == "newton") spec.solver.strategy = Strategy::newton;
-      if (a.strategy == "relaxation") spec.solver.strategy = Strategy::relaxation;
-      pc = prepare_case(spec);
-    } catch (const InputError& err) {
-      std::fprintf(stderr, "hmps verify: %s: %s\n", file.c_str(), err.what());
-      return 2;
-    }
-    RunOptions ro;
-    ro.threads = a.threads;
-    ro.progress = true;
-    const AnalysisResult r = run_analysis(pc, ro);
-    all_converged = all_converged && r.solve.stop == Stop::converged;
-    for (Row row : e.rows(pc.spec.material, r.probes)) {
-      row.strategy = strategy_name(pc.spec.solver.strategy);
-      row.L = e.L;
-      row.l0 = pc.cm.model.l0;
-      row.steps = r.solve.last.step;
-      row.wall_s = r.wall_s;
-      row.stop = stop_name(r.solve.stop);
-      rows.push_back(row);
+    // the thesis's plain model (as in the case files) and the default stabilised model
+    for (const char* model : {"seed", "stabilised"}) {
+      if (a.model != "both" && a.model != model) continue;
+      PreparedCase pc;
+      try {
+        AnalysisCase spec = load_case(file);
+        if (a.strategy == "newton") spec.solver.strategy = Strategy::newton;
+        if (a.strategy == "relaxation") spec.solver.strategy = Strategy::relaxation;
+        spec.stabilisation = std::string(model) == "seed" ? 0.0 : kDefaultStabilisation;
+        pc = prepare_case(spec);
+      } catch (const InputError& err) {
+        std::fprintf(stderr, "hmps verify: %s: %s\n", file.c_str(), err.what());
+        return 2;
+      }
+      RunOptions ro;
+      ro.threads = a.threads;
+      ro.progress = true;
+      const AnalysisResult r = run_analysis(pc, ro);
+      all_converged = all_converged && r.solve.stop == Stop::converged;
+      for (Row row : e.rows(pc.spec.material, r.probes)) {
+        row.model = model;
+        row.strategy = strategy_name(pc.spec.solver.strategy);
+        row.L = e.L;
+        row.l0 = pc.cm.model.l0;
+        row.steps = pc.spec.solver.strategy == Strategy::newton ? r.cg_iterations : r.solve.last.step;
+        row.wall_s = r.wall_s;
+        row.stop = stop_name(r.solve.stop);
+        rows.push_back(row);
+      }
     }
   }
-  std::printf("| case | strategy | L [m] | l0 [m] | quantity | theory (EB) | Timoshenko | thesis | "
-              "hmps | hmps/theory | hmps/Timoshenko | hmps/thesis | steps | wall [s] | stop |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| case | model | strategy | L [m] | l0 [m] | quantity | theory (EB) | Timoshenko | "
+              "thesis | hmps | hmps/theory | hmps/Timoshenko | hmps/thesis | steps (CG its) | "
+              "wall [s] | stop |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   nlohmann::json arr = nlohmann::json::array();
   for (const Row& r : rows) {
-    std::printf("| %s | %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %s | %ld | %.2f | %s |\n",
-                r.case_name.c_str(), r.strategy.c_str(), r.L, r.l0, r.quantity.c_str(),
+    std::printf("| %s | %s | %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %s | %ld | %.2f | %s |\n",
+                r.case_name.c_str(), r.model.c_str(), r.strategy.c_str(), r.L, r.l0, r.quantity.c_str(),
                 num(r.theory).c_str(), num(r.theory_timoshenko).c_str(), num(r.thesis).c_str(),
                 num(r.hmps).c_str(), num(r.hmps / r.theory).c_str(),
                 num(r.hmps / r.theory_timoshenko).c_str(), num(r.hmps / r.thesis).c_str(),
                 r.steps, r.wall_s, r.stop.c_str());
     nlohmann::json j;
     j["case"] = r.case_name;
+    j["model"] = r.model;
     j["strategy"] = r.strategy;
     j["quantity"] = r.quantity;
     j["L"] = r.L;

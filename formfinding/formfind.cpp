@@ -132,6 +132,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     InnerOptions io;
     io.linear = c.linear;
     io.tolerance = ff.inner_tolerance;
+    io.stabilisation = ff.stabilisation;
     const std::vector<std::uint8_t> valid = c.warm_valid;
     InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &valid);
     if (!ir.ok) {
@@ -316,6 +317,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     io.linear = c.linear;
     io.tolerance = ff.inner_tolerance;
     io.stiffness_scale = double(n) / double(s.n);
+    io.stabilisation = ff.stabilisation;
     std::vector<Eigen::Matrix3Xd> w(cases, Eigen::Matrix3Xd::Zero(3, s.n));
     const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, io, w);
     res.baseline_objective = b.ok ? b.objective : NAN;

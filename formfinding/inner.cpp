@@ -34,6 +34,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   solver::Model model;
   try {
     model = solver::build_model(X, s.l0, s.re / s.l0, mat, fixed, Eigen::Matrix3Xd::Zero(3, n));
+    model.stabilisation = o.stabilisation;
   } catch (const solver::ModelError& e) {
     r.message = e.message;
     return r;

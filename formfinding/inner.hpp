@@ -16,6 +16,7 @@ struct InnerOptions {
   bool linear = false;       ///< small-strain stiffness instead of the nonlinear equilibrium
   double tolerance = 1e-5;   ///< relative residual of each static solve [-]
   double stiffness_scale = 1;  ///< factor on E (the uniform-thinning baseline) [-]
+  double stabilisation = 0;    ///< c of the non-affine penalty (solver::Model::stabilisation) [-]
 };
 
 /// What an inner analysis produced.

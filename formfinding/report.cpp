@@ -56,7 +56,10 @@ json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int 
                        ", load case " + d.load_cases[c].name + ", for re-analysis.";
   doc["material"] = {{"E", d.material.youngs_modulus}, {"poisson", d.material.poisson_ratio},
                      {"density", d.material.density}};
-  doc["lattice"] = {{"l0", s.l0}, {"re_factor", s.re / s.l0}, {"boxes", run_boxes(s, solid)}};
+  doc["lattice"] = {{"l0", s.l0},
+                    {"re_factor", s.re / s.l0},
+                    {"stabilisation", d.form_finding.stabilisation},
+                    {"boxes", run_boxes(s, solid)}};
   // constraints: one entry per fixed-bit pattern
   std::map<int, std::vector<int>> by_fix;
   for (int i : solid)

@@ -274,6 +274,9 @@ Domain load_domain(const std::filesystem::path& file) {
     if (!(ff.min_moment_ratio >= 0 && ff.min_moment_ratio < 1))
       throw InputError("/form_finding/min_moment_ratio", "must lie in [0, 1)");
     ff.frame_interval = static_cast<int>(r.integer("frame_interval", ff.frame_interval));
+    ff.stabilisation = r.number("stabilisation", ff.stabilisation);
+    if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
+      throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");
     r.finish();
   }
   root.finish();

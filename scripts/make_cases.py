@@ -37,7 +37,7 @@ for strategy, l0 in [(s, l) for s in ["relaxation", "load_increment"] for l in [
                        "z (a statically determinate pin); P = 5000 N on the last layer. L = "
                        "0.04 - l0 between the first and last layer.",
         "material": STEEL,
-        "lattice": {"l0": l0, "boxes": [{"min": [-l0, 0, 0], "max": [0.04 - l0, 0.01, 0.01]}]},
+        "lattice": {"l0": l0, "stabilisation": 0, "boxes": [{"min": [-l0, 0, 0], "max": [0.04 - l0, 0.01, 0.01]}]},
         "constraints": [
             {"region": box([-l0, 0, 0], [0, 0.01, 0.01]), "fix": ["x"]},
             {"region": {"point": [-l0 / 2, c, c]}, "fix": ["y", "z"]},
@@ -66,7 +66,7 @@ for strategy, l0 in [(s, l) for s in ["relaxation", "load_increment"] for l in [
                        "layer y = a and -P in x on the bottom layer y = 0. Exact solution u_y = "
                        "tau x / G; V = tau L / G at the end layer.",
         "material": STEEL,
-        "lattice": {"l0": l0, "boxes": [{"min": [-4 * l0, 0, 0], "max": [a, a, a]}]},
+        "lattice": {"l0": l0, "stabilisation": 0, "boxes": [{"min": [-4 * l0, 0, 0], "max": [a, a, a]}]},
         "constraints": [{"region": box([-4 * l0, 0, 0], [0, a, a]), "fix": ["x", "y", "z"]}],
         "loads": [
             {"region": box([a - l0, 0, 0], [a, a, a]), "force": [0, 2000, 0]},
@@ -92,7 +92,7 @@ for L in [0.04, 0.08, 0.16]:
                            "clamped layer to the loaded layer, l0 = %s m, 4 clamped layers, "
                            "tip load 0.005 N in -z spread over the last layer." % (fmt(L), fmt(l0)),
             "material": STEEL,
-            "lattice": {"l0": l0, "boxes": [{"min": [-4 * l0, 0, 0], "max": [L, 0.02, 0.02]}]},
+            "lattice": {"l0": l0, "stabilisation": 0, "boxes": [{"min": [-4 * l0, 0, 0], "max": [L, 0.02, 0.02]}]},
             "constraints": [{"region": box([-4 * l0, 0, 0], [0, 0.02, 0.02]),
                              "fix": ["x", "y", "z"]}],
             "loads": [{"region": box([L - l0, 0, 0], [L, 0.02, 0.02]), "force": [0, 0, -0.005]}],

@@ -97,6 +97,9 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     c.re_factor = l.number("re_factor", 2.1);
     if (!(c.re_factor > 1 && c.re_factor < 6))
       throw InputError("/lattice/re_factor", "must lie in (1, 6)");
+    c.stabilisation = l.number("stabilisation", c.stabilisation);
+    if (!(c.stabilisation >= 0 && c.stabilisation <= 100))
+      throw InputError("/lattice/stabilisation", "must lie in [0, 100]");
     const json& boxes = l.array("boxes");
     for (size_t k = 0; k < boxes.size(); ++k) {
       const std::string p = "/lattice/boxes/" + std::to_string(k);
@@ -287,6 +290,7 @@ CaseModel build_case_model(const AnalysisCase& c) {
   }
   try {
     cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
+    cm.model.stabilisation = c.stabilisation;
   } catch (const ModelError& e) {
     throw InputError("/lattice", e.message);
   }

@@ -72,6 +72,7 @@ struct AnalysisCase {
   double l0 = 0;               ///< particle spacing [m]
   std::vector<Box> boxes;      ///< lattice boxes [m]
   double re_factor = 2.1;      ///< re / l0
+  double stabilisation = kDefaultStabilisation;  ///< c of the non-affine penalty [-]; 0: seed model
   std::vector<ConstraintSpec> constraints;
   std::vector<LoadSpec> loads;
   SolverSpec solver;

@@ -21,6 +21,7 @@ State make_state(const Model& model) {
   s.H.setZero(9, model.n);
   s.Q.setZero(kQStride, model.n);
   s.f.setZero(3, model.n);
+  if (model.stabilisation > 0) s.g.setZero(3, model.n);
   s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
   return s;
 }
@@ -46,6 +47,22 @@ inline double svk(const double* H, double lambda, double mu, double* P, double& 
   Pm = F * S;
   det = F.determinant();
   return mu * E.squaredNorm() + 0.5 * lambda * tr * tr;
+}
+
+// penalty row sums of particle i: lap = Σ_j w (u_j − u_i), returns Σ_j w |u_j − u_i|²
+inline double laplacian_row(const Model& m, const double* u, int i, double* lap) {
+  const double* table = m.pair_table.data();
+  lap[0] = lap[1] = lap[2] = 0;
+  double sq = 0;
+  const double* ui = u + 3 * i;
+  for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+    const double w = table[4 * m.pair[e] + 3];
+    const double* uj = u + 3 * m.neighbor[e];
+    const double d0 = uj[0] - ui[0], d1 = uj[1] - ui[1], d2 = uj[2] - ui[2];
+    lap[0] += w * d0, lap[1] += w * d1, lap[2] += w * d2;
+    sq += w * (d0 * d0 + d1 * d1 + d2 * d2);
+  }
+  return sq;
 }
 
 template <class Fn>
@@ -155,6 +172,8 @@ StressSums compute_stress(const Model& m, State& st) {
   const int* pid = m.pair.data();
   const int* off = m.offset.data();
   const StencilKind* kind = m.kind.data();
+  const double cs = m.stab_coef();
+  if (cs > 0 && st.g.cols() != m.n) st.g.setZero(3, m.n);
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double M[9];
     const double* ui = u + 3 * i;
@@ -167,9 +186,18 @@ StressSums compute_stress(const Model& m, State& st) {
     double* H = st.H.data() + 9 * i;
     mul33(M, Ai, H);
     double P[9], det = 1;
-    const double psi = svk(H, m.lambda, m.mu, P, det);
+    double psi = svk(H, m.lambda, m.mu, P, det);
     double Q[9];
     mul33(P, Ai, Q);
+    if (cs > 0) {
+      // penalty: Σ_j w |d_ij|² = Σ_j w |Δu|² − H : M (H = M A⁻¹ is the least-squares fit)
+      double lap[3];
+      const double sq = laplacian_row(m, u, i, lap);
+      double hm = 0;
+      for (int k = 0; k < 9; ++k) hm += H[k] * M[k], Q[k] -= cs * H[k];
+      psi += 0.5 * cs * (sq - hm);
+      for (int c = 0; c < 3; ++c) st.g(c, i) = 2 * cs * lap[c];
+    }
     double* Qi = st.Q.data() + kQStride * i;  // padded columns, then the velocity
     for (int c = 0; c < 3; ++c)
       Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
@@ -196,6 +224,8 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
   for (int i = 0; i < m.n; ++i) {
     double lv[3];
     force_at<false>(m, Q, i, f.data() + 3 * i, lv);
+    if (st.g.cols() == m.n)
+      for (int c = 0; c < 3; ++c) f(c, i) += st.g(c, i);
   }
 }
 
@@ -209,10 +239,13 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   const double inv_rho = 1.0 / m.material.density;
   const double inv_mass = 1.0 / (m.material.density * m.volume);
   const double half_mass = 0.5 * m.material.density * m.volume;
+  const double* g = st.g.cols() == m.n ? st.g.data() : nullptr;
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double f[3], lv[3] = {0, 0, 0};
     if (p.visc != 0) force_at<true>(m, Q, i, f, lv);
     else force_at<false>(m, Q, i, f, lv);
+    if (g)
+      for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
     const std::uint8_t fx = m.fixed[i];
     double ke = 0;
     for (int c = 0; c < 3; ++c) {
@@ -257,6 +290,8 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   const int* pid = m.pair.data();
   const int* off = m.offset.data();
   sc.dQ.setZero(kQStride, m.n);
+  const double cs = m.stab_coef();
+  if (cs > 0) sc.dg.resize(3, m.n);
   // pass 1: δQ_i from δu
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
@@ -277,6 +312,12 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     const Eigen::Matrix3d dP = dHm * S + F * dS;
     double dQ[9];
     mul33(dP.data(), Ai, dQ);
+    if (cs > 0) {  // the penalty is quadratic: its derivative is itself on δu
+      double lap[3];
+      laplacian_row(m, d, i, lap);
+      for (int k = 0; k < 9; ++k) dQ[k] -= cs * dH[k];
+      for (int c = 0; c < 3; ++c) sc.dg(c, i) = 2 * cs * lap[c];
+    }
     double* q = sc.dQ.data() + kQStride * i;
     for (int c = 0; c < 3; ++c)
       q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2],
@@ -288,6 +329,8 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   for (int i = 0; i < m.n; ++i) {
     double lv[3];
     force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
+    if (cs > 0)
+      for (int c = 0; c < 3; ++c) df(c, i) += sc.dg(c, i);
   }
 }
 

@@ -16,6 +16,10 @@ struct StressSums {
 /// Stress pass: H_i = [Σ_j (u_j − u_i) ⊗ w0_ij r0_ij] A_i⁻¹ (so F_i = I + H_i, the weighted
 /// least-squares deformation gradient), Green–Lagrange E_i, St. Venant–Kirchhoff S_i,
 /// P_i = F_i S_i, and Q_i = P_i A_i⁻¹. Writes state.H and state.Q; parallel over particles.
+/// With a stabilised model (c_s = model.stab_coef() > 0) Q_i = P_i A_i⁻¹ − c_s H_i and
+/// state.g = 2 c_s Σ_j w (u_j − u_i): the force formula then yields the exact gradient of the
+/// penalty, f_i += c_s Σ_j w [2(u_j − u_i) − (H_i + H_j) r0_ij] (H_i is the least-squares fit,
+/// so the penalty is stationary in H), and the energy includes ½ c_s V Σ_j w |d_ij|².
 StressSums compute_stress(const Model& model, State& state);
 
 /// Elastic force per unit volume f_i = Σ_j w0_ij (P_i A_i⁻¹ + P_j A_j⁻¹) r0_ij [N/m³] from
@@ -71,6 +75,7 @@ namespace hmps::solver {
 /// Scratch of tangent_product, allocated once per model.
 struct TangentScratch {
   Eigen::Matrix<double, 12, Eigen::Dynamic> dQ;  ///< δ(P A⁻¹), padded columns [Pa/m³]
+  Eigen::Matrix3Xd dg;  ///< δ of the penalty Laplacian [N/m⁴ · m] (stabilised models)
 };
 
 /// Directional derivative of the elastic force per unit volume at the stresses of `state`

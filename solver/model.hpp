@@ -10,6 +10,11 @@
 
 namespace hmps::solver {
 
+/// Default coefficient c of the non-affine penalty (Model::stabilisation), chosen by
+/// `hmps verify --stabilisation-study`: with c = 2.5 the cantilevers of table 3 are within about
+/// 1 % of the converged continuum at l0 = 0.004 and 0.002 (plain model: +36 % and +9 %).
+constexpr double kDefaultStabilisation = 2.5;
+
 /// Bit flags of fixed displacement components of a particle.
 enum FixedBits : std::uint8_t { kFixX = 1, kFixY = 2, kFixZ = 4 };
 
@@ -43,6 +48,13 @@ struct Model {
   std::vector<StencilKind> kind;  ///< stencil class per particle
   double n0 = 0;               ///< Σ_j w0 of the complete stencil [-] (MPS number density)
   double lap_lambda = 0;       ///< MPS Laplacian λ = Σ w r² / Σ w of the complete stencil [m²]
+
+  /// Coefficient c of the non-affine (zero-energy-mode) penalty [-]; 0: the seed's plain model.
+  /// Energy (c E V / 2S) Σ_i Σ_j w_ij |u_j − u_i − H_i r0_ij|², S = Σ w r² of the complete stencil
+  /// (after Kondo, Suzuki and Koshizuka 2010); its force is the exact gradient (see kernels).
+  double stabilisation = 0;
+  /// c E / S [Pa/m²], the penalty's coefficient per unit volume.
+  double stab_coef() const { return stabilisation * material.youngs_modulus / (n0 * lap_lambda); }
 
   std::vector<std::uint8_t> fixed;  ///< FixedBits per particle
   Eigen::Matrix3Xd load;            ///< external force per particle at full load [N], 3×n

@@ -46,6 +46,21 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
       add(m.neighbor[e], Ak * m.pair_table.col(m.pair[e]).head<3>());
     add(k, -(Ak * m.wr_sum.col(k)));
   }
+  // the penalty's diagonal: V c_s [2 Σ_j w − gᵀ A_k⁻¹ g − Σ_j w² r0ᵀ A_j⁻¹ r0] I, g = Σ_j w r0
+  if (const double cs = m.stab_coef(); cs > 0)
+    for (int k = 0; k < m.n; ++k) {
+      const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
+      double sum = 0;
+      for (int e = m.offset[k]; e < m.offset[k + 1]; ++e) {
+        const Eigen::Vector4d t = m.pair_table.col(m.pair[e]);
+        const Eigen::Vector3d wr = t.head<3>();
+        const Eigen::Map<const Eigen::Matrix3d> Aj(m.Ainv.col(m.neighbor[e]).data());
+        sum += 2 * t[3] - wr.dot(Aj * wr);
+      }
+      const Eigen::Vector3d g = m.wr_sum.col(k);
+      Eigen::Map<Eigen::Matrix3d>(D.col(k).data()).diagonal().array() +=
+          m.volume * cs * (sum - g.dot(Ak * g));
+    }
   return D;
 }
 

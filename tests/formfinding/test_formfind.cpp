@@ -185,8 +185,9 @@ TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses
 }
 
 TEST_CASE("the form beats uniform thinning of the same mass", "[formfinding]") {
-  // 32 × 16 × 16 sites; at 16 × 8 × 8 the plain HMPS model's soft two-particle members make the
-  // form no stiffer than uniform thinning (see README)
+  // 32 × 16 × 16 sites (measured 0.86 with the default stabilisation, 0.89 with the seed model);
+  // at 16 × 8 × 8 the members are one or two particles thick and the form is not stiffer than
+  // uniform thinning (1.07, seed model 1.24)
   const geometry::Domain d = write_domain(cantilever(32, 0.5), "baseline");
   FormFindOptions o;
   const FormFindResult r = form_find(d, o);

@@ -17,9 +17,11 @@ TEST_CASE("force is the negative finite-difference gradient of the energy", "[fo
   X1.colwise() += Eigen::Vector3d(7.3, 1.2, 1.1) * l0;
   Eigen::Matrix3Xd X(3, X0.cols() + X1.cols());
   X << X0, X1;
-  const solver::Model m =
+  solver::Model m =
       solver::build_model(X, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(X.cols(), 0),
                           Eigen::Matrix3Xd::Zero(3, X.cols()));
+  m.stabilisation = GENERATE(0.0, 1.5);  // the seed's model and the stabilised one
+  CAPTURE(m.stabilisation);
   int kinds[2] = {0, 0};
   for (auto k : m.kind) ++kinds[static_cast<int>(k)];
   REQUIRE(kinds[0] > 0);
@@ -50,7 +52,9 @@ TEST_CASE("force is the negative finite-difference gradient of the energy", "[fo
 }
 
 TEST_CASE("linear and angular momentum of the internal forces vanish", "[forces]") {
-  const solver::Model m = test::box_model(6, 5, 4);
+  solver::Model m = test::box_model(6, 5, 4);
+  m.stabilisation = GENERATE(0.0, 1.5);
+  CAPTURE(m.stabilisation);
   solver::State s = solver::make_state(m);
   s.u = test::random_field(m.n, 0.05 * m.l0, 5);
   solver::compute_stress(m, s);

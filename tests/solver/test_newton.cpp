@@ -7,7 +7,9 @@
 using namespace hmps;
 
 TEST_CASE("tangent product equals the finite-difference derivative of the force", "[newton]") {
-  const solver::Model m = test::box_model(7, 6, 5);
+  solver::Model m = test::box_model(7, 6, 5);
+  m.stabilisation = GENERATE(0.0, 1.5);
+  CAPTURE(m.stabilisation);
   solver::State s = solver::make_state(m);
   s.u = test::random_field(m.n, 0.03 * m.l0, 9);  // finite deformation
   const Eigen::Matrix3Xd du = test::random_field(m.n, m.l0, 10);
@@ -30,7 +32,8 @@ TEST_CASE("tangent product equals the finite-difference derivative of the force"
 }
 
 TEST_CASE("the tangent stiffness is symmetric", "[newton]") {
-  const solver::Model m = test::box_model(6, 5, 5);
+  solver::Model m = test::box_model(6, 5, 5);
+  m.stabilisation = GENERATE(0.0, 1.5);
   solver::State s = solver::make_state(m);
   s.u = test::random_field(m.n, 0.03 * m.l0, 2);
   solver::compute_stress(m, s);
@@ -58,7 +61,9 @@ TEST_CASE("Newton reaches the dynamic relaxation equilibrium", "[newton]") {
 
 TEST_CASE("the diagonal blocks of K equal the tangent's", "[newton]") {
   // at the reference state K e = −V df(e); probing with unit vectors on a few particles
-  const solver::Model m = test::box_model(6, 5, 5);
+  solver::Model m = test::box_model(6, 5, 5);
+  m.stabilisation = GENERATE(0.0, 1.5);
+  CAPTURE(m.stabilisation);
   solver::State s = solver::make_state(m);
   solver::compute_stress(m, s);
   const auto D = solver::stiffness_diagonal_blocks(m);
@@ -118,4 +123,20 @@ TEST_CASE("the linear solve is linear in the load and matches Newton at small lo
   // measured 7e-4 (the elastica gives 6e-3 here; issue 6 studies the difference); a linear
   // solve posing as the nonlinear one would give < 1e-7
   REQUIRE(std::abs(tip_nl - tip_lin) > 2e-4 * std::abs(tip_lin));
+}
+
+TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", "[newton]") {
+  using namespace hmps::solver;
+  AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
+  spec.stabilisation = kDefaultStabilisation;
+  const AnalysisResult dr = run_analysis(prepare_case(spec), RunOptions{});
+  spec.solver.strategy = Strategy::newton;
+  const AnalysisResult nw = run_analysis(prepare_case(spec), RunOptions{});
+  REQUIRE(dr.solve.stop == Stop::converged);
+  REQUIRE(nw.solve.stop == Stop::converged);
+  INFO("relaxation " << dr.probes[0] << " (" << dr.solve.last.step << " steps), newton "
+                     << nw.probes[0] << " (" << nw.cg_iterations << " CG iterations)");
+  REQUIRE(nw.probes[0] == Approx(dr.probes[0]).epsilon(1e-5));
+  // stiffer than the seed model's 4.338e-10 m, toward the continuum's ≈ 3.18e-10 m
+  REQUIRE(-nw.probes[0] < 3.3e-10);
 }

@@ -1,0 +1,148 @@
+// `hmps verify --stabilisation-study`: the cantilevers of table 3 against the coefficient c of
+// the non-affine penalty, against a continuum reference extrapolated from the seed model.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "solver/analysis.hpp"
+#include "solver/output.hpp"
+
+namespace hmps::app {
+
+using namespace hmps::solver;
+
+namespace {
+
+struct Run {
+  double w = NAN;          // |tip deflection| [m]
+  long cg = 0;             // CG iterations
+  double wall_s = 0;       // [s]
+  double alpha_max = 0;    // undamped stability limit of α
+  long relax_steps = -1;   // dynamic relaxation steps (only where measured)
+};
+
+Run run_case(const std::string& file, double c, bool relaxation, int threads) {
+  AnalysisCase spec = load_case(file);
+  spec.stabilisation = c;
+  spec.solver.strategy = Strategy::newton;
+  spec.solver.tolerance = 1e-8;
+  RunOptions ro;
+  ro.threads = threads;
+  const PreparedCase pc = prepare_case(spec);
+  const AnalysisResult r = run_analysis(pc, ro);
+  Run out;
+  if (r.solve.stop == Stop::converged) out.w = std::abs(r.probes[0]);
+  out.cg = r.cg_iterations;
+  out.wall_s = r.wall_s;
+  // the stable time step of the same model without viscosity
+  AnalysisCase dyn = load_case(file);
+  dyn.stabilisation = c;
+  dyn.solver.nu = 0.0;
+  out.alpha_max = prepare_case(dyn).alpha_max;
+  if (relaxation) {
+    AnalysisCase rel = load_case(file);
+    rel.stabilisation = c;
+    const AnalysisResult rr = run_analysis(prepare_case(rel), ro);
+    if (rr.solve.stop == Stop::converged) out.relax_steps = rr.solve.last.step;
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_stabilisation_study(const VerifyArgs& a) {
+  const std::vector<double> cs = {0, 0.5, 1, 1.5, 2, 2.5, 3, 4};
+  const std::vector<double> Ls = {0.04, 0.08, 0.16};
+  const std::vector<double> spacings = {0.004, 0.002, 0.001};
+  std::ostringstream md, csv;
+  csv << "L,l0,c,tip_w,reference,ratio,cg_iterations,wall_s,alpha_max,relaxation_steps\n";
+  md << "Tip deflection / continuum reference (Richardson extrapolation of the seed model, c = 0,"
+        " from l0 = 0.004, 0.002, 0.001; order p observed). Newton to 1e-8.\n\n";
+  md << "| L [m] | l0 [m] | reference [m] | p |";
+  for (double c : cs) md << " c = " << c << " |";
+  md << "\n|---|---|---|---|";
+  for (size_t k = 0; k < cs.size(); ++k) md << "---|";
+  md << "\n";
+  std::vector<PlotSeries> series;
+  std::ostringstream extra;
+  for (double L : Ls) {
+    std::map<std::pair<double, double>, Run> runs;  // (l0, c)
+    auto file = [&](double l0) {
+      char b[96];
+      std::snprintf(b, sizeof b, "%s/cantilever_L%g_l0_%g.json", a.cases_dir.c_str(), L, l0);
+      return std::string(b);
+    };
+    for (double l0 : spacings)
+      for (double c : cs) {
+        // at the finest spacing only the seed model (for the reference) and the default
+        if (l0 == 0.001 && c != 0 && c != kDefaultStabilisation) continue;
+        const bool relax = L == 0.08 && l0 == 0.004;
+        std::fprintf(stderr, "stabilisation study: L = %g, l0 = %g, c = %g\n", L, l0, c);
+        try {
+          runs[{l0, c}] = run_case(file(l0), c, relax, a.threads);
+        } catch (const InputError& e) {
+          std::fprintf(stderr, "hmps verify: %s: %s\n", file(l0).c_str(), e.what());
+          return 2;
+        }
+      }
+    const double w4 = runs[{0.004, 0.0}].w, w2 = runs[{0.002, 0.0}].w, w1 = runs[{0.001, 0.0}].w;
+    const double p = std::log2((w4 - w2) / (w2 - w1));
+    const double ref = w1 - (w2 - w1) / (std::pow(2.0, p) - 1);
+    for (double l0 : spacings) {
+      char head[96];
+      std::snprintf(head, sizeof head, "| %g | %g | %.4e | %.2f |", L, l0, ref, p);
+      md << head;
+      PlotSeries ps;
+      char label[64];
+      std::snprintf(label, sizeof label, "L = %g, l0 = %g", L, l0);
+      ps.label = label;
+      for (double c : cs) {
+        const auto it = runs.find({l0, c});
+        if (it == runs.end()) {
+          md << " – |";
+          continue;
+        }
+        const Run& r = it->second;
+        char cell[32];
+        std::snprintf(cell, sizeof cell, " %.4f |", r.w / ref);
+        md << cell;
+        csv << L << "," << l0 << "," << c << "," << r.w << "," << ref << "," << r.w / ref << ","
+            << r.cg << "," << r.wall_s << "," << r.alpha_max << "," << r.relax_steps << "\n";
+        if (l0 != 0.001) ps.x.push_back(c), ps.y.push_back(std::abs(r.w / ref - 1));
+      }
+      md << "\n";
+      if (l0 != 0.001) series.push_back(ps);
+    }
+    if (L == 0.08) {
+      extra << "\nL = 0.08, l0 = 0.004: undamped stability limit α_max, Newton CG iterations and "
+               "dynamic relaxation steps (default viscosity) against c:\n\n| c | α_max | CG "
+               "iterations | relaxation steps |\n|---|---|---|---|\n";
+      for (double c : cs) {
+        const Run& r = runs[{0.004, c}];
+        char line[128];
+        std::snprintf(line, sizeof line, "| %g | %.4f | %ld | %ld |\n", c, r.alpha_max, r.cg,
+                      r.relax_steps);
+        extra << line;
+      }
+    }
+  }
+  md << extra.str();
+  std::printf("%s", md.str().c_str());
+  PlotOptions po;
+  po.title = "cantilever tip deflection: |hmps / continuum - 1| against c";
+  po.xlabel = "penalty coefficient c";
+  po.ylabel = "relative error";
+  po.log_y = true;
+  const std::filesystem::path out(a.out_dir);
+  write_file_atomic(out / "stabilisation_study.md", md.str());
+  write_file_atomic(out / "stabilisation_study.csv", csv.str());
+  write_file_atomic(out / "stabilisation_study.svg", svg_line_plot(series, po));
+  std::fprintf(stderr, "stabilisation study: %s/stabilisation_study.{md,csv,svg}\n",
+               a.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace hmps::app
