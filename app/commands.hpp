@@ -64,8 +64,14 @@ int run_formfind(const FormFindArgs& args);
 struct BenchArgs {
   std::string json_file;
   int repeats = 7;
+  bool full = false;             ///< static: add the l0 = 0.001 cases (slow)
+  std::string model = "stabilised";  ///< static: "seed" or "stabilised"
+  std::string out_dir;           ///< static: folder of the table and plots (results/bench)
 };
 int run_bench_kernel(const BenchArgs& args);
+
+/// `hmps bench static [--full] [--model seed|stabilised]`: time against error per strategy.
+int run_bench_static(const BenchArgs& args);
 
 /// `hmps bench voxelize [--json FILE]`.
 int run_bench_voxelize(const BenchArgs& args);

@@ -66,6 +66,15 @@ int main(int argc, char** argv) {
   CLI::App* vbench = bench->add_subcommand("voxelize", "voxeliser particles/s and memory");
   vbench->add_option("--json", be.json_file, "write the rows as a JSON array");
   vbench->add_option("--repeats", be.repeats, "repeats per configuration (median)");
+  hmps::app::BenchArgs bs;
+  bs.repeats = 3;
+  CLI::App* sbench = bench->add_subcommand("static", "wall time against error per static strategy");
+  sbench->add_option("--json", bs.json_file, "write the rows as a JSON array");
+  sbench->add_option("--repeats", bs.repeats, "Newton solves per tolerance (median)");
+  sbench->add_flag("--full", bs.full, "add the l0 = 0.001 cases (slow)");
+  sbench->add_option("--model", bs.model, "seed or stabilised")
+      ->check(CLI::IsMember({"seed", "stabilised"}));
+  sbench->add_option("--out", bs.out_dir, "folder of static.md and the SVG plots");
   bench->require_subcommand(1);
 
   try {
@@ -81,5 +90,6 @@ int main(int argc, char** argv) {
   if (*formfind) return hmps::app::run_formfind(fo);
   if (*kernel) return hmps::app::run_bench_kernel(be);
   if (*vbench) return hmps::app::run_bench_voxelize(be);
+  if (*sbench) return hmps::app::run_bench_static(bs);
   return 2;
 }

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "app/commands.hpp"
@@ -54,7 +56,7 @@ Run run_case(const std::string& file, double c, bool relaxation, int threads) {
 }  // namespace
 
 int run_stabilisation_study(const VerifyArgs& a) {
-  const std::vector<double> cs = {0, 0.5, 1, 1.5, 2, 2.5, 3, 4};
+  const std::vector<double> cs = {0, 1, 2, 2.5, 3, 3.5, 4, 5};
   const std::vector<double> Ls = {0.04, 0.08, 0.16};
   const std::vector<double> spacings = {0.004, 0.002, 0.001};
   std::ostringstream md, csv;
@@ -67,7 +69,24 @@ int run_stabilisation_study(const VerifyArgs& a) {
   for (size_t k = 0; k < cs.size(); ++k) md << "---|";
   md << "\n";
   std::vector<PlotSeries> series;
-  std::ostringstream extra;
+  std::ostringstream extra, fe_md;
+  // continuum FE of the same case definitions (scripts/fe_reference.py, CalculiX), if present
+  std::map<std::string, double> fe;
+  {
+    std::ifstream f(a.cases_dir + "/reference/cantilever_fe.json");
+    const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+    if (j.is_object() && j.contains("tip_w"))
+      for (auto& [k, v] : j["tip_w"].items()) fe[k] = v.get<double>();
+  }
+  fe_md << "\nTip deflection / continuum FE of the same case (clamped face x = 0, the load as a "
+           "body force over the case's load slab, deflection averaged over it; CalculiX C3D20R, "
+           "cases/reference/cantilever_fe.json by scripts/fe_reference.py):\n\n| L [m] | l0 [m] "
+           "| FE [m] |";
+  for (double c : cs) fe_md << " c = " << c << " |";
+  fe_md << "\n|---|---|---|";
+  for (size_t k = 0; k < cs.size(); ++k) fe_md << "---|";
+  fe_md << "\n";
+  std::vector<double> worst_fe(cs.size(), 0.0);
   for (double L : Ls) {
     std::map<std::pair<double, double>, Run> runs;  // (l0, c)
     auto file = [&](double l0) {
@@ -115,6 +134,26 @@ int run_stabilisation_study(const VerifyArgs& a) {
       }
       md << "\n";
       if (l0 != 0.001) series.push_back(ps);
+      char key[64];
+      std::snprintf(key, sizeof key, "cantilever_L%g_l0_%g", L, l0);
+      if (fe.count(key)) {
+        char h2[96];
+        std::snprintf(h2, sizeof h2, "| %g | %g | %.4e |", L, l0, fe[key]);
+        fe_md << h2;
+        for (size_t k = 0; k < cs.size(); ++k) {
+          const auto it = runs.find({l0, cs[k]});
+          if (it == runs.end()) {
+            fe_md << " – |";
+            continue;
+          }
+          const double ratio = it->second.w / fe[key];
+          if (l0 != 0.001) worst_fe[k] = std::max(worst_fe[k], std::abs(ratio - 1));
+          char c2[32];
+          std::snprintf(c2, sizeof c2, " %.4f |", ratio);
+          fe_md << c2;
+        }
+        fe_md << "\n";
+      }
     }
     if (L == 0.08) {
       extra << "\nL = 0.08, l0 = 0.004: undamped stability limit α_max, Newton CG iterations and "
@@ -128,6 +167,16 @@ int run_stabilisation_study(const VerifyArgs& a) {
         extra << line;
       }
     }
+  }
+  if (!fe.empty()) {
+    fe_md << "| max \\|error\\| (l0 = 0.004, 0.002) | | |";
+    for (double w : worst_fe) {
+      char c2[32];
+      std::snprintf(c2, sizeof c2, " %.4f |", w);
+      fe_md << c2;
+    }
+    fe_md << "\n";
+    md << fe_md.str();
   }
   md << extra.str();
   std::printf("%s", md.str().c_str());

@@ -183,7 +183,10 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     // stop tests on the analysed form (it is the result)
     std::vector<IterationRecord> h = c.history;
     h.push_back(rec);
-    const bool volume_reached = design_now <= target_final + orbit_max;
+    // the volume counts as reached within half a percent of the design sites (the cleanup after
+    // an update may take a few more than the target; the next update adds them back)
+    const long slack = std::max<long>(orbit_max, std::lround(0.005 * double(s.design_sites)));
+    const bool volume_reached = std::abs(design_now - target_final) <= slack;
     const double change = objective_change(h);
     Status stop = Status::converged;
     bool stopping = false;

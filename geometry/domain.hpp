@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "solver/material.hpp"
+#include "solver/model.hpp"
 
 namespace hmps::geometry {
 
@@ -110,7 +111,7 @@ struct FormFindingSettings {
   int nonlinearity_interval = 5;    ///< automatic: iterations between nonlinearity checks
   double min_moment_ratio = 0.1;    ///< remove design particles whose λmin/λmax(A_i) is below [-]
   int frame_interval = 1;           ///< iterations between ParaView frames (0: final only)
-  double stabilisation = 2.5;       ///< c of the inner model's non-affine penalty (0: seed model)
+  double stabilisation = solver::kDefaultStabilisation;  ///< c of the inner model's penalty (0: seed)
 };
 
 /// A design domain with all defaults filled and lengths in metres.

@@ -11,9 +11,10 @@
 namespace hmps::solver {
 
 /// Default coefficient c of the non-affine penalty (Model::stabilisation), chosen by
-/// `hmps verify --stabilisation-study`: with c = 2.5 the cantilevers of table 3 are within about
-/// 1 % of the converged continuum at l0 = 0.004 and 0.002 (plain model: +36 % and +9 %).
-constexpr double kDefaultStabilisation = 2.5;
+/// `hmps verify --stabilisation-study` against continuum FE (CalculiX) of the same cantilever
+/// cases: c = 3.5 keeps the tip deflection within 4.6 % at l0 = 0.004 and 0.002 for L = 0.04,
+/// 0.08, 0.16 (the thesis's plain model c = 0: up to 62 %).
+constexpr double kDefaultStabilisation = 3.5;
 
 /// Bit flags of fixed displacement components of a particle.
 enum FixedBits : std::uint8_t { kFixX = 1, kFixY = 2, kFixZ = 4 };
