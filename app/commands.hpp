@@ -1,6 +1,7 @@
 #pragma once
 /// \file The hmps subcommands. Exit codes: 0 success, 1 run failed, 2 bad input.
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace hmps::app {
@@ -21,14 +22,26 @@ struct VerifyArgs {
   std::string strategy;   ///< override the cases' strategy (e.g. "newton")
   std::string model = "both";  ///< "seed", "stabilised" or "both"
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
+  bool no_elastica = false;          ///< skip the elastica rows
   std::string json_file;
   std::string out_dir = "results/verify";
   std::string cases_dir = HMPS_CASES_DIR;
   int threads = 0;
 };
 int run_verify(const VerifyArgs& args);
+/// The elastica rows of hmps verify: a markdown table and JSON rows; false when a run failed.
+bool verify_elastica(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
 /// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
 int run_stabilisation_study(const VerifyArgs& args);
+
+/// `hmps buckle CASE --out DIR`: linearised buckling.
+struct BuckleArgs {
+  std::string case_file;
+  std::string out_dir;
+  int modes = 3;
+  int threads = 0;
+};
+int run_buckle(const BuckleArgs& args);
 
 /// `hmps voxelize DOMAIN --out DIR`.
 struct VoxelizeArgs {
@@ -67,6 +80,7 @@ struct BenchArgs {
   bool full = false;             ///< static: add the l0 = 0.001 cases (slow)
   std::string model = "stabilised";  ///< static: "seed" or "stabilised"
   std::string out_dir;           ///< static: folder of the table and plots (results/bench)
+  double time_limit = 60;        ///< static: wall-time limit of a dynamic run [s]
 };
 int run_bench_kernel(const BenchArgs& args);
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   verify->add_option("--json", ve.json_file, "write the rows as a JSON array");
   verify->add_option("--only", ve.only, "run only the cases whose file name contains this");
   verify->add_flag("--no-sweep", ve.no_sweep, "skip the viscosity sweep");
+  verify->add_flag("--no-elastica", ve.no_elastica, "skip the elastica rows");
   verify->add_option("--strategy", ve.strategy,
                      "solve every case with this strategy instead (relaxation, newton)")
       ->check(CLI::IsMember({"relaxation", "newton"}));
@@ -32,6 +33,13 @@ int main(int argc, char** argv) {
   verify->add_option("--out", ve.out_dir, "folder for the viscosity sweep CSV/SVG");
   verify->add_option("--cases", ve.cases_dir, "folder of the case JSONs");
   verify->add_option("--threads", ve.threads, "threads (0: all cores)");
+
+  hmps::app::BuckleArgs bk;
+  CLI::App* buckle = app.add_subcommand("buckle", "linearised buckling loads and modes of a case");
+  buckle->add_option("case", bk.case_file, "analysis JSON")->required();
+  buckle->add_option("--out", bk.out_dir, "output folder (created)")->required();
+  buckle->add_option("--modes", bk.modes, "number of modes");
+  buckle->add_option("--threads", bk.threads, "threads (0: all cores)");
 
   hmps::app::VoxelizeArgs vx;
   CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");
@@ -75,6 +83,7 @@ int main(int argc, char** argv) {
   sbench->add_option("--model", bs.model, "seed or stabilised")
       ->check(CLI::IsMember({"seed", "stabilised"}));
   sbench->add_option("--out", bs.out_dir, "folder of static.md and the SVG plots");
+  sbench->add_option("--time-limit", bs.time_limit, "wall-time limit of a dynamic run [s]");
   bench->require_subcommand(1);
 
   try {
@@ -87,6 +96,7 @@ int main(int argc, char** argv) {
   if (*verify) return hmps::app::run_verify(ve);
   if (*voxelize) return hmps::app::run_voxelize(vx);
   if (*mesh) return hmps::app::run_mesh(me);
+  if (*buckle) return hmps::app::run_buckle(bk);
   if (*formfind) return hmps::app::run_formfind(fo);
   if (*kernel) return hmps::app::run_bench_kernel(be);
   if (*vbench) return hmps::app::run_bench_voxelize(be);

@@ -228,6 +228,16 @@ int run_verify(const VerifyArgs& a) {
     j["stop"] = r.stop;
     arr.push_back(j);
   }
+  if (!a.no_elastica && (a.only.empty() || std::string("elastica").find(a.only) != std::string::npos)) {
+    std::string md;
+    try {
+      all_converged = verify_elastica(a, md, arr) && all_converged;
+    } catch (const InputError& err) {
+      std::fprintf(stderr, "hmps verify: elastica: %s\n", err.what());
+      return 2;
+    }
+    std::printf("%s", md.c_str());
+  }
   if (!a.no_sweep) {
     std::vector<std::string> notes;
     viscosity_sweep(a, a.full, notes);

@@ -32,11 +32,12 @@ struct Curve {
   std::string strategy;
   double reach[4] = {NAN, NAN, NAN, NAN};  // wall time to each error level [s]
   long work = 0;                           // steps or CG iterations to the last level reached
+  bool timed_out = false;                  // a dynamic run stopped at the wall-time limit
   std::vector<double> t, err;              // samples for the plot
 };
 
 // a dynamic strategy: time stepping with an observer that measures the error every 50 steps
-Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& ref) {
+Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& ref, double limit_s) {
   Curve c;
   c.strategy = strategy_name(s);
   const Model& m = pc.cm.model;
@@ -45,7 +46,7 @@ Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& re
   so.dt = pc.dt;
   so.nu = pc.nu;
   so.tolerance = 1e-12;  // the observer stops the run at the last level
-  so.max_steps = pc.spec.solver.max_steps * 4;
+  so.max_steps = pc.spec.solver.max_steps;
   so.ramp_time = pc.ramp_time;
   State st = make_state(m);
   const auto t0 = Clock::now();
@@ -60,7 +61,8 @@ Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& re
         c.reach[k] = t;
         c.work = info.step;
       }
-    return std::isnan(c.reach[3]);
+    if (t > limit_s) c.timed_out = true;
+    return std::isnan(c.reach[3]) && !c.timed_out;
   };
   solve_static(m, st, so, obs);
   return c;
@@ -121,7 +123,7 @@ int run_bench_static(const BenchArgs& a) {
   md << "Wall time [s] to a displacement error |u − u*| / |u*| below each level (u*: Newton to a "
         "residual of 1e-10), model `" << a.model << "`, " << threads << " threads; Newton: median "
         "of " << a.repeats << " complete solves per tolerance; dynamic strategies: one run, error "
-        "measured every 50 steps.\n\n| case | particles | strategy | 1e-2 | 1e-3 | 1e-4 | 1e-6 | "
+        "measured every 50 steps, stopped at " << a.time_limit << " s.\n\n| case | particles | strategy | 1e-2 | 1e-3 | 1e-4 | 1e-6 | "
         "steps / CG iterations | tip or end displacement of u* | EB | Timoshenko |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
@@ -151,11 +153,11 @@ int run_bench_static(const BenchArgs& a) {
     }
     std::vector<Curve> curves;
     curves.push_back(run_newton(pc, ref, a.repeats));
-    curves.push_back(run_dynamic(pc, Strategy::relaxation, ref));
-    curves.push_back(run_dynamic(pc, Strategy::load_increment, ref));
+    curves.push_back(run_dynamic(pc, Strategy::relaxation, ref, a.time_limit));
+    curves.push_back(run_dynamic(pc, Strategy::load_increment, ref, a.time_limit));
     std::vector<PlotSeries> series;
     for (const Curve& c : curves) {
-      md << "| " << name << " | " << m.n << " | " << c.strategy;
+      md << "| " << name << " | " << m.n << " | " << c.strategy << (c.timed_out ? " (stopped at the time limit)" : "");
       for (double t : c.reach) md << " | " << cell(t);
       char tail[160];
       std::snprintf(tail, sizeof tail, " | %ld | %.5g | %s | %s |\n", c.work, probe,

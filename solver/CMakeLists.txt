@@ -1,6 +1,7 @@
 add_library(hmps_solver STATIC
   analysis.cpp
   analysis_case.cpp
+  buckling.cpp
   json_reader.cpp
   newton.cpp
   kernels.cpp

@@ -334,6 +334,39 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   }
 }
 
+void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
+                       TangentScratch& sc, Eigen::Matrix3Xd& df) {
+  const int K = m.stencil_size;
+  const double* table = m.pair_table.data();
+  const double* d = du.data();
+  const int* nbr = m.neighbor.data();
+  const int* pid = m.pair.data();
+  const int* off = m.offset.data();
+  sc.dQ.setZero(kQStride, m.n);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double dM[9], dH[9], dP[9], dQ[9];
+    const int b = off[i];
+    if (m.kind[i] == StencilKind::full && K == 32)
+      moment_row<32>(nbr + b, nullptr, table, K, d, d + 3 * i, dM);
+    else
+      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, d, d + 3 * i, dM);
+    const double* Ai = m.Ainv.data() + 9 * i;
+    mul33(dM, Ai, dH);
+    mul33(dH, S.data() + 9 * i, dP);
+    mul33(dP, Ai, dQ);
+    double* q = sc.dQ.data() + kQStride * i;
+    for (int c = 0; c < 3; ++c)
+      q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2];
+  }
+  df.resize(3, m.n);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double lv[3];
+    force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
+  }
+}
+
 void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {
   const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
   const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);

@@ -86,4 +86,11 @@ struct TangentScratch {
 void tangent_product(const Model& model, const State& state, const Eigen::Matrix3Xd& du,
                      TangentScratch& scratch, Eigen::Matrix3Xd& df);
 
+/// Initial-stress (geometric) part of the tangent: the force formula on δQ_i = δH_i S_i A_i⁻¹,
+/// with δH from du as in tangent_product and S (9×n, column-major 3×3 [Pa]) a given stress
+/// field (linearised buckling: the small-strain stress of the pre-buckling solution). The
+/// geometric stiffness is K_G = −V ∂(this)/∂u. Writes `df` (3×n).
+void geometric_product(const Model& model, const TensorField& S, const Eigen::Matrix3Xd& du,
+                       TangentScratch& scratch, Eigen::Matrix3Xd& df);
+
 }  // namespace hmps::solver

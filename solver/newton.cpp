@@ -22,11 +22,11 @@ double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
 }
 
 // residual V f(u) + f_ext on the free components; returns its norm and the stress-pass sums
-double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums = nullptr) {
+double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums, double scale) {
   const StressSums ss = compute_stress(m, st);
   if (sums) *sums = ss;
   compute_force(m, st, r);
-  r = m.volume * r + m.load;
+  r = m.volume * r + scale * m.load;
   mask(m, r);
   return ss.finite ? r.norm() : INFINITY;
 }
@@ -64,38 +64,75 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
   return D;
 }
 
+TangentCG::TangentCG(const Model& m, bool block_jacobi)
+    : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
+  if (!block_jacobi) return;
+  const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
+  minv_.resize(m.n);
+  for (int i = 0; i < m.n; ++i) {
+    Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
+    for (int c = 0; c < 3; ++c)
+      if (m.fixed[i] >> c & 1) {
+        B.row(c).setZero();
+        B.col(c).setZero();
+        B(c, c) = 1;
+      }
+    minv_[i] = B.inverse();
+  }
+}
+
+void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
+  if (minv_.empty()) {
+    z = r;
+    return;
+  }
+  for (int i = 0; i < m_.n; ++i) z.col(i) = minv_[i] * r.col(i);
+  mask(m_, z);
+}
+
+void TangentCG::apply(const State& st, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out) {
+  tangent_product(m_, st, v, scratch_, out);
+  out *= -m_.volume;
+  mask(m_, out);
+}
+
+long TangentCG::solve(const State& st, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
+                      long max_it) {
+  x.setZero(3, m_.n);
+  r_ = b;
+  mask(m_, r_);
+  precondition(r_, z_);
+  p_ = z_;
+  double rz = dot(r_, z_);
+  const double r0 = r_.norm();
+  long k = 0;
+  for (; k < max_it && r_.norm() > tol * r0; ++k) {
+    apply(st, p_, q_);
+    const double pq = dot(p_, q_);
+    if (!(pq > 0)) {
+      curvature = pq;
+      return -1;
+    }
+    const double a = rz / pq;
+    x += a * p_;
+    r_ -= a * q_;
+    precondition(r_, z_);
+    const double rz1 = dot(r_, z_);
+    p_ = z_ + (rz1 / rz) * p_;
+    rz = rz1;
+  }
+  return k;
+}
+
 StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats) {
   StaticResult res;
   NewtonStats local;
   NewtonStats& ns = stats ? *stats : local;
-  const double fnorm = m.load_norm();
-  Eigen::Matrix3Xd r(3, m.n), x(3, m.n), p(3, m.n), q(3, m.n), z(3, m.n), u0(3, m.n);
+  const double fnorm = o.load_scale * m.load_norm();
+  Eigen::Matrix3Xd r(3, m.n), x(3, m.n), z(3, m.n), u0(3, m.n);
   TangentScratch scratch;
   StressSums ss;
-  // block-Jacobi preconditioner: inverse diagonal blocks on the free components
-  std::vector<Eigen::Matrix3d> Minv;
-  if (o.block_jacobi) {
-    const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
-    Minv.resize(m.n);
-    for (int i = 0; i < m.n; ++i) {
-      Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
-      for (int c = 0; c < 3; ++c)
-        if (m.fixed[i] >> c & 1) {
-          B.row(c).setZero();
-          B.col(c).setZero();
-          B(c, c) = 1;
-        }
-      Minv[i] = B.inverse();
-    }
-  }
-  auto precondition = [&](const Eigen::Matrix3Xd& r_in, Eigen::Matrix3Xd& z_out) {
-    if (Minv.empty()) {
-      z_out = r_in;
-      return;
-    }
-    for (int i = 0; i < m.n; ++i) z_out.col(i) = Minv[i] * r_in.col(i);
-    mask(m, z_out);
-  };
+  TangentCG cg(m, o.block_jacobi);
   // linear: the tangent at the reference state, and the residual f_ext − K0 u
   State ref;
   if (o.linear) {
@@ -104,9 +141,9 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   }
   const State& tan = o.linear ? ref : st;
   auto eval = [&](Eigen::Matrix3Xd& out) {
-    if (!o.linear) return residual(m, st, out, &ss);
+    if (!o.linear) return residual(m, st, out, &ss, o.load_scale);
     tangent_product(m, ref, st.u, scratch, out);
-    out = m.volume * out + m.load;
+    out = m.volume * out + o.load_scale * m.load;
     mask(m, out);
     return out.allFinite() ? out.norm() : INFINITY;
   };
@@ -114,10 +151,10 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   auto fill = [&](double rel) {
     res.last.step = ns.newton_iterations;
     res.last.residual = rel;
-    res.last.load_scale = 1;
+    res.last.load_scale = o.load_scale;
     res.last.elastic = ss.elastic_energy;
     res.last.min_det = ss.min_det;
-    res.last.external_work = (m.load.array() * st.u.array()).sum();
+    res.last.external_work = o.load_scale * (m.load.array() * st.u.array()).sum();
   };
   for (int it = 0; it <= o.max_newton; ++it) {
     const double rel = fnorm > 0 ? rn / fnorm : 0;
@@ -141,32 +178,13 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     // forcing term: Newton aims a decade below the target; a linear solve hits it in one go
     const double cg_tol = o.linear ? std::min(0.5, std::max(1e-14, 0.5 * o.tolerance / rel))
                                    : std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
-    x.setZero();
-    Eigen::Matrix3Xd rc = r, zc(3, m.n);
-    precondition(rc, zc);
-    p = zc;
-    double rz = dot(rc, zc);
-    const double r0 = r.norm();
-    long k = 0;
-    for (; k < o.max_cg && rc.norm() > cg_tol * r0; ++k) {
-      tangent_product(m, tan, p, scratch, q);
-      q *= -m.volume;
-      mask(m, q);
-      const double pq = dot(p, q);
-      if (!(pq > 0)) {
-        res.stop = Stop::diverged;
-        res.message = "diverged: the tangent stiffness is not positive definite (p.Kp = " +
-                      std::to_string(pq) + ") at Newton iteration " + std::to_string(it) +
-                      "; the structure may have lost stability";
-        return res;
-      }
-      const double a = rz / pq;
-      x += a * p;
-      rc -= a * q;
-      precondition(rc, zc);
-      const double rz1 = dot(rc, zc);
-      p = zc + (rz1 / rz) * p;
-      rz = rz1;
+    const long k = cg.solve(tan, r, x, cg_tol, o.max_cg);
+    if (k < 0) {
+      res.stop = Stop::diverged;
+      res.message = "diverged: the tangent stiffness is not positive definite (p.Kp = " +
+                    std::to_string(cg.curvature) + ") at Newton iteration " + std::to_string(it) +
+                    "; the structure may have lost stability";
+      return res;
     }
     ns.cg_iterations += k;
     ++ns.newton_iterations;
@@ -195,6 +213,60 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   res.stop = Stop::step_limit;
   res.message = "Newton iteration limit " + std::to_string(o.max_newton) + " reached (residual " +
                 std::to_string(res.last.residual) + ")";
+  return res;
+}
+
+StaticResult solve_newton_path(const Model& m, State& st, double from, double to,
+                               const PathOptions& o, NewtonStats* stats, const PathObserver& obs) {
+  NewtonStats local;
+  NewtonStats& ns = stats ? *stats : local;
+  StaticResult res;
+  res.stop = Stop::converged;
+  double lambda = from, step = o.initial_step * (to - from);
+  Eigen::Matrix3Xd u_ok = st.u;
+  while (lambda < to) {
+    const double next = std::min(to, lambda + step);
+    NewtonOptions no = o.newton;
+    no.load_scale = next;
+    NewtonStats inc;
+    // predictor: the converged state scaled to the new load (exact for a linear response); from
+    // the unloaded state, the small-strain solution
+    if (lambda > 0) {
+      st.u = u_ok * (next / lambda);
+    } else {
+      NewtonOptions lin = no;
+      lin.linear = true;
+      st.u = u_ok;
+      solve_newton(m, st, lin, &inc);
+    }
+    StaticResult r = solve_newton(m, st, no, &inc);
+    if (r.stop != Stop::converged && lambda > 0) {
+      st.u = u_ok;  // the predictor can overshoot: retry from the last equilibrium
+      r = solve_newton(m, st, no, &inc);
+    }
+    ns.newton_iterations += inc.newton_iterations;
+    ns.cg_iterations += inc.cg_iterations;
+    if (r.stop == Stop::converged) {
+      lambda = next;
+      u_ok = st.u;
+      res = r;
+      if (obs) obs(lambda, st);
+      if (inc.newton_iterations <= o.fast_iterations) step *= 1.5;
+      continue;
+    }
+    st.u = u_ok;
+    step *= 0.5;
+    if (step < o.min_step * (to - from)) {
+      res = r;
+      res.stop = Stop::diverged;
+      std::ostringstream os;
+      os << "the load path stops at load factor " << lambda << " (" << r.message
+         << "); increments below " << o.min_step << " fail";
+      res.message = os.str();
+      compute_stress(m, st);
+      return res;
+    }
+  }
   return res;
 }
 

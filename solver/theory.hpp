@@ -2,6 +2,7 @@
 /// \file Closed-form references for the verification cases (small strain).
 
 #include <cmath>
+#include <utility>
 
 #include "material.hpp"
 
@@ -34,6 +35,46 @@ inline double shear_coefficient_rectangle(const Material& m) {
 inline double cantilever_timoshenko(const Material& m, double P, double L, double b, double h) {
   return cantilever_euler_bernoulli(m, P, L, b, h) +
          P * L / (shear_coefficient_rectangle(m) * m.shear_modulus() * b * h);
+}
+
+/// The inextensible, shear-rigid elastica of a clamped–free beam under a tip load that keeps its
+/// direction (perpendicular to the undeformed axis), load parameter k = P L² / (E I). Solves
+/// θ'' = −k cos θ on s ∈ [0, 1] (θ(0) = 0, θ'(1) = 0) by shooting on θ'(0) (bisection, RK4 with
+/// 4000 steps). Returns (w/L, u/L): the tip's deflection along the load and its displacement
+/// along the axis (negative: the tip moves toward the clamp).
+inline std::pair<double, double> elastica_tip(double k) {
+  if (k == 0) return {0.0, 0.0};
+  struct End {
+    double dtheta, x, y;
+  };
+  auto shoot = [&](double c) {
+    const int n = 4000;
+    const double h = 1.0 / n;
+    double t = 0, p = c, x = 0, y = 0;
+    for (int i = 0; i < n; ++i) {
+      // state (θ, θ', x, y)' = (θ', −k cos θ, cos θ, sin θ)
+      const double k1t = p, k1p = -k * std::cos(t), k1x = std::cos(t), k1y = std::sin(t);
+      const double t2 = t + 0.5 * h * k1t, p2 = p + 0.5 * h * k1p;
+      const double k2t = p2, k2p = -k * std::cos(t2), k2x = std::cos(t2), k2y = std::sin(t2);
+      const double t3 = t + 0.5 * h * k2t, p3 = p + 0.5 * h * k2p;
+      const double k3t = p3, k3p = -k * std::cos(t3), k3x = std::cos(t3), k3y = std::sin(t3);
+      const double t4 = t + h * k3t, p4 = p + h * k3p;
+      const double k4t = p4, k4p = -k * std::cos(t4), k4x = std::cos(t4), k4y = std::sin(t4);
+      t += h / 6 * (k1t + 2 * k2t + 2 * k3t + k4t);
+      p += h / 6 * (k1p + 2 * k2p + 2 * k3p + k4p);
+      x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      y += h / 6 * (k1y + 2 * k2y + 2 * k3y + k4y);
+    }
+    return End{p, x, y};
+  };
+  // θ'(0) = k x_tip lies in (0, k]; θ'(1) grows with θ'(0)
+  double lo = 0, hi = k;
+  for (int it = 0; it < 80; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (shoot(mid).dtheta > 0 ? hi : lo) = mid;
+  }
+  const End e = shoot(0.5 * (lo + hi));
+  return {e.y, e.x - 1};
 }
 
 }  // namespace hmps::solver::theory

@@ -4,6 +4,7 @@ add_executable(hmps_tests
   geometry/test_schema.cpp
   geometry/test_surface.cpp
   geometry/test_voxelize.cpp
+  solver/test_buckling.cpp
   solver/test_case_input.cpp
   solver/test_dynamics.cpp
   solver/test_forces.cpp

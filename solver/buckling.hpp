@@ -1,0 +1,41 @@
+#pragma once
+/// \file Linearised buckling: load factors and modes of (K0 + λ K_G) φ = 0, matrix-free.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "model.hpp"
+
+namespace hmps::solver {
+
+/// Settings of linear_buckling.
+struct BucklingOptions {
+  int modes = 3;             ///< load factors and modes returned (lowest positive first)
+  int lanczos_steps = 40;    ///< Lanczos steps (each one preconditioned CG solve with K0)
+  double cg_tolerance = 1e-9;  ///< relative residual of the inner K0 solves [-]
+  double static_tolerance = 1e-9;  ///< relative residual of the pre-buckling solve [-]
+};
+
+/// Result of linear_buckling.
+struct BucklingResult {
+  bool ok = false;
+  std::string message;
+  std::vector<double> load_factors;      ///< λ_k > 0 (critical load = λ_k × model.load), ascending
+  std::vector<Eigen::Matrix3Xd> modes;   ///< φ_k (3×n), max |φ| = 1
+  Eigen::Matrix3Xd prebuckling;          ///< linear solution u0 under model.load [m], 3×n
+  /// Per particle, the share of the first mode's geometric (initial-stress) energy that is
+  /// released, −½ φᵀ K_G,i φ normalised to sum 1 over the particles that release it (0 where
+  /// the stress stiffens): where the structure buckles (the form finder's indicator).
+  Eigen::VectorXd indicator;
+  long cg_iterations = 0;                ///< inner CG iterations in all
+};
+
+/// Linearised buckling about the reference configuration: u0 = K0⁻¹ f_ext (small strain),
+/// S_i the small-strain stress of u0, K_G the initial-stress stiffness of S (geometric_product),
+/// and the generalised symmetric problem K_G φ = μ K0 φ solved by Lanczos in the K0 inner product
+/// (full re-orthogonalisation; K0⁻¹ by block-Jacobi CG). Buckling load factors λ = −1/μ for the
+/// negative μ (compression). ok = false when no mode buckles under the load (all μ ≥ 0).
+BucklingResult linear_buckling(const Model& model, const BucklingOptions& options);
+
+}  // namespace hmps::solver

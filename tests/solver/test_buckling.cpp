@@ -1,0 +1,61 @@
+// Linearised buckling against Euler, and the buckling indicator.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "solver/analysis_case.hpp"
+#include "solver/buckling.hpp"
+#include "solver/lattice.hpp"
+
+using namespace hmps::solver;
+
+TEST_CASE("a clamped-free column buckles near Euler's load, in two equal modes", "[buckling]") {
+  const CaseModel cm = build_case_model(load_case(std::string(HMPS_CASES_DIR) +
+                                                  "/column_clamped_free_l0_0.004.json"));
+  BucklingOptions bo;
+  bo.lanczos_steps = 24;
+  const BucklingResult br = linear_buckling(cm.model, bo);
+  REQUIRE(br.ok);
+  REQUIRE(br.load_factors.size() == 3);
+  const Material m;
+  const double EI = m.youngs_modulus * std::pow(0.02, 4) / 12;
+  const double euler = M_PI * M_PI * EI / (4 * 0.4 * 0.4) / 1000;  // factor on the 1 kN load
+  INFO("load factors " << br.load_factors[0] << ", " << br.load_factors[1] << ", "
+                       << br.load_factors[2] << "; Euler " << euler);
+  // measured +9 % at five particles across (stabilised model; +2.8 % at ten)
+  REQUIRE(br.load_factors[0] > 0.95 * euler);
+  REQUIRE(br.load_factors[0] < 1.15 * euler);
+  REQUIRE(br.load_factors[1] == Approx(br.load_factors[0]).epsilon(1e-3));  // square section
+  // the next mode is the second cantilever mode: (3π/2)² / (π/2)² = 9 times the first
+  REQUIRE(br.load_factors[2] / br.load_factors[0] == Approx(9).epsilon(0.1));
+}
+
+TEST_CASE("the buckling indicator concentrates in a slender column, not in its stocky base",
+          "[buckling]") {
+  // a 0.06 m cube clamped at its base carrying a 0.02 × 0.02 × 0.3 m column, loaded on top
+  const double l0 = 0.004;
+  const Eigen::Matrix3Xd X = fill_boxes(
+      {Box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.06, 0.06, 0.06)},
+       Box{Eigen::Vector3d(0.02, 0.02, 0.06), Eigen::Vector3d(0.04, 0.04, 0.36)}},
+      l0);
+  std::vector<std::uint8_t> fixed(X.cols(), 0);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, X.cols());
+  std::vector<int> top;
+  for (int i = 0; i < X.cols(); ++i) {
+    if (X(2, i) < l0) fixed[i] = kFixX | kFixY | kFixZ;
+    if (X(2, i) > 0.36 - l0) top.push_back(i);
+  }
+  for (int i : top) load(2, i) = -1000.0 / double(top.size());
+  Model m = build_model(X, l0, 2.1, Material{}, fixed, load);
+  m.stabilisation = kDefaultStabilisation;
+  BucklingOptions bo;
+  bo.modes = 1;
+  bo.lanczos_steps = 24;
+  const BucklingResult br = linear_buckling(m, bo);
+  REQUIRE(br.ok);
+  double column = 0, base = 0;
+  for (int i = 0; i < m.n; ++i) (X(2, i) > 0.06 ? column : base) += br.indicator[i];
+  INFO("indicator in the column " << column << ", in the base " << base << "; load factor "
+                                  << br.load_factors[0]);
+  REQUIRE(column + base == Approx(1.0));
+  REQUIRE(column > 0.9);
+}
