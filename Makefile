@@ -30,6 +30,7 @@ verify-full: build
 bench: build
 	$(HMPS) bench kernel --json results/bench/kernel.json
 	$(HMPS) bench voxelize --repeats 3 --json results/bench/voxelize.json
+	$(HMPS) bench static --out results/bench --json results/bench/static.json
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -260,10 +260,21 @@ StaticResult solve_newton_path(const Model& m, State& st, double from, double to
       res = r;
       res.stop = Stop::diverged;
       std::ostringstream os;
+      const StressSums ss = compute_stress(m, st);
+      // where the last equilibrium is most compressed: the particle with the smallest det F
+      int worst = 0;
+      double dmin = INFINITY;
+      for (int i = 0; i < m.n; ++i) {
+        const double d = (Eigen::Matrix3d::Identity() +
+                          Eigen::Map<const Eigen::Matrix3d>(st.H.data() + 9 * i)).determinant();
+        if (d < dmin) dmin = d, worst = i;
+      }
       os << "the load path stops at load factor " << lambda << " (" << r.message
-         << "); increments below " << o.min_step << " fail";
+         << "); increments below " << o.min_step << " of the range fail; smallest det F "
+         << ss.min_det << " at the particle at (" << m.X(0, worst) << ", " << m.X(1, worst) << ", "
+         << m.X(2, worst) << ") m";
       res.message = os.str();
-      compute_stress(m, st);
+      res.last.load_scale = lambda;
       return res;
     }
   }

@@ -11,6 +11,7 @@ add_executable(hmps_tests
   solver/test_neighbors.cpp
   solver/test_newton.cpp
   solver/test_seed_cases.cpp
+  solver/test_stress.cpp
 )
 target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
