@@ -281,28 +281,52 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   return out;
 }
 
+namespace {
+
+// δH_i = [Σ_j (δu_j − δu_i) ⊗ w0 r0_ij] A_i⁻¹ from δu (3×n data d)
+inline void delta_h(const Model& m, const double* d, int i, double* dH) {
+  double dM[9];
+  const int b = m.offset[i];
+  if (m.kind[i] == StencilKind::full && m.stencil_size == 32)
+    moment_row<32>(m.neighbor.data() + b, nullptr, m.pair_table.data(), 32, d, d + 3 * i, dM);
+  else
+    moment_row<0>(m.neighbor.data() + b, m.pair.data() + b, m.pair_table.data(),
+                  m.offset[i + 1] - b, d, d + 3 * i, dM);
+  mul33(dM, m.Ainv.data() + 9 * i, dH);
+}
+
+// δQ (column-major 3×3) into its padded slot
+inline void store_padded(const double* dQ, double* q) {
+  for (int c = 0; c < 3; ++c)
+    q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2], q[4 * c + 3] = 0;
+}
+
+// the force formula on the padded δQ, plus the penalty's δg when given
+void force_pass(const Model& m, const TangentScratch& sc, bool with_dg, Eigen::Matrix3Xd& df) {
+  df.resize(3, m.n);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double lv[3];
+    force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
+    if (with_dg)
+      for (int c = 0; c < 3; ++c) df(c, i) += sc.dg(c, i);
+  }
+}
+
+}  // namespace
+
 void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
                      TangentScratch& sc, Eigen::Matrix3Xd& df) {
-  const int K = m.stencil_size;
-  const double* table = m.pair_table.data();
   const double* d = du.data();
-  const int* nbr = m.neighbor.data();
-  const int* pid = m.pair.data();
-  const int* off = m.offset.data();
   sc.dQ.setZero(kQStride, m.n);
   const double cs = m.stab_coef();
   if (cs > 0) sc.dg.resize(3, m.n);
   // pass 1: δQ_i from δu
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
-    double dM[9], dH[9];
-    const int b = off[i];
-    if (m.kind[i] == StencilKind::full && K == 32)
-      moment_row<32>(nbr + b, nullptr, table, K, d, d + 3 * i, dM);
-    else
-      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, d, d + 3 * i, dM);
+    double dH[9];
+    delta_h(m, d, i, dH);
     const double* Ai = m.Ainv.data() + 9 * i;
-    mul33(dM, Ai, dH);
     const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
     Eigen::Matrix3d F, S;
     stress_at(m, st, i, F, S);
@@ -318,53 +342,24 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
       for (int k = 0; k < 9; ++k) dQ[k] -= cs * dH[k];
       for (int c = 0; c < 3; ++c) sc.dg(c, i) = 2 * cs * lap[c];
     }
-    double* q = sc.dQ.data() + kQStride * i;
-    for (int c = 0; c < 3; ++c)
-      q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2],
-      q[4 * c + 3] = 0;
+    store_padded(dQ, sc.dQ.data() + kQStride * i);
   }
   // pass 2: the force formula on δQ
-  df.resize(3, m.n);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m.n; ++i) {
-    double lv[3];
-    force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
-    if (cs > 0)
-      for (int c = 0; c < 3; ++c) df(c, i) += sc.dg(c, i);
-  }
+  force_pass(m, sc, cs > 0, df);
 }
 
 void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
                        TangentScratch& sc, Eigen::Matrix3Xd& df) {
-  const int K = m.stencil_size;
-  const double* table = m.pair_table.data();
-  const double* d = du.data();
-  const int* nbr = m.neighbor.data();
-  const int* pid = m.pair.data();
-  const int* off = m.offset.data();
   sc.dQ.setZero(kQStride, m.n);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
-    double dM[9], dH[9], dP[9], dQ[9];
-    const int b = off[i];
-    if (m.kind[i] == StencilKind::full && K == 32)
-      moment_row<32>(nbr + b, nullptr, table, K, d, d + 3 * i, dM);
-    else
-      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, d, d + 3 * i, dM);
-    const double* Ai = m.Ainv.data() + 9 * i;
-    mul33(dM, Ai, dH);
+    double dH[9], dP[9], dQ[9];
+    delta_h(m, du.data(), i, dH);
     mul33(dH, S.data() + 9 * i, dP);
-    mul33(dP, Ai, dQ);
-    double* q = sc.dQ.data() + kQStride * i;
-    for (int c = 0; c < 3; ++c)
-      q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2];
+    mul33(dP, m.Ainv.data() + 9 * i, dQ);
+    store_padded(dQ, sc.dQ.data() + kQStride * i);
   }
-  df.resize(3, m.n);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m.n; ++i) {
-    double lv[3];
-    force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
-  }
+  force_pass(m, sc, false, df);
 }
 
 void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {
