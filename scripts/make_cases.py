@@ -102,3 +102,37 @@ for L in [0.04, 0.08, 0.16]:
                  "region": box([L - l0, 0, 0], [L, 0.02, 0.02])},
             ]},
         })
+
+# issue 6: Euler columns 0.02 x 0.02 x 0.4 m along x, 1 kN compression over the top layer
+# (default stabilised model). Clamped-free: 4 clamped layers behind x = 0. Pinned-pinned: the
+# bottom layer's centre particle fixed, a neighbour of it in z (no torsion), and the top layer's
+# centre particle in y and z (a whole layer fixed in x would clamp the rotation).
+for kind in ["clamped_free", "pinned_pinned"]:
+    for l0 in [0.004, 0.002]:
+        if kind == "pinned_pinned" and l0 != 0.004:
+            continue
+        name = "column_%s_l0_%s" % (kind, fmt(l0))
+        L, a, c = 0.4, 0.02, 0.01
+        lo = -4 * l0 if kind == "clamped_free" else 0
+
+        def centre(x0, x1, dy=0.0):
+            return box([x0, c + dy - l0 / 2, c - l0 / 2], [x1, c + dy + l0 / 2, c + l0 / 2])
+
+        if kind == "clamped_free":
+            cons = [{"region": box([lo, 0, 0], [0, a, a]), "fix": ["x", "y", "z"]}]
+        else:
+            cons = [{"region": centre(0, l0), "fix": ["x", "y", "z"]},
+                    {"region": centre(0, l0, l0), "fix": ["z"]},
+                    {"region": centre(L - l0, L), "fix": ["y", "z"]}]
+        write(name, {
+            "name": name,
+            "description": "Euler column %s, 0.02 x 0.02 x 0.4 m steel along x, l0 = %s m, 1 kN "
+                           "compression spread over the top layer." % (kind.replace("_", "-"), fmt(l0)),
+            "material": STEEL,
+            "lattice": {"l0": l0, "boxes": [{"min": [lo, 0, 0], "max": [L, a, a]}]},
+            "constraints": cons,
+            "loads": [{"region": box([L - l0, 0, 0], [L, a, a]), "force": [-1000, 0, 0]}],
+            "solver": {"strategy": "newton"},
+            "output": {"probes": [{"name": "top_u", "quantity": "displacement", "component": "x",
+                                   "region": box([L - l0, 0, 0], [L, a, a])}]},
+        })
