@@ -12,7 +12,7 @@ namespace hmps::formfinding {
 
 namespace {
 
-constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '1'};
+constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '2'};
 
 struct Writer {
   std::string buf;
@@ -21,7 +21,9 @@ struct Writer {
     static_assert(std::is_trivially_copyable_v<T>);
     buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  void put_bytes(const void* p, size_t n) { buf.append(static_cast<const char*>(p), n); }
+  void put_bytes(const void* p, size_t n) {
+    if (n > 0) buf.append(static_cast<const char*>(p), n);
+  }
   void put_string(const std::string& s) {
     put<std::uint64_t>(s.size());
     buf += s;
@@ -67,7 +69,7 @@ struct Reader {
   std::vector<T> get_vector() {
     const auto n = count(sizeof(T));
     std::vector<T> v(n);
-    std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));  // (no null pointers)
     pos += n * sizeof(T);
     return v;
   }
@@ -75,7 +77,7 @@ struct Reader {
     const auto r = get<std::uint64_t>();
     const auto c = count(r * sizeof(double));
     Eigen::MatrixXd m(r, c);
-    std::memcpy(m.data(), buf.data() + pos, sizeof(double) * r * c);
+    if (r * c > 0) std::memcpy(m.data(), buf.data() + pos, sizeof(double) * r * c);
     pos += sizeof(double) * r * c;
     return m;
   }
@@ -100,6 +102,7 @@ void save_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
   w.put_vector(c.pinned);
   w.put_vector(c.warm_valid);
   w.put_matrix(c.alpha_prev);
+  w.put_matrix(c.buckling_indicator);
   w.put<std::uint64_t>(c.warm.size());
   for (const auto& m : c.warm) w.put_matrix(m);
   w.put<std::uint64_t>(c.history.size());
@@ -111,7 +114,9 @@ void save_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
     for (long v : {r.particles, r.removed, r.added, r.cleaned, r.newton, r.cg})
       w.put<std::int64_t>(v);
     w.put<std::uint8_t>(r.linear);
-    for (double v : {r.nonlinearity, r.build_s, r.solve_s, r.update_s, r.io_s}) w.put(v);
+    for (double v : {r.nonlinearity, r.build_s, r.solve_s, r.update_s, r.io_s, r.buckling_factor,
+                     r.buckling_s})
+      w.put(v);
   }
   w.put_vector(c.frames);
   solver::write_file_atomic(file, w.buf);
@@ -139,6 +144,7 @@ Checkpoint load_checkpoint(const std::filesystem::path& file) {
   c.pinned = r.get_vector<std::uint8_t>();
   c.warm_valid = r.get_vector<std::uint8_t>();
   c.alpha_prev = r.get_matrix();
+  c.buckling_indicator = r.get_matrix();
   const auto cases = r.get<std::uint64_t>();
   for (std::uint64_t k = 0; k < cases; ++k) c.warm.push_back(r.get_matrix());
   const auto rows = r.get<std::uint64_t>();
@@ -151,7 +157,8 @@ Checkpoint load_checkpoint(const std::filesystem::path& file) {
     for (long* v : {&h.particles, &h.removed, &h.added, &h.cleaned, &h.newton, &h.cg})
       *v = r.get<std::int64_t>();
     h.linear = r.get<std::uint8_t>();
-    for (double* v : {&h.nonlinearity, &h.build_s, &h.solve_s, &h.update_s, &h.io_s})
+    for (double* v : {&h.nonlinearity, &h.build_s, &h.solve_s, &h.update_s, &h.io_s,
+                      &h.buckling_factor, &h.buckling_s})
       *v = r.get<double>();
     c.history.push_back(h);
   }

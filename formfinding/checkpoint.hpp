@@ -27,6 +27,7 @@ struct Checkpoint {
   std::vector<std::uint8_t> pinned;    ///< sites the update may not remove
   std::vector<std::uint8_t> warm_valid;  ///< sites whose warm-start displacement is valid
   Eigen::VectorXd alpha_prev;          ///< previous averaged sensitivity (empty: none)
+  Eigen::VectorXd buckling_indicator;  ///< the last buckling pass's indicator (empty: none)
   std::vector<Eigen::Matrix3Xd> warm;  ///< per load case, warm-start displacements [m]
   std::vector<IterationRecord> history;
   std::vector<int> frames;             ///< iterations with a ParaView frame

@@ -47,14 +47,14 @@ std::string history_csv(const std::vector<IterationRecord>& h, const geometry::D
   os << "iteration,objective";
   for (const auto& lc : d.load_cases) os << ",compliance_" << lc.name;
   os << ",volume_fraction,particles,removed,added,cleaned,newton,cg,linear,nonlinearity,"
-        "build_s,solve_s,update_s,io_s\n";
+        "build_s,solve_s,update_s,io_s,buckling_factor,buckling_s\n";
   for (const IterationRecord& r : h) {
     os << r.iteration << "," << r.objective;
     for (double c : r.compliance) os << "," << c;
     os << "," << r.volume_fraction << "," << r.particles << "," << r.removed << "," << r.added
        << "," << r.cleaned << "," << r.newton << "," << r.cg << "," << (r.linear ? 1 : 0) << ","
        << r.nonlinearity << "," << r.build_s << "," << r.solve_s << "," << r.update_s << ","
-       << r.io_s << "\n";
+       << r.io_s << "," << r.buckling_factor << "," << r.buckling_s << "\n";
   }
   return os.str();
 }
@@ -174,6 +174,19 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     rec.volume_fraction = double(design_now) / double(s.design_sites);
     if (k == 0) c.solid_objective = ir.objective;
 
+    // buckling pass: λ1 and the indicator of the current form (load case 0)
+    if (ff.buckling > 0 && k % ff.buckling_interval == 0) {
+      const BucklingPass bp = buckling_pass(s, c.solid, d.material, ff.stabilisation);
+      rec.buckling_factor = bp.ok ? bp.load_factor : (bp.compressed ? 0.0 : -1.0);
+      rec.buckling_s = bp.seconds;
+      if (bp.ok) c.buckling_indicator = bp.indicator;
+    }
+    // avoid: buckling-prone particles count as if they stored more energy
+    if (ff.buckling == 2 && c.buckling_indicator.size() == s.n)
+      for (int i = 0; i < s.n; ++i)
+        if (c.solid[i])
+          ir.sensitivity[i] += ff.buckling_weight * 0.5 * ir.objective * c.buckling_indicator[i];
+
     // sensitivity: filter, symmetrise, average with the previous iteration's
     const auto t_up = Clock::now();
     Eigen::VectorXd alpha = filter_sensitivity(s, ir.sensitivity);
@@ -231,7 +244,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
         if (shown[i]) site.push_back(i);
       const int n = static_cast<int>(site.size());
       Eigen::Matrix3Xd x(3, n), u(3, n);
-      Eigen::VectorXd sens(n), psi(n), vm(n), role(n);
+      Eigen::VectorXd sens(n), psi(n), vm(n), role(n), buck(n);
       for (int p = 0; p < n; ++p) {
         const int i = site[p];
         x.col(p) = s.x.col(i);
@@ -240,12 +253,13 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
         psi[p] = ir.sensitivity[i] / std::pow(s.l0, 3);
         vm[p] = ir.von_mises[i];
         role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
+        buck[p] = c.buckling_indicator.size() == s.n ? c.buckling_indicator[i] : 0.0;
       }
       Eigen::Matrix3Xd ux = u;  // point-major already (3×n column-major)
       const std::string vtu = solver::vtu_points(
           x, {{"displacement", 3, ux.data()}, {"sensitivity", 1, sens.data()},
               {"energy_density", 1, psi.data()}, {"von_mises", 1, vm.data()},
-              {"frozen", 1, role.data()}});
+              {"frozen", 1, role.data()}, {"buckling_indicator", 1, buck.data()}});
       char name[32];
       std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
       solver::write_file_atomic(o.out_dir / name, vtu);
@@ -324,6 +338,10 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     std::vector<Eigen::Matrix3Xd> w(cases, Eigen::Matrix3Xd::Zero(3, s.n));
     const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, io, w);
     res.baseline_objective = b.ok ? b.objective : NAN;
+  }
+  if (ff.buckling > 0) {
+    const BucklingPass bp = buckling_pass(s, c.solid, d.material, ff.stabilisation);
+    res.final_buckling_factor = bp.ok ? bp.load_factor : 0.0;
   }
   res.wall_s = since(t_start);
   return res;

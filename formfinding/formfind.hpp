@@ -39,6 +39,8 @@ struct IterationRecord {
   bool linear = false;              ///< the inner analysis was linear
   double nonlinearity = -1;         ///< |C_nl − C_lin| / C_nl when measured, else −1
   double build_s = 0, solve_s = 0, update_s = 0, io_s = 0;  ///< wall times [s]
+  double buckling_factor = -1;      ///< λ1 of the buckling pass; −1 none, 0 no mode found
+  double buckling_s = 0;            ///< wall time of the buckling pass [s]
 };
 
 /// How a run ended.
@@ -57,6 +59,7 @@ struct FormFindResult {
   double wall_s = 0;                ///< wall time of this call [s]
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
   bool linear = true;               ///< the last inner analysis was linear
+  double final_buckling_factor = -1;  ///< λ1 of the final form (buckling report/avoid), −1: off
 };
 
 /// Runs the form finding of `domain` (settings in domain.form_finding). Writes into out_dir

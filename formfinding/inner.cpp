@@ -1,7 +1,9 @@
 #include "inner.hpp"
 
+#include <Eigen/Dense>
 #include <chrono>
 
+#include "solver/buckling.hpp"
 #include "solver/kernels.hpp"
 #include "solver/model.hpp"
 #include "solver/newton.hpp"
@@ -94,6 +96,50 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   r.solve_s = seconds_since(t1);
   r.ok = true;
   return r;
+}
+
+BucklingPass buckling_pass(const Sites& s, const std::vector<std::uint8_t>& solid,
+                           const solver::Material& material, double stabilisation) {
+  BucklingPass bp;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> site;
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i]) site.push_back(i);
+  const int n = static_cast<int>(site.size());
+  Eigen::Matrix3Xd X(3, n), load(3, n);
+  std::vector<std::uint8_t> fixed(n);
+  for (int p = 0; p < n; ++p)
+    X.col(p) = s.x.col(site[p]), fixed[p] = s.fixed[site[p]], load.col(p) = s.loads[0].col(site[p]);
+  solver::Model model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed, load);
+  model.stabilisation = stabilisation;
+  bp.indicator = Eigen::VectorXd::Zero(s.n);
+  // compression first (a negative principal strain of the small-strain solution): no buckling
+  // pass for a structure in tension only
+  {
+    solver::State st = solver::make_state(model);
+    solver::NewtonOptions lin;
+    lin.linear = true;
+    lin.tolerance = 1e-6;
+    if (solver::solve_newton(model, st, lin).stop != solver::Stop::converged) return bp;
+    for (int p = 0; p < n && !bp.compressed; ++p) {
+      const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * p);
+      const Eigen::Matrix3d eps = 0.5 * (H + H.transpose());
+      bp.compressed = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(eps).eigenvalues()[0] < 0;
+    }
+  }
+  if (!bp.compressed) return bp;
+  solver::BucklingOptions bo;
+  bo.modes = 1;
+  bo.lanczos_steps = 24;
+  bo.cg_tolerance = 1e-6;
+  const solver::BucklingResult br = solver::linear_buckling(model, bo);
+  if (br.ok) {
+    bp.ok = true;
+    bp.load_factor = br.load_factors[0];
+    for (int p = 0; p < n; ++p) bp.indicator[site[p]] = br.indicator[p];
+  }
+  bp.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return bp;
 }
 
 }  // namespace hmps::formfinding

@@ -43,4 +43,18 @@ InnerResult analyse(const Sites& sites, const std::vector<std::uint8_t>& solid,
                     std::vector<Eigen::Matrix3Xd>& warm,
                     const std::vector<std::uint8_t>* warm_valid = nullptr);
 
+/// The buckling pass of a form.
+struct BucklingPass {
+  bool compressed = false;     ///< some particle has a negative principal stress
+  bool ok = false;             ///< a buckling mode was found
+  double load_factor = 0;      ///< λ1 of load case 0 [-]
+  Eigen::VectorXd indicator;   ///< per site, the buckling indicator (0 on void sites)
+  double seconds = 0;          ///< wall time [s]
+};
+
+/// Linearised buckling (solver::linear_buckling) of the solid sites under load case 0; skipped
+/// (compressed = false) when no particle of the small-strain solution is in compression.
+BucklingPass buckling_pass(const Sites& sites, const std::vector<std::uint8_t>& solid,
+                           const solver::Material& material, double stabilisation);
+
 }  // namespace hmps::formfinding

@@ -136,6 +136,7 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
                      {"form_over_full_domain", r.final_objective / r.solid_objective},
                      {"form_over_uniform_thinning", r.final_objective / r.baseline_objective},
                      {"inner_analysis", r.linear ? "linear" : "nonlinear"}};
+  if (r.final_buckling_factor >= 0) sm["buckling_load_factor"] = r.final_buckling_factor;
   rr.ok = true;
 
   // the STL for architects, in the domain's units

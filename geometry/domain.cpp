@@ -274,6 +274,13 @@ Domain load_domain(const std::filesystem::path& file) {
     if (!(ff.min_moment_ratio >= 0 && ff.min_moment_ratio < 1))
       throw InputError("/form_finding/min_moment_ratio", "must lie in [0, 1)");
     ff.frame_interval = static_cast<int>(r.integer("frame_interval", ff.frame_interval));
+    const std::string bk = r.string("buckling", "off", {"off", "report", "avoid"});
+    ff.buckling = bk == "off" ? 0 : bk == "report" ? 1 : 2;
+    ff.buckling_interval = static_cast<int>(r.integer("buckling_interval", ff.buckling_interval));
+    if (ff.buckling_interval < 1)
+      throw InputError("/form_finding/buckling_interval", "must be >= 1");
+    ff.buckling_weight = r.number("buckling_weight", ff.buckling_weight);
+    if (!(ff.buckling_weight >= 0)) throw InputError("/form_finding/buckling_weight", "must be >= 0");
     ff.stabilisation = r.number("stabilisation", ff.stabilisation);
     if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
       throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");

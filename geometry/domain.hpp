@@ -112,6 +112,11 @@ struct FormFindingSettings {
   double min_moment_ratio = 0.1;    ///< remove design particles whose λmin/λmax(A_i) is below [-]
   int frame_interval = 1;           ///< iterations between ParaView frames (0: final only)
   double stabilisation = solver::kDefaultStabilisation;  ///< c of the inner model's penalty (0: seed)
+  /// Buckling pass: 0 off, 1 report (λ1 and the indicator in history and frames), 2 avoid (the
+  /// indicator also raises the sensitivity of buckling-prone particles).
+  int buckling = 0;
+  int buckling_interval = 5;        ///< iterations between buckling passes
+  double buckling_weight = 1;       ///< avoid: indicator share of the strain energy added [-]
 };
 
 /// A design domain with all defaults filled and lengths in metres.

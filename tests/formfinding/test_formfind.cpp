@@ -229,3 +229,24 @@ TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[for
   REQUIRE(b.history.size() == a.history.size());
   for (size_t k = 0; k < a.history.size(); ++k) REQUIRE(b.history[k].objective == a.history[k].objective);
 }
+
+TEST_CASE("the buckling pass reports λ1 every interval and steers the form under avoid",
+          "[formfinding]") {
+  const geometry::Domain rep =
+      write_domain(cantilever(16, 0.5, {{"buckling", "report"}, {"buckling_interval", 4}}), "b1");
+  const FormFindResult a = form_find(rep, FormFindOptions{});
+  REQUIRE(a.status == Status::converged);
+  for (const IterationRecord& h : a.history)
+    REQUIRE((h.iteration % 4 == 0 ? h.buckling_factor > 0 : h.buckling_factor == -1));
+  // less material buckles at a lower load
+  REQUIRE(a.final_buckling_factor > 0);
+  REQUIRE(a.final_buckling_factor < a.history.front().buckling_factor);
+  // report leaves the form as without the pass; avoid changes it
+  const FormFindResult plain = form_find(write_domain(cantilever(16, 0.5), "b0"), FormFindOptions{});
+  REQUIRE(plain.solid == a.solid);
+  const FormFindResult b = form_find(
+      write_domain(cantilever(16, 0.5, {{"buckling", "avoid"}, {"buckling_interval", 4}}), "b2"),
+      FormFindOptions{});
+  REQUIRE(b.status == Status::converged);
+  REQUIRE(b.solid != a.solid);
+}
