@@ -1,5 +1,8 @@
 #include <omp.h>
 
+#include <Eigen/Dense>
+#include <algorithm>
+#include <iomanip>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -15,9 +18,24 @@ namespace {
 // its initial value. Symplectic Euler conserves E_k = ½ m |v^{k+1}|² + ½ u^kᵀ K u^{k+1} exactly
 // for a linear system (small amplitude here), with ½ u^kᵀ K u^{k+1} = −½ V u^k · f(u^{k+1}).
 std::pair<double, double> energy_band(const solver::Model& m, double alpha, long steps,
-                                      double v0 = 1e-3) {
+                                      double v0 = 1e-3, std::pair<double, double>* tail = nullptr) {
   solver::State s = solver::make_state(m);
   s.v = test::random_field(m.n, v0, 21);
+  // no rigid motion: a free body drifting and turning would leave the small-amplitude (linear)
+  // regime in which the quadratic form below is the conserved energy
+  if (std::none_of(m.fixed.begin(), m.fixed.end(), [](auto f) { return f != 0; })) {
+    const Eigen::Vector3d xc = m.X.rowwise().mean();
+    s.v.colwise() -= Eigen::Vector3d(s.v.rowwise().mean());
+    Eigen::Vector3d L = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < m.n; ++i) {
+      const Eigen::Vector3d r = m.X.col(i) - xc;
+      L += r.cross(Eigen::Vector3d(s.v.col(i)));
+      I += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
+    }
+    const Eigen::Vector3d w = I.inverse() * L;
+    for (int i = 0; i < m.n; ++i) s.v.col(i) -= w.cross(Eigen::Vector3d(m.X.col(i) - xc));
+  }
   solver::StepParams p;
   p.dt = alpha * m.l0 / solver::p_wave_speed(m.material);
   double e0 = -1, lo = 1e300, hi = 0, ke_prev = 0;
@@ -32,6 +50,10 @@ std::pair<double, double> energy_band(const solver::Model& m, double alpha, long
       if (e0 < 0) e0 = e;
       lo = std::min(lo, e / e0);
       hi = std::max(hi, e / e0);
+      if (tail && k >= steps - steps / 5) {  // the band of the last fifth of the run
+        tail->first = std::min(tail->first, e / e0);
+        tail->second = std::max(tail->second, e / e0);
+      }
       if (!std::isfinite(e) || hi > 1e6) break;
     }
     u_before = u_prev;
@@ -43,13 +65,23 @@ std::pair<double, double> energy_band(const solver::Model& m, double alpha, long
 }  // namespace
 
 TEST_CASE("undamped energy stays bounded over a long run", "[dynamics]") {
-  const solver::Model m = test::box_model(6, 5, 5);
+  solver::Model m = test::box_model(6, 5, 5);
+  m.stabilisation = GENERATE(0.0, solver::kDefaultStabilisation);
   const solver::Spectrum sp = solver::estimate_spectrum(m);
   const double alpha = 0.8 * solver::alpha_limit(m, sp, 0.0);
-  const auto [lo, hi] = energy_band(m, alpha, 20000);
-  INFO("energy band [" << lo << ", " << hi << "] at alpha " << alpha);
-  REQUIRE(lo > 0.97);
-  REQUIRE(hi < 1.03);
+  std::pair<double, double> tail{1e300, 0};
+  const auto [lo, hi] = energy_band(m, alpha, 100000, 1e-3, &tail);
+  INFO(std::setprecision(12) << "c = " << m.stabilisation << ": energy band over 100,000 steps [" << lo << ", " << hi
+              << "], over the last 20,000 [" << tail.first << ", " << tail.second
+              << "] at alpha " << alpha);
+  // symplectic Euler conserves this quadratic form exactly in the linear regime: only rounding
+  // and the 1e-7 strains' nonlinearity remain. Measured: c = 0 within [−1e-7, +1.2e-6] with a
+  // creep of about 1e-6 over the run, c = 3.5 within ±1e-7 (and 3 % bands before the rigid
+  // motion was removed from the initial velocities)
+  REQUIRE(lo > 1 - 1e-5);
+  REQUIRE(hi < 1 + 1e-5);
+  REQUIRE(tail.first > 1 - 1e-5);
+  REQUIRE(tail.second < 1 + 1e-5);
 }
 
 TEST_CASE("the computed stability limit separates stable from unstable steps", "[dynamics]") {

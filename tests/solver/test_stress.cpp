@@ -6,6 +6,7 @@
 #include "solver/buckling.hpp"
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
+#include "solver/stability.hpp"
 
 using namespace hmps::solver;
 
@@ -119,4 +120,35 @@ TEST_CASE("loads past the limit stop the load path with a message naming the loa
   REQUIRE(r.message.find("load factor") != std::string::npos);
   REQUIRE(r.message.find("det F") != std::string::npos);
   REQUIRE(r.last.load_scale < 1.05 * limit);
+}
+
+TEST_CASE("time-step sweep: every run above the stability limit is caught, none converges",
+          "[stress]") {
+  const PreparedCase pc = prepare_case(cantilever());  // stabilised, default viscosity
+  const Model& m = pc.cm.model;
+  const double c = p_wave_speed(m.material);
+  int diverged = 0, stable = 0;
+  for (double nu : {0.0, pc.nu}) {
+    const double limit = alpha_limit(m, pc.spectrum, nu);
+    for (double alpha : {0.5, 0.7, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5}) {
+      StaticOptions so;
+      so.dt = alpha * m.l0 / c;
+      so.nu = nu;
+      so.max_steps = 20000;
+      State st = make_state(m);
+      const StaticResult r = solve_static(m, st, so);
+      CAPTURE(nu, alpha, limit, r.message);
+      // the computed limit carries a 3 % safety margin: just above it a run may still be stable
+      if (alpha > 1.05 * limit) {
+        REQUIRE(r.stop == Stop::diverged);  // caught, never reported as converged
+        ++diverged;
+      } else if (alpha < limit) {
+        REQUIRE(r.stop != Stop::diverged);
+        ++stable;
+        if (nu > 0 && alpha > 0.6) REQUIRE(r.stop == Stop::converged);  // damped: settles
+      }
+    }
+  }
+  REQUIRE(diverged >= 5);
+  REQUIRE(stable >= 6);
 }
