@@ -32,12 +32,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// relative change of the objective's sum over the last 5 iterations against the 5 before
-double objective_change(const std::vector<IterationRecord>& h) {
-  const size_t n = h.size();
+// relative change of the objective's sum over the last 5 iterations (the earlier ones in h, then
+// `current`) against the 5 before
+double objective_change(const std::vector<IterationRecord>& h, double current) {
+  const size_t n = h.size() + 1;
   if (n < 10) return INFINITY;
+  auto at = [&](size_t i) { return i + 1 == n ? current : h[i].objective; };
   double a = 0, b = 0;
-  for (size_t i = 0; i < 5; ++i) a += h[n - 1 - i].objective, b += h[n - 6 - i].objective;
+  for (size_t i = 0; i < 5; ++i) a += at(n - 1 - i), b += at(n - 6 - i);
   return std::abs(a - b) / a;
 }
 
@@ -133,13 +135,15 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     io.linear = c.linear;
     io.tolerance = ff.inner_tolerance;
     io.stabilisation = ff.stabilisation;
-    const std::vector<std::uint8_t> valid = c.warm_valid;
-    InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &valid);
+    InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &c.warm_valid);
     if (!ir.ok) {
       finish(Status::failed, "iteration " + std::to_string(k) + ": " + ir.message);
       break;
     }
-    rec.linear = c.linear;
+    rec.newton = ir.newton;
+    rec.cg = ir.cg;
+    rec.build_s = ir.build_s;
+    rec.solve_s = ir.solve_s;
     if (ff.analysis == geometry::InnerAnalysis::automatic && c.linear &&
         k % ff.nonlinearity_interval == 0) {
       // measure the nonlinearity: the nonlinear equilibrium from the linear solution
@@ -152,24 +156,21 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
         break;
       }
       rec.nonlinearity = std::abs(irn.objective - ir.objective) / std::abs(irn.objective);
-      irn.build_s += ir.build_s, irn.solve_s += ir.solve_s;
-      irn.newton += ir.newton, irn.cg += ir.cg;
+      // the check's work counts in this iteration
+      rec.newton += irn.newton;
+      rec.cg += irn.cg;
+      rec.build_s += irn.build_s;
+      rec.solve_s += irn.solve_s;
       if (rec.nonlinearity > ff.nonlinearity_tolerance) {
         c.linear = false;
-        rec.linear = false;
         c.warm = std::move(wn);
         ir = std::move(irn);
-      } else {
-        ir.build_s = irn.build_s, ir.solve_s = irn.solve_s, ir.newton = irn.newton, ir.cg = irn.cg;
       }
     }
+    rec.linear = c.linear;
     rec.compliance = ir.compliance;
     rec.objective = ir.objective;
     rec.particles = ir.particles;
-    rec.newton = ir.newton;
-    rec.cg = ir.cg;
-    rec.build_s = ir.build_s;
-    rec.solve_s = ir.solve_s;
     const long design_now = solid_design(s, c.solid);
     rec.volume_fraction = double(design_now) / double(s.design_sites);
     if (k == 0) c.solid_objective = ir.objective;
@@ -194,13 +195,11 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     symmetrize(s, alpha);
 
     // stop tests on the analysed form (it is the result)
-    std::vector<IterationRecord> h = c.history;
-    h.push_back(rec);
     // the volume counts as reached within half a percent of the design sites (the cleanup after
     // an update may take a few more than the target; the next update adds them back)
     const long slack = std::max<long>(orbit_max, std::lround(0.005 * double(s.design_sites)));
     const bool volume_reached = std::abs(design_now - target_final) <= slack;
-    const double change = objective_change(h);
+    const double change = objective_change(c.history, rec.objective);
     Status stop = Status::converged;
     bool stopping = false;
     if (volume_reached && change < ff.convergence_tolerance) stopping = true;
@@ -255,9 +254,8 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
         role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
         buck[p] = c.buckling_indicator.size() == s.n ? c.buckling_indicator[i] : 0.0;
       }
-      Eigen::Matrix3Xd ux = u;  // point-major already (3×n column-major)
       const std::string vtu = solver::vtu_points(
-          x, {{"displacement", 3, ux.data()}, {"sensitivity", 1, sens.data()},
+          x, {{"displacement", 3, u.data()}, {"sensitivity", 1, sens.data()},
               {"energy_density", 1, psi.data()}, {"von_mises", 1, vm.data()},
               {"frozen", 1, role.data()}, {"buckling_indicator", 1, buck.data()}});
       char name[32];

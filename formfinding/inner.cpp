@@ -1,6 +1,5 @@
 #include "inner.hpp"
 
-#include <Eigen/Dense>
 #include <chrono>
 
 #include "solver/buckling.hpp"
@@ -14,6 +13,26 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// the model of the solid sites (particles in site order, no load) and each particle's site;
+// throws solver::ModelError
+struct SolidModel {
+  solver::Model model;
+  std::vector<int> site;
+};
+SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
+                       const solver::Material& material, double stabilisation) {
+  SolidModel sm;
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i]) sm.site.push_back(i);
+  const int n = static_cast<int>(sm.site.size());
+  Eigen::Matrix3Xd X(3, n);
+  std::vector<std::uint8_t> fixed(n);
+  for (int p = 0; p < n; ++p) X.col(p) = s.x.col(sm.site[p]), fixed[p] = s.fixed[sm.site[p]];
+  sm.model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed, Eigen::Matrix3Xd::Zero(3, n));
+  sm.model.stabilisation = stabilisation;
+  return sm;
+}
 }  // namespace
 
 InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
@@ -22,25 +41,19 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
                     const std::vector<std::uint8_t>* warm_valid) {
   InnerResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  // particles = solid sites in site order
-  std::vector<int> site;
-  for (int i = 0; i < s.n; ++i)
-    if (solid[i]) site.push_back(i);
-  const int n = static_cast<int>(site.size());
-  r.particles = n;
-  Eigen::Matrix3Xd X(3, n);
-  std::vector<std::uint8_t> fixed(n);
-  for (int p = 0; p < n; ++p) X.col(p) = s.x.col(site[p]), fixed[p] = s.fixed[site[p]];
   solver::Material mat = material;
   mat.youngs_modulus *= o.stiffness_scale;
-  solver::Model model;
+  SolidModel sm;
   try {
-    model = solver::build_model(X, s.l0, s.re / s.l0, mat, fixed, Eigen::Matrix3Xd::Zero(3, n));
-    model.stabilisation = o.stabilisation;
+    sm = solid_model(s, solid, mat, o.stabilisation);
   } catch (const solver::ModelError& e) {
     r.message = e.message;
     return r;
   }
+  solver::Model& model = sm.model;
+  const std::vector<int>& site = sm.site;
+  const int n = model.n;
+  r.particles = n;
   r.build_s = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -68,9 +81,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
         if (j >= 0 && (*warm_valid)[j]) sum += warm[c].col(j), ++cnt;
       st.u.col(p) = cnt ? Eigen::Vector3d(sum / cnt) : Eigen::Vector3d::Zero();
     }
-    for (int p = 0; p < n; ++p)
-      for (int a = 0; a < 3; ++a)
-        if (fixed[p] >> a & 1) st.u(a, p) = 0;
+    solver::zero_fixed(model, st.u);
     st.v.setZero();
     solver::NewtonStats ns;
     const solver::StaticResult res = solver::solve_newton(model, st, no, &ns);
@@ -102,41 +113,20 @@ BucklingPass buckling_pass(const Sites& s, const std::vector<std::uint8_t>& soli
                            const solver::Material& material, double stabilisation) {
   BucklingPass bp;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> site;
-  for (int i = 0; i < s.n; ++i)
-    if (solid[i]) site.push_back(i);
-  const int n = static_cast<int>(site.size());
-  Eigen::Matrix3Xd X(3, n), load(3, n);
-  std::vector<std::uint8_t> fixed(n);
-  for (int p = 0; p < n; ++p)
-    X.col(p) = s.x.col(site[p]), fixed[p] = s.fixed[site[p]], load.col(p) = s.loads[0].col(site[p]);
-  solver::Model model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed, load);
-  model.stabilisation = stabilisation;
   bp.indicator = Eigen::VectorXd::Zero(s.n);
-  // compression first (a negative principal strain of the small-strain solution): no buckling
-  // pass for a structure in tension only
-  {
-    solver::State st = solver::make_state(model);
-    solver::NewtonOptions lin;
-    lin.linear = true;
-    lin.tolerance = 1e-6;
-    if (solver::solve_newton(model, st, lin).stop != solver::Stop::converged) return bp;
-    for (int p = 0; p < n && !bp.compressed; ++p) {
-      const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * p);
-      const Eigen::Matrix3d eps = 0.5 * (H + H.transpose());
-      bp.compressed = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(eps).eigenvalues()[0] < 0;
-    }
-  }
-  if (!bp.compressed) return bp;
+  SolidModel sm = solid_model(s, solid, material, stabilisation);
+  for (int p = 0; p < sm.model.n; ++p) sm.model.load.col(p) = s.loads[0].col(sm.site[p]);
   solver::BucklingOptions bo;
   bo.modes = 1;
   bo.lanczos_steps = 24;
   bo.cg_tolerance = 1e-6;
-  const solver::BucklingResult br = solver::linear_buckling(model, bo);
+  // linear_buckling skips the eigen solve when no particle is in compression
+  const solver::BucklingResult br = solver::linear_buckling(sm.model, bo);
+  bp.compressed = br.compressed;
   if (br.ok) {
     bp.ok = true;
     bp.load_factor = br.load_factors[0];
-    for (int p = 0; p < n; ++p) bp.indicator[site[p]] = br.indicator[p];
+    for (int p = 0; p < sm.model.n; ++p) bp.indicator[sm.site[p]] = br.indicator[p];
   }
   bp.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return bp;

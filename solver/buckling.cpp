@@ -10,14 +10,7 @@
 namespace hmps::solver {
 
 namespace {
-double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
-  return (a.array() * b.array()).sum();
-}
-void mask(const Model& m, Eigen::Matrix3Xd& x) {
-  for (int i = 0; i < m.n; ++i)
-    for (int c = 0; c < 3; ++c)
-      if (m.fixed[i] >> c & 1) x(c, i) = 0;
-}
+double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) { return a.cwiseProduct(b).sum(); }
 }  // namespace
 
 BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
@@ -44,12 +37,18 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
     Eigen::Matrix3d s = 2 * m.mu * eps;
     s.diagonal().array() += m.lambda * eps.trace();
     Eigen::Map<Eigen::Matrix3d>(S.col(i).data()) = s;
+    if (!res.compressed)
+      res.compressed = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(eps).eigenvalues()[0] < 0;
+  }
+  if (!res.compressed) {
+    res.message = "no particle is in compression: nothing can buckle under this load";
+    return res;
   }
   TangentScratch scratch;
   auto kg = [&](const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out) {
     geometric_product(m, S, v, scratch, out);
     out *= -m.volume;
-    mask(m, out);
+    zero_fixed(m, out);
   };
   TangentCG cg(m, true);
 
@@ -59,7 +58,7 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
   Eigen::Matrix3Xd q = Eigen::Matrix3Xd::Zero(3, m.n), w(3, m.n), kq(3, m.n), g(3, m.n);
   // start: a smooth vector (the pre-buckling shape plus a lateral perturbation)
   for (int i = 0; i < m.n; ++i) q.col(i) = pre.u.col(i) + Eigen::Vector3d(0.3, 0.7, 0.5) * pre.u.norm() / std::sqrt(double(m.n)) * std::sin(7.1 * i);
-  mask(m, q);
+  zero_fixed(m, q);
   cg.apply(ref, q, kq);
   double nq = std::sqrt(dot(q, kq));
   q /= nq, kq /= nq;

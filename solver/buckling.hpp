@@ -21,6 +21,8 @@ struct BucklingOptions {
 struct BucklingResult {
   bool ok = false;
   std::string message;
+  bool compressed = false;               ///< some particle's small-strain stress has a negative
+                                         ///< principal strain (else no eigen solve is done)
   std::vector<double> load_factors;      ///< λ_k > 0 (critical load = λ_k × model.load), ascending
   std::vector<Eigen::Matrix3Xd> modes;   ///< φ_k (3×n), max |φ| = 1
   Eigen::Matrix3Xd prebuckling;          ///< linear solution u0 under model.load [m], 3×n
@@ -35,7 +37,8 @@ struct BucklingResult {
 /// S_i the small-strain stress of u0, K_G the initial-stress stiffness of S (geometric_product),
 /// and the generalised symmetric problem K_G φ = μ K0 φ solved by Lanczos in the K0 inner product
 /// (full re-orthogonalisation; K0⁻¹ by block-Jacobi CG). Buckling load factors λ = −1/μ for the
-/// negative μ (compression). ok = false when no mode buckles under the load (all μ ≥ 0).
+/// negative μ (compression). ok = false when no particle is in compression (the eigen solve is
+/// then skipped) or no mode buckles under the load (all μ ≥ 0).
 BucklingResult linear_buckling(const Model& model, const BucklingOptions& options);
 
 }  // namespace hmps::solver

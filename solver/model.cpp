@@ -20,6 +20,13 @@ long Model::free_dofs() const {
 
 double Model::load_norm() const { return load.norm(); }
 
+void zero_fixed(const Model& m, Eigen::Matrix3Xd& x) {
+  for (int i = 0; i < m.n; ++i)
+    if (m.fixed[i])
+      for (int c = 0; c < 3; ++c)
+        if (m.fixed[i] >> c & 1) x(c, i) = 0;
+}
+
 namespace {
 
 // the radius is shrunk by this relative amount so that pairs at exactly re (w = 0) are

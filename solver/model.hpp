@@ -72,6 +72,9 @@ struct Model {
   double load_norm() const;
 };
 
+/// Sets the fixed components (model.fixed) of a 3×n field x to zero.
+void zero_fixed(const Model& model, Eigen::Matrix3Xd& x);
+
 /// Why a model cannot be built.
 struct ModelError {
   std::string message;

@@ -10,13 +10,6 @@ namespace hmps::solver {
 
 namespace {
 
-void mask(const Model& m, Eigen::Matrix3Xd& x) {
-  for (int i = 0; i < m.n; ++i)
-    if (m.fixed[i])
-      for (int c = 0; c < 3; ++c)
-        if (m.fixed[i] >> c & 1) x(c, i) = 0;
-}
-
 double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
   return (a.array() * b.array()).sum();
 }
@@ -27,7 +20,7 @@ double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums
   if (sums) *sums = ss;
   compute_force(m, st, r);
   r = m.volume * r + scale * m.load;
-  mask(m, r);
+  zero_fixed(m, r);
   return ss.finite ? r.norm() : INFINITY;
 }
 
@@ -87,20 +80,20 @@ void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
     return;
   }
   for (int i = 0; i < m_.n; ++i) z.col(i) = minv_[i] * r.col(i);
-  mask(m_, z);
+  zero_fixed(m_, z);
 }
 
 void TangentCG::apply(const State& st, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out) {
   tangent_product(m_, st, v, scratch_, out);
   out *= -m_.volume;
-  mask(m_, out);
+  zero_fixed(m_, out);
 }
 
 long TangentCG::solve(const State& st, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
                       long max_it) {
   x.setZero(3, m_.n);
   r_ = b;
-  mask(m_, r_);
+  zero_fixed(m_, r_);
   precondition(r_, z_);
   p_ = z_;
   double rz = dot(r_, z_);
@@ -144,7 +137,7 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     if (!o.linear) return residual(m, st, out, &ss, o.load_scale);
     tangent_product(m, ref, st.u, scratch, out);
     out = m.volume * out + o.load_scale * m.load;
-    mask(m, out);
+    zero_fixed(m, out);
     return out.allFinite() ? out.norm() : INFINITY;
   };
   double rn = eval(r);

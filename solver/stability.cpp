@@ -15,24 +15,19 @@ namespace {
 double lanczos_max(const Model& m, const std::function<void(const Eigen::Matrix3Xd&,
                                                             Eigen::Matrix3Xd&)>& op) {
   const int steps = std::min<long>(40, std::max<long>(2, m.free_dofs()));
-  auto mask = [&](Eigen::Matrix3Xd& x) {
-    for (int i = 0; i < m.n; ++i)
-      for (int c = 0; c < 3; ++c)
-        if (m.fixed[i] >> c & 1) x(c, i) = 0;
-  };
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> uni(-1, 1);
   Eigen::Matrix3Xd q(3, m.n);
   for (int i = 0; i < m.n; ++i)
     for (int c = 0; c < 3; ++c) q(c, i) = uni(rng);
-  mask(q);
+  zero_fixed(m, q);
   q /= q.norm();
   std::vector<Eigen::Matrix3Xd> basis{q};
   std::vector<double> alpha, beta;
   Eigen::Matrix3Xd w(3, m.n);
   for (int k = 0; k < steps; ++k) {
     op(basis.back(), w);
-    mask(w);
+    zero_fixed(m, w);
     const double a = (w.array() * basis.back().array()).sum();
     alpha.push_back(a);
     for (const auto& b : basis) w -= (w.array() * b.array()).sum() * b;  // full re-orthogonalisation
