@@ -246,7 +246,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
       Eigen::VectorXd sens(n), psi(n), vm(n), role(n), buck(n);
       for (int p = 0; p < n; ++p) {
         const int i = site[p];
-        x.col(p) = s.x.col(i);
+        x.col(p) = s.x.col(i) + ir.displacement.col(i);  // deformed, as analysis frames
         u.col(p) = ir.displacement.col(i);
         sens[p] = alpha[i];
         psi[p] = ir.sensitivity[i] / std::pow(s.l0, 3);
