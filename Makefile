@@ -31,6 +31,7 @@ bench: build
 	$(HMPS) bench kernel --json results/bench/kernel.json
 	$(HMPS) bench voxelize --repeats 3 --json results/bench/voxelize.json
 	$(HMPS) bench static --out results/bench --json results/bench/static.json
+	$(HMPS) bench multigrid --repeats 3 --out results/bench --json results/bench/multigrid.json
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -43,7 +43,10 @@ int run_analyze(const AnalyzeArgs& a) {
   if (pc.spec.solver.strategy == Strategy::newton)
     std::fprintf(stderr, "%s: %d particles, %d neighbour entries, Newton-CG (%s)\n",
                  pc.spec.name.c_str(), m.n, m.entries(),
-                 pc.spec.solver.block_jacobi ? "block-Jacobi" : "no preconditioner");
+                 pc.spec.solver.preconditioner == Preconditioner::multigrid ? "multigrid"
+                 : pc.spec.solver.preconditioner == Preconditioner::block_jacobi
+                     ? "block-Jacobi"
+                     : "no preconditioner");
   else
     std::fprintf(stderr,
                  "%s: %d particles, %d neighbour entries, dt %.3e s (alpha %.3f of limit %.3f), "

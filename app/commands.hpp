@@ -87,6 +87,9 @@ int run_bench_kernel(const BenchArgs& args);
 /// `hmps bench static [--full] [--model seed|stabilised]`: time against error per strategy.
 int run_bench_static(const BenchArgs& args);
 
+/// `hmps bench multigrid [--full]`: CG iterations and wall time against particle count.
+int run_bench_multigrid(const BenchArgs& args);
+
 /// `hmps bench voxelize [--json FILE]`.
 int run_bench_voxelize(const BenchArgs& args);
 

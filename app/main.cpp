@@ -84,6 +84,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"seed", "stabilised"}));
   sbench->add_option("--out", bs.out_dir, "folder of static.md and the SVG plots");
   sbench->add_option("--time-limit", bs.time_limit, "wall-time limit of a dynamic run [s]");
+  CLI::App* mbench =
+      bench->add_subcommand("multigrid", "Newton CG iterations and time against particle count");
+  mbench->add_option("--json", bs.json_file, "write the rows as a JSON array");
+  mbench->add_option("--repeats", bs.repeats, "solves per configuration (median)");
+  mbench->add_flag("--full", bs.full, "add l0 = 0.0005 (525,000 particles)");
+  mbench->add_option("--out", bs.out_dir, "folder of multigrid.md");
   bench->require_subcommand(1);
 
   try {
@@ -101,5 +107,6 @@ int main(int argc, char** argv) {
   if (*kernel) return hmps::app::run_bench_kernel(be);
   if (*vbench) return hmps::app::run_bench_voxelize(be);
   if (*sbench) return hmps::app::run_bench_static(bs);
+  if (*mbench) return hmps::app::run_bench_multigrid(bs);
   return 2;
 }

@@ -69,9 +69,10 @@ Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& re
 }
 
 // Newton–CG: complete solves to decreasing residual tolerances, median wall time of `repeats`
-Curve run_newton(const PreparedCase& pc, const Eigen::Matrix3Xd& ref, int repeats) {
+Curve run_newton(const PreparedCase& pc, const Eigen::Matrix3Xd& ref, int repeats,
+                 Preconditioner pre) {
   Curve c;
-  c.strategy = "newton";
+  c.strategy = pre == Preconditioner::multigrid ? "newton" : "newton (block Jacobi)";
   const Model& m = pc.cm.model;
   for (double tol = 1e-1; tol > 1e-10; tol *= 0.1) {
     std::vector<double> times;
@@ -81,6 +82,7 @@ Curve run_newton(const PreparedCase& pc, const Eigen::Matrix3Xd& ref, int repeat
       State st = make_state(m);
       NewtonOptions no;
       no.tolerance = tol;
+      no.preconditioner = pre;
       NewtonStats ns;
       const auto t0 = Clock::now();
       solve_newton(m, st, no, &ns);
@@ -152,7 +154,8 @@ int run_bench_static(const BenchArgs& a) {
       timo = theory::cantilever_timoshenko(spec.material, 0.005, L, 0.02, 0.02);
     }
     std::vector<Curve> curves;
-    curves.push_back(run_newton(pc, ref, a.repeats));
+    curves.push_back(run_newton(pc, ref, a.repeats, Preconditioner::multigrid));
+    curves.push_back(run_newton(pc, ref, a.repeats, Preconditioner::block_jacobi));
     curves.push_back(run_dynamic(pc, Strategy::relaxation, ref, a.time_limit));
     curves.push_back(run_dynamic(pc, Strategy::load_increment, ref, a.time_limit));
     std::vector<PlotSeries> series;

@@ -3,6 +3,7 @@ add_library(hmps_solver STATIC
   analysis_case.cpp
   buckling.cpp
   json_reader.cpp
+  multigrid.cpp
   newton.cpp
   kernels.cpp
   lattice.cpp

@@ -192,7 +192,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   if (so.strategy == Strategy::newton) {
     NewtonOptions no;
     no.tolerance = so.tolerance;
-    no.block_jacobi = pc.spec.solver.block_jacobi;
+    no.preconditioner = pc.spec.solver.preconditioner;
     NewtonStats stats;
     res.solve = solve_newton(m, st, no, &stats);
     res.cg_iterations = stats.cg_iterations;

@@ -167,8 +167,13 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     c.solver.ramp_time = s.number("ramp_time", 0.0);
     if (!(c.solver.ramp_time >= 0)) throw InputError("/solver/ramp_time", "must be >= 0 [s]");
     c.solver.threads = static_cast<int>(s.integer("threads", 0));
-    c.solver.block_jacobi =
-        s.string("preconditioner", "block_jacobi", {"block_jacobi", "none"}) == "block_jacobi";
+    {
+      const std::string p = s.string("preconditioner", "multigrid",
+                                     {"multigrid", "block_jacobi", "none"});
+      c.solver.preconditioner = p == "multigrid"      ? Preconditioner::multigrid
+                                : p == "block_jacobi" ? Preconditioner::block_jacobi
+                                                      : Preconditioner::none;
+    }
     s.finish();
   }
   if (const json* oj = root.get("output")) {

@@ -54,7 +54,8 @@ struct SolverSpec {
   long max_steps = 2000000;     ///< step limit
   double ramp_time = 0;         ///< load_increment ramp [s]; 0: 10 periods of the slowest wave
   int threads = 0;              ///< 0: all cores
-  bool block_jacobi = true;     ///< newton: CG preconditioner "block_jacobi" (or "none")
+  /// newton: CG preconditioner "multigrid" (default), "block_jacobi" or "none"
+  Preconditioner preconditioner = Preconditioner::multigrid;
 };
 
 /// Output settings.

@@ -50,7 +50,7 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
     out *= -m.volume;
     zero_fixed(m, out);
   };
-  TangentCG cg(m, true);
+  TangentCG cg(m, Preconditioner::multigrid);
 
   // Lanczos for K_G φ = μ K0 φ in the K0 inner product
   const int steps = std::min<long>(o.lanczos_steps, std::max<long>(2, m.free_dofs()));

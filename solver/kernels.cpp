@@ -318,7 +318,7 @@ void force_pass(const Model& m, const TangentScratch& sc, bool with_dg, Eigen::M
 void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
                      TangentScratch& sc, Eigen::Matrix3Xd& df) {
   const double* d = du.data();
-  sc.dQ.setZero(kQStride, m.n);
+  sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
   const double cs = m.stab_coef();
   if (cs > 0) sc.dg.resize(3, m.n);
   // pass 1: δQ_i from δu
@@ -350,7 +350,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
 
 void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
                        TangentScratch& sc, Eigen::Matrix3Xd& df) {
-  sc.dQ.setZero(kQStride, m.n);
+  sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double dH[9], dP[9], dQ[9];

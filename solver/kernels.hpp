@@ -74,7 +74,8 @@ namespace hmps::solver {
 
 /// Scratch of tangent_product, allocated once per model.
 struct TangentScratch {
-  Eigen::Matrix<double, 12, Eigen::Dynamic> dQ;  ///< δ(P A⁻¹), padded columns [Pa/m³]
+  /// δ(P A⁻¹) in State::Q's layout (three columns padded to four, then 4 unused rows) [Pa/m³]
+  Eigen::Matrix<double, 16, Eigen::Dynamic> dQ;
   Eigen::Matrix3Xd dg;  ///< δ of the penalty Laplacian [N/m⁴ · m] (stabilised models)
 };
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "kernels.hpp"
+#include "multigrid.hpp"
 
 namespace hmps::solver {
 
@@ -57,11 +58,9 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
   return D;
 }
 
-TangentCG::TangentCG(const Model& m, bool block_jacobi)
-    : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
-  if (!block_jacobi) return;
+std::vector<Eigen::Matrix3d> block_jacobi_inverse(const Model& m) {
   const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
-  minv_.resize(m.n);
+  std::vector<Eigen::Matrix3d> inv(m.n);
   for (int i = 0; i < m.n; ++i) {
     Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
     for (int c = 0; c < 3; ++c)
@@ -70,11 +69,30 @@ TangentCG::TangentCG(const Model& m, bool block_jacobi)
         B.col(c).setZero();
         B(c, c) = 1;
       }
-    minv_[i] = B.inverse();
+    inv[i] = B.inverse();
   }
+  return inv;
+}
+
+TangentCG::~TangentCG() = default;
+
+TangentCG::TangentCG(const Model& m, Preconditioner pc, const MultigridOptions& mo)
+    : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
+  if (pc == Preconditioner::none) return;
+  minv_ = block_jacobi_inverse(m);
+  if (pc == Preconditioner::multigrid && m.n > 1000) mg_ = std::make_unique<Multigrid>(m, minv_, mo);
+}
+
+Preconditioner TangentCG::kind() const {
+  return mg_ ? Preconditioner::multigrid
+             : minv_.empty() ? Preconditioner::none : Preconditioner::block_jacobi;
 }
 
 void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
+  if (mg_) {
+    mg_->apply(r, z);
+    return;
+  }
   if (minv_.empty()) {
     z = r;
     return;
@@ -92,6 +110,7 @@ void TangentCG::apply(const State& st, const Eigen::Matrix3Xd& v, Eigen::Matrix3
 long TangentCG::solve(const State& st, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
                       long max_it) {
   x.setZero(3, m_.n);
+  if (mg_) mg_->update(st);
   r_ = b;
   zero_fixed(m_, r_);
   precondition(r_, z_);
@@ -125,7 +144,7 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   Eigen::Matrix3Xd r(3, m.n), x(3, m.n), z(3, m.n), u0(3, m.n);
   TangentScratch scratch;
   StressSums ss;
-  TangentCG cg(m, o.block_jacobi);
+  TangentCG cg(m, o.preconditioner, o.multigrid);
   // linear: the tangent at the reference state, and the residual f_ext − K0 u
   State ref;
   if (o.linear) {

@@ -2,9 +2,11 @@
 /// \file Static equilibrium by Newton's method with a matrix-free conjugate-gradient solve.
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "kernels.hpp"
+#include "multigrid.hpp"
 #include "static_solve.hpp"
 
 namespace hmps::solver {
@@ -15,7 +17,8 @@ struct NewtonOptions {
   int max_newton = 50;      ///< Newton iterations
   long max_cg = 100000;     ///< conjugate-gradient iterations per Newton step
   int line_search = 12;     ///< halvings of the step before giving up
-  bool block_jacobi = true; ///< precondition CG with the inverse 3×3 diagonal blocks of K
+  Preconditioner preconditioner = Preconditioner::multigrid;  ///< of the CG solves
+  MultigridOptions multigrid;  ///< settings of the multigrid preconditioner
   /// Small-strain (linear) analysis: solve K0 u = f_ext with K0 the stiffness at the reference
   /// state (one CG solve from the current u, which warm-starts it); state.H is left at the
   /// solution's deformation gradient for outputs.
@@ -34,12 +37,18 @@ struct NewtonStats {
 /// the neighbours i of k and c_kk = −A_k⁻¹ Σ_j w0 r0_kj. Column-major, 9×n.
 Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& model);
 
+/// Inverse 3×3 diagonal blocks of the reference stiffness, with the rows and columns of fixed
+/// components replaced by the identity (the block-Jacobi preconditioner).
+std::vector<Eigen::Matrix3d> block_jacobi_inverse(const Model& model);
+
 /// Preconditioned conjugate gradients on the tangent stiffness K = −V ∂f/∂u (free components),
 /// matrix-free through tangent_product. Allocates its work vectors once.
 class TangentCG {
  public:
-  /// `block_jacobi`: precondition with the inverse 3×3 diagonal blocks of the reference K.
-  TangentCG(const Model& model, bool block_jacobi);
+  /// Builds the preconditioner (for multigrid its level hierarchy) for `model`.
+  TangentCG(const Model& model, Preconditioner preconditioner,
+            const MultigridOptions& multigrid = {});
+  ~TangentCG();
   /// K v at the stresses of `state` (state.H current), fixed components zeroed [N/m].
   void apply(const State& state, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out);
   /// Solves K x = b from x = 0 until |r| ≤ tol |b| or max_it iterations; returns the iterations.
@@ -48,11 +57,14 @@ class TangentCG {
   long solve(const State& state, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
              long max_it);
   double curvature = 0;  ///< p·Kp of the last failed solve
+  /// The preconditioner in use (multigrid falls back to block Jacobi on small models).
+  Preconditioner kind() const;
 
  private:
   void precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z);
   const Model& m_;
   std::vector<Eigen::Matrix3d> minv_;
+  std::unique_ptr<Multigrid> mg_;
   TangentScratch scratch_;
   Eigen::Matrix3Xd r_, z_, p_, q_;
 };

@@ -9,6 +9,14 @@
 
 namespace hmps::solver {
 
+/// Preconditioner of the conjugate-gradient solves.
+enum class Preconditioner {
+  none,          ///< plain CG
+  block_jacobi,  ///< inverse 3×3 diagonal blocks of the reference stiffness
+  multigrid,     ///< geometric multigrid V-cycle (multigrid.hpp); block Jacobi below 1,000
+                 ///< particles, where it does not pay
+};
+
 /// How the static load is applied.
 enum class Strategy {
   relaxation,      ///< full load from t = 0; the damped motion settles (thesis: 動的緩和法)

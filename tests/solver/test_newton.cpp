@@ -85,7 +85,8 @@ TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[
   const PreparedCase pc =
       prepare_case(load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json"));
   NewtonOptions plain, jacobi;
-  plain.block_jacobi = false;
+  plain.preconditioner = Preconditioner::none;
+  jacobi.preconditioner = Preconditioner::block_jacobi;
   NewtonStats sp, sj;
   State a = make_state(pc.cm.model), b = make_state(pc.cm.model);
   REQUIRE(solve_newton(pc.cm.model, a, plain, &sp).stop == Stop::converged);

@@ -1,0 +1,354 @@
+#include "multigrid.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <climits>
+#include <cmath>
+#include <unordered_map>
+
+#include "newton.hpp"
+
+namespace hmps::solver {
+
+namespace {
+
+int floor_div2(int k) { return k >= 0 ? k / 2 : -((1 - k) / 2); }
+
+std::int64_t pack(const Eigen::Vector3i& k) {
+  const std::int64_t b = 1 << 20;
+  return ((std::int64_t(k[0]) + b) << 42) | ((std::int64_t(k[1]) + b) << 21) |
+         (std::int64_t(k[2]) + b);
+}
+
+}  // namespace
+
+struct Multigrid::Level {
+  const Model* m = nullptr;
+  std::unique_ptr<Model> own;
+  Eigen::Vector3d
+      h;     // lattice spacing per axis [m]: X = (k + ½) h  // coarse levels own their model
+  State st;  // coarse levels: the restricted deformation
+  TangentScratch sc;
+  std::vector<Eigen::Matrix3d> dinv;  // block-Jacobi inverse blocks (fixed rows identity)
+  double lmax = 1;                    // estimate of λmax(D⁻¹K), with a safety factor
+  // prolongation to this level from the next coarser one: fine i ← Σ w coarse J (CSR)
+  std::vector<int> p_off, p_idx;
+  std::vector<double> p_w;
+  // its transpose: coarse J ← Σ w fine i (CSR over the coarse sites)
+  std::vector<int> r_off, r_idx;
+  std::vector<double> r_w;
+  Eigen::Matrix3Xd b, x, r, d, t;  // right-hand side, iterate, residual, step, scratch
+};
+
+Multigrid::~Multigrid() = default;
+
+Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
+                     const MultigridOptions& o)
+    : o_(o) {
+  auto add_level = [&](const Model* m, std::unique_ptr<Model> own) {
+    auto L = std::make_unique<Level>();
+    L->m = m;
+    L->own = std::move(own);
+    for (auto* v : {&L->b, &L->x, &L->r, &L->d, &L->t}) v->setZero(3, m->n);
+    levels_.push_back(std::move(L));
+  };
+  add_level(&fine, nullptr);
+  levels_[0]->h = Eigen::Vector3d::Constant(fine.l0);
+  levels_[0]->dinv = std::move(fine_dinv);
+
+  // coarsen while the level is larger than the dense limit: 2× along every axis, or, where
+  // that leaves a body too thin for the radius of influence (a plate two particles thick),
+  // semi-coarsening that keeps the thinnest axis (or two) at its spacing
+  while (static_cast<int>(levels_.size()) < o.max_levels &&
+         levels_.back()->m->n > o.coarsest_particles) {
+    Level& F = *levels_.back();
+    const Model& m = *F.m;
+    std::vector<Eigen::Vector3i> key(m.n);
+    Eigen::Vector3i lo = Eigen::Vector3i::Constant(INT_MAX), hi = -lo;
+    for (int i = 0; i < m.n; ++i) {
+      key[i] = (m.X.col(i).cwiseQuotient(F.h) - Eigen::Vector3d::Constant(0.5))
+                   .array()
+                   .round()
+                   .cast<int>();
+      lo = lo.cwiseMin(key[i]);
+      hi = hi.cwiseMax(key[i]);
+    }
+    std::array<int, 3> thin = {0, 1, 2};  // axes by extent, thinnest first
+    std::sort(thin.begin(), thin.end(),
+              [&](int p, int q) { return hi[p] - lo[p] < hi[q] - lo[q]; });
+    std::unique_ptr<Model> cm;
+    Eigen::Vector3i f;
+    std::unordered_map<std::int64_t, int> id;
+    std::vector<Eigen::Vector3i> parent(m.n), coarse_key;
+    for (int keep = 0; keep < 3 && !cm; ++keep) {
+      f = Eigen::Vector3i::Constant(2);
+      for (int k = 0; k < keep; ++k) f[thin[k]] = 1;
+      id.clear();
+      coarse_key.clear();
+      for (int i = 0; i < m.n; ++i) {
+        for (int a = 0; a < 3; ++a) parent[i][a] = f[a] == 2 ? floor_div2(key[i][a]) : key[i][a];
+        if (id.emplace(pack(parent[i]), static_cast<int>(coarse_key.size())).second)
+          coarse_key.push_back(parent[i]);
+      }
+      const int nc = static_cast<int>(coarse_key.size());
+      if (nc * 2 > m.n) break;  // not a lattice that coarsens
+      // coarse sites at the centres of their children: (f P + f/2) h per axis
+      const Eigen::Vector3d hc = F.h.cwiseProduct(f.cast<double>());
+      Eigen::Matrix3Xd Xc(3, nc);
+      for (int J = 0; J < nc; ++J)
+        Xc.col(J) = (coarse_key[J].cast<double>().array() + 0.5) * hc.array();
+      std::vector<std::uint8_t> fixed(nc, 0);
+      for (int i = 0; i < m.n; ++i) fixed[id[pack(parent[i])]] |= m.fixed[i];
+      try {
+        cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material, fixed,
+                                                 Eigen::Matrix3Xd::Zero(3, nc)));
+        cm->volume = hc.prod();  // a semi-coarsened cell is not a cube
+      } catch (const ModelError&) {
+        cm.reset();  // too thin for this coarsening
+      }
+    }
+    if (!cm) break;  // this level is the coarsest
+    cm->stabilisation = m.stabilisation;
+    const int nc = cm->n;
+    // trilinear prolongation from the coarse cell centres (weights ¾ and ¼ along a coarsened
+    // axis, 1 along a kept one), over the coarse sites that exist
+    F.p_off.assign(1, 0);
+    for (int i = 0; i < m.n; ++i) {
+      double sum = 0;
+      const int start = static_cast<int>(F.p_idx.size());
+      for (int c = 0; c < 8; ++c) {
+        Eigen::Vector3i q = parent[i];
+        double w = 1;
+        bool used = true;
+        for (int a = 0; a < 3; ++a) {
+          const bool side = c >> a & 1;
+          if (f[a] == 1) {
+            used = used && !side;
+            continue;
+          }
+          if (side) q[a] += key[i][a] - 2 * parent[i][a] ? 1 : -1;
+          w *= side ? 0.25 : 0.75;
+        }
+        if (!used) continue;
+        const auto it = id.find(pack(q));
+        if (it == id.end()) continue;
+        F.p_idx.push_back(it->second);
+        F.p_w.push_back(w);
+        sum += w;
+      }
+      for (size_t e = start; e < F.p_w.size(); ++e) F.p_w[e] /= sum;
+      F.p_off.push_back(static_cast<int>(F.p_idx.size()));
+    }
+    F.r_off.assign(nc + 1, 0);
+    for (int J : F.p_idx) ++F.r_off[J + 1];
+    for (int J = 0; J < nc; ++J) F.r_off[J + 1] += F.r_off[J];
+    F.r_idx.resize(F.p_idx.size());
+    F.r_w.resize(F.p_idx.size());
+    std::vector<int> fill(F.r_off.begin(), F.r_off.end() - 1);
+    for (int i = 0; i < m.n; ++i)
+      for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) {
+        const int slot = fill[F.p_idx[e]]++;
+        F.r_idx[slot] = i;
+        F.r_w[slot] = F.p_w[e];
+      }
+    const Eigen::Vector3d hc = F.h.cwiseProduct(f.cast<double>());
+    const Model* raw = cm.get();
+    add_level(raw, std::move(cm));
+    levels_.back()->h = hc;
+    levels_.back()->dinv = block_jacobi_inverse(*raw);
+  }
+  for (size_t l = 1; l < levels_.size(); ++l) {
+    levels_[l]->st = make_state(*levels_[l]->m);
+    compute_stress(*levels_[l]->m, levels_[l]->st);
+  }
+
+  // λmax(D⁻¹K) at the reference state by power iteration (the fine level's state is set here)
+  State fine_ref = make_state(fine);
+  compute_stress(fine, fine_ref);
+  fine_state_ = &fine_ref;
+  for (size_t l = 0; l < levels_.size(); ++l) {
+    Level& L = *levels_[l];
+    Eigen::Matrix3Xd& v = L.d;
+    for (int i = 0; i < L.m->n; ++i)
+      v.col(i) = Eigen::Vector3d(std::sin(1.3 * i + 0.2), std::cos(0.7 * i), std::sin(2.9 * i + 1));
+    zero_fixed(*L.m, v);
+    // the Rayleigh quotient vᵀKv / vᵀDv of the power iterate v ← D⁻¹Kv, a lower bound that
+    // converges fast (vᵀDv = (K v_prev)ᵀ v, so D itself is not needed); 1.25 × it bounds λmax
+    Eigen::Matrix3Xd tprev(3, L.m->n);
+    v /= v.norm();
+    product(static_cast<int>(l), v, L.t);
+    double est = 0;
+    for (int k = 0; k < o.power_iterations; ++k) {
+      for (int i = 0; i < L.m->n; ++i) v.col(i) = L.dinv[i] * L.t.col(i);
+      zero_fixed(*L.m, v);
+      const double s = 1 / v.norm();
+      v *= s;
+      tprev = s * L.t;
+      product(static_cast<int>(l), v, L.t);
+      est = (v.array() * L.t.array()).sum() / (v.array() * tprev.array()).sum();
+    }
+    L.lmax = 1.25 * est;
+  }
+
+  // the coarsest level: free-dof numbering and the reference factorisation
+  const Model& cm = *levels_.back()->m;
+  dof_.assign(3 * cm.n, -1);
+  nd_ = 0;
+  for (int i = 0; i < cm.n; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!(cm.fixed[i] >> c & 1)) dof_[3 * i + c] = nd_++;
+  dense_ = cm.n <= 4 * o.coarsest_particles;
+  factorise();
+  llt_ref_ = llt_;
+  fine_state_ = nullptr;
+}
+
+MultigridInfo Multigrid::info() const {
+  MultigridInfo in;
+  for (const auto& L : levels_) in.particles.push_back(L->m->n);
+  in.dense_coarsest = dense_;
+  return in;
+}
+
+void Multigrid::product(int l, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out) {
+  Level& L = *levels_[l];
+  tangent_product(*L.m, l == 0 ? *fine_state_ : L.st, v, L.sc, out);
+  out *= -L.m->volume;
+  zero_fixed(*L.m, out);
+}
+
+void Multigrid::update(const State& state) {
+  fine_state_ = &state;
+  const bool reference = state.u.isZero(0.0);
+  if (reference && at_reference_) {
+    use_ref_ = true;
+    return;
+  }
+  at_reference_ = reference;
+  // restrict the displacement level by level: weighted averages of the children
+  const Eigen::Matrix3Xd* u = &state.u;
+  for (size_t l = 1; l < levels_.size(); ++l) {
+    const Level& F = *levels_[l - 1];
+    Level& C = *levels_[l];
+    for (int J = 0; J < C.m->n; ++J) {
+      Eigen::Vector3d s = Eigen::Vector3d::Zero();
+      double w = 0;
+      for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {
+        s += F.r_w[e] * u->col(F.r_idx[e]);
+        w += F.r_w[e];
+      }
+      C.st.u.col(J) = s / w;
+    }
+    compute_stress(*C.m, C.st);
+    u = &C.st.u;
+  }
+  factorise();
+  use_ref_ = dense_ && llt_.info() != Eigen::Success;
+}
+
+void Multigrid::factorise() {
+  const int last = static_cast<int>(levels_.size()) - 1;
+  Level& L = *levels_[last];
+  if (!dense_) return;
+  const int n = L.m->n;
+  // assemble the coarsest tangent column by column
+  Eigen::MatrixXd K(nd_, nd_);
+  Eigen::Matrix3Xd e = Eigen::Matrix3Xd::Zero(3, n), ke(3, n);
+  for (int k = 0; k < 3 * n; ++k) {
+    if (dof_[k] < 0) continue;
+    e.data()[k] = 1;
+    product(last, e, ke);
+    e.data()[k] = 0;
+    for (int q = 0; q < 3 * n; ++q)
+      if (dof_[q] >= 0) K(dof_[q], dof_[k]) = ke.data()[q];
+  }
+  llt_.compute(0.5 * (K + K.transpose()));
+}
+
+void Multigrid::coarsest(int l) {
+  Level& L = *levels_[l];
+  if (!dense_) {  // coarsening stopped early: a longer smoother stands in for the solve
+    const int degree = o_.smoothing_degree;
+    o_.smoothing_degree = 4 * degree;
+    smooth(l, true);
+    o_.smoothing_degree = degree;
+    return;
+  }
+  const int n = L.m->n;
+  Eigen::VectorXd rhs(nd_);
+  for (int q = 0; q < 3 * n; ++q)
+    if (dof_[q] >= 0) rhs[dof_[q]] = L.b.data()[q];
+  const Eigen::VectorXd sol = (use_ref_ ? llt_ref_ : llt_).solve(rhs);
+  L.x.setZero();
+  for (int q = 0; q < 3 * n; ++q)
+    if (dof_[q] >= 0) L.x.data()[q] = sol[dof_[q]];
+}
+
+void Multigrid::smooth(int l, bool from_zero) {
+  Level& L = *levels_[l];
+  const Model& m = *L.m;
+  if (from_zero) {
+    L.x.setZero();
+    L.r = L.b;
+  } else {
+    product(l, L.x, L.t);
+    L.r = L.b - L.t;
+  }
+  const double lmin = L.lmax / o_.smoothing_range;
+  const double theta = 0.5 * (L.lmax + lmin), delta = 0.5 * (L.lmax - lmin);
+  const double sigma = theta / delta;
+  double rho = 1 / sigma;
+  auto dinv = [&](const Eigen::Matrix3Xd& in, Eigen::Matrix3Xd& out, double a, double b) {
+    for (int i = 0; i < m.n; ++i) out.col(i) = a * out.col(i) + b * (L.dinv[i] * in.col(i));
+  };
+  dinv(L.r, L.d, 0, 1 / theta);
+  for (int k = 0; k < o_.smoothing_degree; ++k) {
+    L.x += L.d;
+    const bool last = k + 1 == o_.smoothing_degree;
+    if (last && !from_zero) break;  // the post-smoother needs no final residual
+    product(l, L.d, L.t);
+    L.r -= L.t;
+    if (last) break;
+    const double rho1 = 1 / (2 * sigma - rho);
+    dinv(L.r, L.d, rho1 * rho, 2 * rho1 / delta);
+    rho = rho1;
+  }
+  zero_fixed(m, L.x);
+}
+
+void Multigrid::cycle(int l) {
+  const int last = static_cast<int>(levels_.size()) - 1;
+  if (l == last) {
+    coarsest(l);
+    return;
+  }
+  Level& F = *levels_[l];
+  Level& C = *levels_[l + 1];
+  smooth(l, true);
+  // restrict the residual
+  for (int J = 0; J < C.m->n; ++J) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) s += F.r_w[e] * F.r.col(F.r_idx[e]);
+    C.b.col(J) = s;
+  }
+  zero_fixed(*C.m, C.b);
+  cycle(l + 1);
+  // prolong the correction
+  for (int i = 0; i < F.m->n; ++i) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) s += F.p_w[e] * C.x.col(F.p_idx[e]);
+    F.x.col(i) += s;
+  }
+  zero_fixed(*F.m, F.x);
+  smooth(l, false);
+}
+
+void Multigrid::apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
+  levels_[0]->b = r;
+  zero_fixed(*levels_[0]->m, levels_[0]->b);
+  cycle(0);
+  z = levels_[0]->x;
+}
+
+}  // namespace hmps::solver

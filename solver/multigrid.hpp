@@ -1,0 +1,73 @@
+#pragma once
+/// \file Geometric multigrid preconditioner for the tangent stiffness on the particle lattice.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "kernels.hpp"
+
+namespace hmps::solver {
+
+/// Settings of the multigrid V-cycle.
+struct MultigridOptions {
+  int smoothing_degree = 2;  ///< Chebyshev polynomial degree of the pre- and post-smoother
+  /// The smoother damps eigenvalues of D⁻¹K in [λmax / smoothing_range, λmax] [-].
+  double smoothing_range = 8;
+  int coarsest_particles = 250;  ///< a level this small (or smaller) is factorised densely
+  int max_levels = 10;           ///< levels including the fine one
+  int power_iterations = 6;      ///< iterations of the λmax(D⁻¹K) estimate per level
+};
+
+/// What the hierarchy looks like (for reports and tests).
+struct MultigridInfo {
+  std::vector<int> particles;   ///< particles per level, fine first
+  bool dense_coarsest = false;  ///< the coarsest level is solved by a Cholesky factorisation
+};
+
+/// A geometric multigrid V-cycle for K = −V ∂f/∂u. The coarse levels are the same HMPS model
+/// rediscretised on lattices of spacing 2ˡ l0 (a coarse site wherever one of its 8 children
+/// exists; a component is fixed if it is fixed at any child), with trilinear prolongation from
+/// the coarse cell centres (weights ¾ and ¼ per axis, renormalised over the coarse sites that
+/// exist) and restriction by its transpose. Smoother: Chebyshev on block-Jacobi, the same
+/// polynomial before and after the coarse correction, so that the cycle is a fixed symmetric
+/// positive definite operator as conjugate gradients need. The coarsest level is factorised.
+/// update() carries the fine state's deformation to the coarse levels (weighted averages of the
+/// displacement), so that every level uses the tangent at the current deformation.
+class Multigrid {
+ public:
+  /// Builds the hierarchy for `fine`, whose block-Jacobi inverse blocks are `fine_dinv`.
+  /// Coarsening stops where a coarse model cannot be built (a singular moment matrix).
+  Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
+            const MultigridOptions& options = {});
+  ~Multigrid();
+  /// Prepares the cycle for the tangent of `state` (state.H current): coarse states from the
+  /// restricted displacement, the coarsest factorisation.
+  void update(const State& state);
+  /// z = M⁻¹ r, one V-cycle from zero (fixed components of z are zero).
+  void apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z);
+  /// The hierarchy.
+  MultigridInfo info() const;
+
+  struct Level;
+
+ private:
+  void cycle(int l);
+  void smooth(int l, bool from_zero);
+  void coarsest(int l);
+  void factorise();
+  void product(int l, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out);
+  MultigridOptions o_;
+  std::vector<std::unique_ptr<Level>> levels_;
+  const State* fine_state_ = nullptr;
+  Eigen::LLT<Eigen::MatrixXd> llt_;      // coarsest level, current tangent
+  Eigen::LLT<Eigen::MatrixXd> llt_ref_;  // coarsest level, reference tangent (fallback)
+  bool use_ref_ = false;
+  bool at_reference_ = true;
+  std::vector<int> dof_;  // coarsest: free dof index per component, or −1
+  int nd_ = 0;            // coarsest: free dofs
+  bool dense_ = true;     // the coarsest level is factorised
+};
+
+}  // namespace hmps::solver

@@ -1,0 +1,149 @@
+// The multigrid preconditioner: a symmetric positive definite cycle, the same equilibrium as
+// block Jacobi in far fewer CG iterations, slow growth with the particle count, thin bodies.
+#include <catch2/catch.hpp>
+#include <string>
+
+#include "solver/analysis.hpp"
+#include "solver/multigrid.hpp"
+#include "solver/newton.hpp"
+#include "test_helpers.hpp"
+
+using namespace hmps::solver;
+
+namespace {
+
+// a cantilever box clamped at x = 0 with a tip load in −z
+Model clamped_box(int nx, int ny, int nz, double stab = kDefaultStabilisation) {
+  Model m = hmps::test::box_model(nx, ny, nz);
+  for (int i = 0; i < m.n; ++i) {
+    if (m.X(0, i) < 2e-3) m.fixed[i] = kFixX | kFixY | kFixZ;
+    if (m.X(0, i) > (nx - 1) * 1e-3) m.load(2, i) = -1.0;
+  }
+  m.stabilisation = stab;
+  return m;
+}
+
+PreparedCase cantilever(const std::string& file) {
+  AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/" + file);
+  spec.stabilisation = kDefaultStabilisation;
+  return prepare_case(spec);
+}
+
+}  // namespace
+
+TEST_CASE("the V-cycle is a symmetric positive definite operator", "[multigrid]") {
+  const Model m = clamped_box(40, 8, 8);
+  Multigrid mg(m, block_jacobi_inverse(m));
+  const MultigridInfo info = mg.info();
+  REQUIRE(info.particles.size() >= 2);
+  for (size_t l = 1; l < info.particles.size(); ++l)
+    REQUIRE(info.particles[l] * 4 < info.particles[l - 1]);
+  // at a deformed state too: the coarse levels follow the restricted deformation
+  for (double amp : {0.0, 2e-3}) {
+    State st = make_state(m);
+    st.u = amp * hmps::test::random_field(m.n, 1e-3, 3);
+    for (int i = 0; i < m.n; ++i) st.u(2, i) += amp * m.X(0, i) * m.X(0, i) * 5;
+    zero_fixed(m, st.u);
+    compute_stress(m, st);
+    mg.update(st);
+    Eigen::Matrix3Xd x = hmps::test::random_field(m.n, 1, 1),
+                     y = hmps::test::random_field(m.n, 1, 2);
+    zero_fixed(m, x);
+    zero_fixed(m, y);
+    Eigen::Matrix3Xd mx(3, m.n), my(3, m.n);
+    mg.apply(x, mx);
+    mg.apply(y, my);
+    const double xy = (x.array() * my.array()).sum(), yx = (y.array() * mx.array()).sum();
+    INFO("amplitude " << amp << ": x.My " << xy << ", y.Mx " << yx);
+    REQUIRE(std::abs(xy - yx) < 1e-9 * std::sqrt(std::abs((x.array() * mx.array()).sum()) *
+                                                 std::abs((y.array() * my.array()).sum())));
+    REQUIRE((x.array() * mx.array()).sum() > 0);
+    REQUIRE((y.array() * my.array()).sum() > 0);
+  }
+}
+
+TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the CG iterations",
+          "[multigrid]") {
+  long its[2] = {0, 0};
+  int k = 0;
+  for (const char* file : {"cantilever_L0.16_l0_0.004.json", "cantilever_L0.16_l0_0.002.json"}) {
+    const PreparedCase pc = cantilever(file);
+    const Model& m = pc.cm.model;
+    NewtonOptions mg, bj;
+    mg.preconditioner = Preconditioner::multigrid;
+    bj.preconditioner = Preconditioner::block_jacobi;
+    mg.tolerance = bj.tolerance = 1e-8;
+    State a = make_state(m), b = make_state(m);
+    NewtonStats sa, sb;
+    REQUIRE(solve_newton(m, a, mg, &sa).stop == Stop::converged);
+    REQUIRE(solve_newton(m, b, bj, &sb).stop == Stop::converged);
+    INFO(file << ": CG iterations multigrid " << sa.cg_iterations << ", block Jacobi "
+              << sb.cg_iterations);
+    REQUIRE((a.u - b.u).norm() < 1e-6 * b.u.norm());
+    REQUIRE(sa.cg_iterations * 4 < sb.cg_iterations);
+    its[k++] = sa.cg_iterations;
+  }
+  // 8× the particles: block Jacobi's count doubles (measured 180 → 412), multigrid's barely grows
+  INFO("multigrid CG iterations " << its[0] << " → " << its[1]);
+  REQUIRE(its[1] < 1.5 * its[0]);
+}
+
+TEST_CASE("a plate too thin to coarsen in thickness is semi-coarsened in its plane",
+          "[multigrid]") {
+  // two particles thick: the 2× coarser lattice would be one layer (singular moment matrices)
+  const Model m = clamped_box(36, 20, 2);
+  Multigrid probe(m, block_jacobi_inverse(m));
+  const MultigridInfo info = probe.info();
+  REQUIRE(info.particles.size() >= 2);
+  REQUIRE(info.particles[1] == 18 * 10 * 2);
+  NewtonOptions mg, bj;
+  bj.preconditioner = Preconditioner::block_jacobi;
+  State a = make_state(m), b = make_state(m);
+  NewtonStats sa, sb;
+  REQUIRE(solve_newton(m, a, mg, &sa).stop == Stop::converged);
+  REQUIRE(solve_newton(m, b, bj, &sb).stop == Stop::converged);
+  INFO("CG iterations multigrid " << sa.cg_iterations << ", block Jacobi " << sb.cg_iterations);
+  REQUIRE((a.u - b.u).norm() < 1e-5 * b.u.norm());
+  REQUIRE(sa.cg_iterations * 4 < sb.cg_iterations);
+}
+
+TEST_CASE("without a coarse level the cycle falls back to a Chebyshev smoother", "[multigrid]") {
+  const Model m = clamped_box(30, 8, 8);
+  MultigridOptions one;
+  one.max_levels = 1;
+  Multigrid probe(m, block_jacobi_inverse(m), one);
+  REQUIRE(probe.info().particles.size() == 1);
+  REQUIRE_FALSE(probe.info().dense_coarsest);
+  NewtonOptions mg, bj;
+  mg.multigrid = one;
+  bj.preconditioner = Preconditioner::block_jacobi;
+  State a = make_state(m), b = make_state(m);
+  NewtonStats sa, sb;
+  REQUIRE(solve_newton(m, a, mg, &sa).stop == Stop::converged);
+  REQUIRE(solve_newton(m, b, bj, &sb).stop == Stop::converged);
+  REQUIRE((a.u - b.u).norm() < 1e-5 * b.u.norm());
+  REQUIRE(sa.cg_iterations < sb.cg_iterations);  // a polynomial of degree 8 per iteration
+}
+
+TEST_CASE("multigrid follows a large-deformation load path", "[multigrid]") {
+  // a slender cantilever to a tip rotation of tens of degrees, against block Jacobi
+  Model m = clamped_box(60, 4, 6);
+  const double EI = 210e9 * (4e-3 * std::pow(6e-3, 3) / 12);
+  const double L = 58e-3;
+  const double P = 2 * EI / (L * L);  // PL²/EI = 2
+  int tip = 0;
+  for (int i = 0; i < m.n; ++i)
+    if (m.load(2, i) != 0) ++tip;
+  for (int i = 0; i < m.n; ++i)
+    if (m.load(2, i) != 0) m.load(2, i) = -P / tip;
+  PathOptions mg, bj;
+  bj.newton.preconditioner = Preconditioner::block_jacobi;
+  State a = make_state(m), b = make_state(m);
+  NewtonStats sa, sb;
+  REQUIRE(solve_newton_path(m, a, 0, 1, mg, &sa).stop == Stop::converged);
+  REQUIRE(solve_newton_path(m, b, 0, 1, bj, &sb).stop == Stop::converged);
+  INFO("CG iterations multigrid " << sa.cg_iterations << ", block Jacobi " << sb.cg_iterations);
+  REQUIRE(a.u.cwiseAbs().maxCoeff() > 0.2 * L);  // a large deflection
+  REQUIRE((a.u - b.u).norm() < 1e-4 * b.u.norm());
+  REQUIRE(sa.cg_iterations < sb.cg_iterations);
+}
