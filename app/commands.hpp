@@ -23,6 +23,7 @@ struct VerifyArgs {
   std::string model = "both";  ///< "seed", "stabilised" or "both"
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
   bool no_elastica = false;          ///< skip the elastica rows
+  bool no_beams = false;             ///< skip the figure 5 beams
   std::string json_file;
   std::string out_dir = "results/verify";
   std::string cases_dir = HMPS_CASES_DIR;
@@ -31,6 +32,8 @@ struct VerifyArgs {
 int run_verify(const VerifyArgs& args);
 /// The elastica rows of hmps verify: a markdown table and JSON rows; false when a run failed.
 bool verify_elastica(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
+/// The thesis's figure 5 beams in hmps verify (CSV, SVG, VTU, PNG per beam); false on a failure.
+bool verify_beams(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
 /// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
 int run_stabilisation_study(const VerifyArgs& args);
 
@@ -86,6 +89,15 @@ int run_bench_kernel(const BenchArgs& args);
 
 /// `hmps bench static [--full] [--model seed|stabilised]`: time against error per strategy.
 int run_bench_static(const BenchArgs& args);
+
+/// `hmps picture FRAME.vtu --out PICTURE.png [--field NAME] [--width PX]`.
+struct PictureArgs {
+  std::string vtu_file;
+  std::string out_file;
+  std::string field = "von_mises";
+  int width = 1200;
+};
+int run_picture(const PictureArgs& args);
 
 /// `hmps bench multigrid [--full]`: CG iterations and wall time against particle count.
 int run_bench_multigrid(const BenchArgs& args);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   verify->add_option("--only", ve.only, "run only the cases whose file name contains this");
   verify->add_flag("--no-sweep", ve.no_sweep, "skip the viscosity sweep");
   verify->add_flag("--no-elastica", ve.no_elastica, "skip the elastica rows");
+  verify->add_flag("--no-beams", ve.no_beams, "skip the figure 5 beams");
   verify->add_option("--strategy", ve.strategy,
                      "solve every case with this strategy instead (relaxation, newton)")
       ->check(CLI::IsMember({"relaxation", "newton"}));
@@ -67,6 +68,12 @@ int main(int argc, char** argv) {
   formfind->add_option("--stop-after", fo.stop_after, "stop after this many iterations (tests)");
 
   hmps::app::BenchArgs be;
+  hmps::app::PictureArgs pa;
+  CLI::App* picture = app.add_subcommand("picture", "PNG of a particle field of a VTU (headless)");
+  picture->add_option("VTU", pa.vtu_file, "a VTU written by hmps")->required();
+  picture->add_option("--out", pa.out_file, "PNG file")->required();
+  picture->add_option("--field", pa.field, "point array (default von_mises)");
+  picture->add_option("--width", pa.width, "image width [px]");
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
   CLI::App* kernel = bench->add_subcommand("kernel", "ns per neighbour entry per step");
   kernel->add_option("--json", be.json_file, "write the rows as a JSON array");
@@ -107,6 +114,7 @@ int main(int argc, char** argv) {
   if (*kernel) return hmps::app::run_bench_kernel(be);
   if (*vbench) return hmps::app::run_bench_voxelize(be);
   if (*sbench) return hmps::app::run_bench_static(bs);
+  if (*picture) return hmps::app::run_picture(pa);
   if (*mbench) return hmps::app::run_bench_multigrid(bs);
   return 2;
 }

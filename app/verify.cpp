@@ -238,6 +238,16 @@ int run_verify(const VerifyArgs& a) {
     }
     std::printf("%s", md.c_str());
   }
+  if (!a.no_beams) {
+    std::string md;
+    try {
+      all_converged = verify_beams(a, md, arr) && all_converged;
+    } catch (const InputError& err) {
+      std::fprintf(stderr, "hmps verify: beams: %s\n", err.what());
+      return 2;
+    }
+    std::printf("%s", md.c_str());
+  }
   if (!a.no_sweep) {
     std::vector<std::string> notes;
     viscosity_sweep(a, a.full, notes);

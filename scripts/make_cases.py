@@ -136,3 +136,36 @@ for kind in ["clamped_free", "pinned_pinned"]:
             "output": {"probes": [{"name": "top_u", "quantity": "displacement", "component": "x",
                                    "region": box([L - l0, 0, 0], [L, a, a])}]},
         })
+
+# issue 6 / thesis figure 5: beams 0.02 x 0.02 m of span L along x, a central load in -z spread
+# over the top particles within l0 of mid-span. Fixed-fixed: 4 clamped layers behind each end,
+# 210 kN. Simply supported: the bottom edge line at x = 0 pinned (x, y, z), the one at x = L a
+# roller (z), 420 kN. Default stabilised model, Newton.
+for kind, P in [("fixed_fixed", 210e3), ("simply_supported", 420e3)]:
+    for L in [0.16, 0.32]:
+        for l0 in [0.004, 0.002]:
+            name = "beam_%s_L%s_l0_%s" % (kind, fmt(L), fmt(l0))
+            a = 0.02
+            if kind == "fixed_fixed":
+                lo, hi = -4 * l0, L + 4 * l0
+                cons = [{"region": box([lo, 0, 0], [0, a, a]), "fix": ["x", "y", "z"]},
+                        {"region": box([L, 0, 0], [hi, a, a]), "fix": ["x", "y", "z"]}]
+            else:
+                lo, hi = 0, L
+                cons = [{"region": box([0, 0, 0], [l0, a, l0]), "fix": ["x", "y", "z"]},
+                        {"region": box([L - l0, 0, 0], [L, a, l0]), "fix": ["z"]}]
+            mid = box([L / 2 - l0, 0, 0], [L / 2 + l0, a, a])
+            write(name, {
+                "name": name,
+                "description": "Thesis figure 5: %s beam 0.02 x 0.02 m, span L = %s m, l0 = %s m, "
+                               "central load %g kN in -z over the top particles within l0 of "
+                               "mid-span." % (kind.replace("_", "-"), fmt(L), fmt(l0), P / 1e3),
+                "material": STEEL,
+                "lattice": {"l0": l0, "boxes": [{"min": [lo, 0, 0], "max": [hi, a, a]}]},
+                "constraints": cons,
+                "loads": [{"region": box([L / 2 - l0, 0, a - l0], [L / 2 + l0, a, a]),
+                           "force": [0, 0, -P]}],
+                "solver": {"strategy": "newton"},
+                "output": {"probes": [{"name": "mid_w", "quantity": "displacement",
+                                       "component": "z", "region": mid}]},
+            })

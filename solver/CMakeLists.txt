@@ -10,6 +10,7 @@ add_library(hmps_solver STATIC
   model.cpp
   neighbors.cpp
   output.cpp
+  picture.cpp
   stability.cpp
   static_solve.cpp
 )

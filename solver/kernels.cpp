@@ -65,6 +65,20 @@ inline double laplacian_row(const Model& m, const double* u, int i, double* lap)
   return sq;
 }
 
+// the same with pair weights (α_i + α_j) / 2: lap = Σ_j w ᾱ_ij (u_j − u_i)
+inline void laplacian_row_scaled(const Model& m, const double* u, int i, double* lap) {
+  const double* table = m.pair_table.data();
+  const double ai = m.scale[i];
+  lap[0] = lap[1] = lap[2] = 0;
+  const double* ui = u + 3 * i;
+  for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+    const int j = m.neighbor[e];
+    const double w = table[4 * m.pair[e] + 3] * 0.5 * (ai + m.scale[j]);
+    const double* uj = u + 3 * j;
+    lap[0] += w * (uj[0] - ui[0]), lap[1] += w * (uj[1] - ui[1]), lap[2] += w * (uj[2] - ui[2]);
+  }
+}
+
 template <class Fn>
 void for_blocks(int n, std::vector<BlockSums>& blocks, Fn fn) {
   const int nb = static_cast<int>(blocks.size());
@@ -173,6 +187,7 @@ StressSums compute_stress(const Model& m, State& st) {
   const int* off = m.offset.data();
   const StencilKind* kind = m.kind.data();
   const double cs = m.stab_coef();
+  const bool scaled = !m.scale.empty();
   if (cs > 0 && st.g.cols() != m.n) st.g.setZero(3, m.n);
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double M[9];
@@ -196,7 +211,12 @@ StressSums compute_stress(const Model& m, State& st) {
       double hm = 0;
       for (int k = 0; k < 9; ++k) hm += H[k] * M[k], Q[k] -= cs * H[k];
       psi += 0.5 * cs * (sq - hm);
+      if (scaled) laplacian_row_scaled(m, u, i, lap);
       for (int c = 0; c < 3; ++c) st.g(c, i) = 2 * cs * lap[c];
+    }
+    if (scaled) {  // α_i on the particle's energy: its Q and ψ (the Laplacian has ᾱ_ij)
+      for (int k = 0; k < 9; ++k) Q[k] *= m.scale[i];
+      psi *= m.scale[i];
     }
     double* Qi = st.Q.data() + kQStride * i;  // padded columns, then the velocity
     for (int c = 0; c < 3; ++c)
@@ -338,10 +358,13 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     mul33(dP.data(), Ai, dQ);
     if (cs > 0) {  // the penalty is quadratic: its derivative is itself on δu
       double lap[3];
-      laplacian_row(m, d, i, lap);
+      if (m.scale.empty()) laplacian_row(m, d, i, lap);
+      else laplacian_row_scaled(m, d, i, lap);
       for (int k = 0; k < 9; ++k) dQ[k] -= cs * dH[k];
       for (int c = 0; c < 3; ++c) sc.dg(c, i) = 2 * cs * lap[c];
     }
+    if (!m.scale.empty())
+      for (int k = 0; k < 9; ++k) dQ[k] *= m.scale[i];
     store_padded(dQ, sc.dQ.data() + kQStride * i);
   }
   // pass 2: the force formula on δQ

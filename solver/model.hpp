@@ -57,6 +57,12 @@ struct Model {
   /// c E / S [Pa/m²], the penalty's coefficient per unit volume.
   double stab_coef() const { return stabilisation * material.youngs_modulus / (n0 * lap_lambda); }
 
+  /// Per-particle stiffness factor α_i [-]: particle i's energy is α_i V ψ_i (and α_i times its
+  /// penalty term). Empty: 1 everywhere. The multigrid's coarse levels set it to the share of
+  /// their children that exist, so that a coarse site over a perforated region is not stiffer
+  /// than the material it stands for.
+  std::vector<double> scale;
+
   std::vector<std::uint8_t> fixed;  ///< FixedBits per particle
   Eigen::Matrix3Xd load;            ///< external force per particle at full load [N], 3×n
 

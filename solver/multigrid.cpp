@@ -99,11 +99,18 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       for (int J = 0; J < nc; ++J)
         Xc.col(J) = (coarse_key[J].cast<double>().array() + 0.5) * hc.array();
       std::vector<std::uint8_t> fixed(nc, 0);
-      for (int i = 0; i < m.n; ++i) fixed[id[pack(parent[i])]] |= m.fixed[i];
+      std::vector<double> share(nc, 0);  // children's stiffness over the coarse cell's volume
+      const double child = 1.0 / f.prod();
+      for (int i = 0; i < m.n; ++i) {
+        const int J = id[pack(parent[i])];
+        fixed[J] |= m.fixed[i];
+        share[J] += child * (m.scale.empty() ? 1.0 : m.scale[i]);
+      }
       try {
         cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material, fixed,
                                                  Eigen::Matrix3Xd::Zero(3, nc)));
         cm->volume = hc.prod();  // a semi-coarsened cell is not a cube
+        cm->scale = std::move(share);
       } catch (const ModelError&) {
         cm.reset();  // too thin for this coarsening
       }

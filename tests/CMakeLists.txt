@@ -4,6 +4,7 @@ add_executable(hmps_tests
   geometry/test_schema.cpp
   geometry/test_surface.cpp
   geometry/test_voxelize.cpp
+  solver/test_beams.cpp
   solver/test_buckling.cpp
   solver/test_case_input.cpp
   solver/test_dynamics.cpp
@@ -11,6 +12,7 @@ add_executable(hmps_tests
   solver/test_multigrid.cpp
   solver/test_neighbors.cpp
   solver/test_newton.cpp
+  solver/test_picture.cpp
   solver/test_seed_cases.cpp
   solver/test_stress.cpp
 )

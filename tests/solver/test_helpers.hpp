@@ -27,6 +27,13 @@ inline Eigen::Matrix3Xd random_field(int n, double a, unsigned seed) {
   return x;
 }
 
+/// Random per-particle stiffness factors in [0.2, 1] (as on multigrid coarse levels).
+inline void random_scale(solver::Model& m, unsigned seed) {
+  const Eigen::Matrix3Xd r = random_field(m.n, 0.4, seed);
+  m.scale.resize(m.n);
+  for (int i = 0; i < m.n; ++i) m.scale[i] = 0.6 + r(0, i);
+}
+
 /// Elastic energy W [J] at displacement u.
 inline double energy(const solver::Model& m, const Eigen::Matrix3Xd& u) {
   solver::State s = solver::make_state(m);

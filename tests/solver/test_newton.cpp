@@ -9,7 +9,8 @@ using namespace hmps;
 TEST_CASE("tangent product equals the finite-difference derivative of the force", "[newton]") {
   solver::Model m = test::box_model(7, 6, 5);
   m.stabilisation = GENERATE(0.0, 1.5);
-  CAPTURE(m.stabilisation);
+  if (GENERATE(false, true)) test::random_scale(m, 13);
+  CAPTURE(m.stabilisation, m.scale.size());
   solver::State s = solver::make_state(m);
   s.u = test::random_field(m.n, 0.03 * m.l0, 9);  // finite deformation
   const Eigen::Matrix3Xd du = test::random_field(m.n, m.l0, 10);
@@ -34,6 +35,7 @@ TEST_CASE("tangent product equals the finite-difference derivative of the force"
 TEST_CASE("the tangent stiffness is symmetric", "[newton]") {
   solver::Model m = test::box_model(6, 5, 5);
   m.stabilisation = GENERATE(0.0, 1.5);
+  if (GENERATE(false, true)) test::random_scale(m, 14);
   solver::State s = solver::make_state(m);
   s.u = test::random_field(m.n, 0.03 * m.l0, 2);
   solver::compute_stress(m, s);
@@ -63,7 +65,8 @@ TEST_CASE("the diagonal blocks of K equal the tangent's", "[newton]") {
   // at the reference state K e = −V df(e); probing with unit vectors on a few particles
   solver::Model m = test::box_model(6, 5, 5);
   m.stabilisation = GENERATE(0.0, 1.5);
-  CAPTURE(m.stabilisation);
+  if (GENERATE(false, true)) test::random_scale(m, 15);
+  CAPTURE(m.stabilisation, m.scale.size());
   solver::State s = solver::make_state(m);
   solver::compute_stress(m, s);
   const auto D = solver::stiffness_diagonal_blocks(m);

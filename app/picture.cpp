@@ -1,0 +1,58 @@
+// `hmps picture FRAME.vtu --out PICTURE.png [--field von_mises]`: a headless picture of a
+// particle field from any VTU that hmps writes (analysis frames, form-finding frames, modes).
+#include "solver/picture.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "app/commands.hpp"
+#include "solver/output.hpp"
+
+namespace hmps::app {
+
+int run_picture(const PictureArgs& a) {
+  solver::VtuPoints v;
+  try {
+    v = solver::read_vtu_points(a.vtu_file, a.field);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps picture: %s: %s\n", a.vtu_file.c_str(), e.what());
+    return 2;
+  }
+  if (v.array.size() == 0) {
+    std::fprintf(stderr, "hmps picture: %s has no point array \"%s\"\n", a.vtu_file.c_str(),
+                 a.field.c_str());
+    return 2;
+  }
+  // a vector or tensor field is shown by its magnitude
+  Eigen::VectorXd value = v.array.colwise().norm().transpose();
+  if (v.array.rows() == 1) value = v.array.row(0).transpose();
+  // particle size: the smallest distance between neighbouring points along an axis
+  double size = INFINITY;
+  for (int a2 = 0; a2 < 3; ++a2) {
+    std::vector<double> c(v.points.cols());
+    for (Eigen::Index i = 0; i < v.points.cols(); ++i) c[i] = v.points(a2, i);
+    std::sort(c.begin(), c.end());
+    for (size_t i = 1; i < c.size(); ++i)
+      if (c[i] - c[i - 1] > 1e-9 * std::abs(c.back() - c.front()) + 1e-300)
+        size = std::min(size, c[i] - c[i - 1]);
+  }
+  if (!std::isfinite(size)) size = 1;
+  solver::PictureOptions po;
+  po.width = a.width;
+  const std::string err =
+      prepare_output_dir(std::filesystem::path(a.out_file).parent_path().empty()
+                             ? "."
+                             : std::filesystem::path(a.out_file).parent_path().string());
+  if (!err.empty()) {
+    std::fprintf(stderr, "hmps picture: %s\n", err.c_str());
+    return 2;
+  }
+  solver::write_file_atomic(
+      a.out_file, solver::encode_png(solver::particle_picture(v.points, value, size, po)));
+  std::fprintf(stderr, "hmps picture: %s (%s from %.4g to %.4g) -> %s\n", a.field.c_str(),
+               v.array.rows() == 1 ? "value" : "magnitude", value.minCoeff(), value.maxCoeff(),
+               a.out_file.c_str());
+  return 0;
+}
+
+}  // namespace hmps::app
