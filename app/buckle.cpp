@@ -5,10 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "app/commands.hpp"
 #include "solver/analysis.hpp"
 #include "solver/buckling.hpp"
+#include "solver/kernels.hpp"
+#include "solver/newton.hpp"
 #include "solver/output.hpp"
 
 namespace hmps::app {
@@ -56,6 +59,88 @@ int run_buckle(const BuckleArgs& a) {
     if (k == 0) fields.push_back({"buckling_indicator", 1, ind.data()});
     write_file_atomic(fs::path(a.out_dir) / ("mode_" + std::to_string(k + 1) + ".vtu"),
                       vtu_points(m.X, fields));
+  }
+  // nonlinear check: the structure with an imperfection load along mode 1, followed in load
+  if (br.ok && a.path > 0) {
+    Model mi = m;
+    const Eigen::Matrix3Xd& phi = br.modes[0];
+    mi.load += a.imperfection * m.load.norm() / phi.norm() * phi;
+    const double l1 = br.load_factors[0];
+    // amplitude of mode 1 in u: the displacement along φ where |φ| is largest (|φ_i| ≥ 0.99,
+    // e.g. a column's top layer), averaged there [m]
+    std::vector<int> peak;
+    for (int i = 0; i < m.n; ++i)
+      if (phi.col(i).norm() >= 0.99) peak.push_back(i);
+    auto amplitude = [&](const State& st) {
+      double s = 0;
+      for (int i : peak) s += st.u.col(i).dot(phi.col(i)) / phi.col(i).squaredNorm();
+      return s / static_cast<double>(peak.size());
+    };
+    std::vector<double> lam{0}, amp{0};
+    State st = make_state(mi);
+    PathOptions po;
+    po.initial_step = 0.05;
+    po.newton.tolerance = 1e-8;
+    po.newton.max_cg = 5000;  // near the critical load a failing increment is cut back quickly
+    po.newton.max_newton = 15;
+    const auto t1 = std::chrono::steady_clock::now();
+    const StaticResult r =
+        solve_newton_path(mi, st, 0, a.path * l1, po, nullptr, [&](double lf, const State& x) {
+          lam.push_back(lf);
+          amp.push_back(amplitude(x));
+          std::fprintf(stderr,
+                       "hmps buckle: path at %.4f x lambda1, "
+                       "mode-1 amplitude %.4g m\n",
+                       lf / l1, amp.back());
+        });
+    const double path_wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    // Southwell: δ / λ against δ is a line of slope 1 / λ_cr for the points below 0.95 λ1 and
+    // above 0.3 λ1 (least squares)
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int cnt = 0;
+    std::ostringstream csv;
+    csv << "load_factor,load_over_lambda1,mode1_amplitude_m\n";
+    for (size_t k = 0; k < lam.size(); ++k) {
+      csv << lam[k] << "," << lam[k] / l1 << "," << amp[k] << "\n";
+      if (lam[k] > 0.3 * l1 && lam[k] < 0.95 * l1) {
+        const double x = amp[k], y = amp[k] / lam[k];
+        sx += x, sy += y, sxx += x * x, sxy += x * y, ++cnt;
+      }
+    }
+    const double slope = cnt >= 2 ? (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx) : NAN;
+    // the load where the amplitude first exceeds 10 × its small-load slope times the load
+    // (the linear-response amplification 1/(1 − λ/λ_cr) = 10 sits at 0.9 λ_cr)
+    double takeoff = NAN;
+    const double slope0 = lam.size() > 1 ? amp[1] / lam[1] * (1 - lam[1] / l1) : NAN;
+    for (size_t k = 1; k < lam.size() && std::isnan(takeoff); ++k)
+      if (std::abs(amp[k]) > 10 * std::abs(slope0) * lam[k]) takeoff = lam[k];
+    write_file_atomic(fs::path(a.out_dir) / "path.csv", csv.str());
+    std::vector<double> ratio;
+    for (double l : lam) ratio.push_back(l / l1);
+    PlotOptions plot;
+    plot.title = pc.spec.name + ": imperfect structure, load against mode-1 amplitude";
+    plot.xlabel = "displacement along mode 1 at its peak [m]";
+    plot.ylabel = "load / linearised critical load";
+    write_file_atomic(fs::path(a.out_dir) / "path.svg",
+                      svg_line_plot({{"hmps, geometrically nonlinear", amp, ratio}}, plot));
+    s["path"] = {
+        {"imperfection", a.imperfection},
+        {"target_load_factor", a.path * l1},
+        {"reached_load_factor", lam.back()},
+        {"stop", stop_name(r.stop)},
+        {"message", r.message},
+        {"southwell_load_factor",
+         std::isfinite(slope) ? nlohmann::json(1 / slope) : nlohmann::json()},
+        {"takeoff_load_factor", std::isnan(takeoff) ? nlohmann::json() : nlohmann::json(takeoff)},
+        {"final_amplitude_m", amp.back()},
+        {"increments", lam.size() - 1},
+        {"wall_s", path_wall}};
+    std::printf(
+        "%s: imperfect path to %.4g x lambda1: reached %.4g (%s); Southwell %.5g (%.4g x "
+        "lambda1); amplification 10 at %.4g x lambda1; final amplitude %.4g m\n",
+        pc.spec.name.c_str(), a.path, lam.back() / l1, stop_name(r.stop), 1 / slope, 1 / slope / l1,
+        takeoff / l1, amp.back());
   }
   write_file_atomic(fs::path(a.out_dir) / "summary.json", s.dump(2) + "\n");
   if (!br.ok) {

@@ -43,6 +43,8 @@ struct BuckleArgs {
   std::string out_dir;
   int modes = 3;
   int threads = 0;
+  double path = 0;             ///< nonlinear check: follow the imperfect path to path × λ1 (0: no)
+  double imperfection = 1e-3;  ///< imperfection load along mode 1, as a share of |f_ext| [-]
 };
 int run_buckle(const BuckleArgs& args);
 

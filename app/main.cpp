@@ -41,6 +41,11 @@ int main(int argc, char** argv) {
   buckle->add_option("--out", bk.out_dir, "output folder (created)")->required();
   buckle->add_option("--modes", bk.modes, "number of modes");
   buckle->add_option("--threads", bk.threads, "threads (0: all cores)");
+  buckle->add_option("--path", bk.path,
+                     "follow the geometrically nonlinear path of the imperfect structure to this "
+                     "multiple of the first load factor (path.csv, path.svg)");
+  buckle->add_option("--imperfection", bk.imperfection,
+                     "imperfection load along mode 1 as a share of the load's norm (1e-3)");
 
   hmps::app::VoxelizeArgs vx;
   CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");

@@ -108,7 +108,7 @@ for L in [0.04, 0.08, 0.16]:
 # bottom layer's centre particle fixed, a neighbour of it in z (no torsion), and the top layer's
 # centre particle in y and z (a whole layer fixed in x would clamp the rotation).
 for kind in ["clamped_free", "pinned_pinned"]:
-    for l0 in [0.004, 0.002]:
+    for l0 in [0.004, 0.002, 0.001]:
         if kind == "pinned_pinned" and l0 != 0.004:
             continue
         name = "column_%s_l0_%s" % (kind, fmt(l0))
@@ -169,3 +169,30 @@ for kind, P in [("fixed_fixed", 210e3), ("simply_supported", 420e3)]:
                 "output": {"probes": [{"name": "mid_w", "quantity": "displacement",
                                        "component": "z", "region": mid}]},
             })
+
+# issue 6: sway buckling of a portal frame (in the x-z plane): clamped columns of height
+# H = 0.402 m (base to the beam's centre line) and a beam of span B = 0.4 m between column centre
+# lines, members 0.02 m in the frame's plane and 0.06 m deep out of it (so that the in-plane sway
+# mode comes first), 1 kN on top of each column. Theory: theory::portal_sway_kh.
+for l0 in [0.004, 0.002]:
+    name = "portal_frame_l0_%s" % fmt(l0)
+    a, d, H, B = 0.02, 0.06, 0.402, 0.4
+    zc = H - a / 2
+    write(name, {
+        "name": name,
+        "description": "Portal frame: clamped columns 0.02 x 0.06 m, H = 0.402 m to the beam's "
+                       "centre line, beam span 0.4 m between column centre lines, 1 kN on top of "
+                       "each column, l0 = %s m; sway buckling in the x-z plane." % fmt(l0),
+        "material": STEEL,
+        "lattice": {"l0": l0, "boxes": [{"min": [0, 0, -4 * l0], "max": [a, d, zc]},
+                                        {"min": [B, 0, -4 * l0], "max": [B + a, d, zc]},
+                                        {"min": [0, 0, zc], "max": [B + a, d, H + a / 2]}]},
+        "constraints": [{"region": box([0, 0, -4 * l0], [a, d, 0]), "fix": ["x", "y", "z"]},
+                        {"region": box([B, 0, -4 * l0], [B + a, d, 0]), "fix": ["x", "y", "z"]}],
+        "loads": [{"region": box([0, 0, H + a / 2 - l0], [a, d, H + a / 2]), "force": [0, 0, -1000]},
+                  {"region": box([B, 0, H + a / 2 - l0], [B + a, d, H + a / 2]),
+                   "force": [0, 0, -1000]}],
+        "solver": {"strategy": "newton"},
+        "output": {"probes": [{"name": "top_sway", "quantity": "displacement", "component": "x",
+                               "region": box([0, 0, zc], [B + a, d, H + a / 2])}]},
+    })

@@ -240,15 +240,19 @@ StaticResult solve_newton_path(const Model& m, State& st, double from, double to
   StaticResult res;
   res.stop = Stop::converged;
   double lambda = from, step = o.initial_step * (to - from);
-  Eigen::Matrix3Xd u_ok = st.u;
+  Eigen::Matrix3Xd u_ok = st.u, u_prev;
+  double lambda_prev = NAN;  // the equilibrium before u_ok (secant predictor)
   while (lambda < to) {
     const double next = std::min(to, lambda + step);
     NewtonOptions no = o.newton;
     no.load_scale = next;
     NewtonStats inc;
-    // predictor: the converged state scaled to the new load (exact for a linear response); from
-    // the unloaded state, the small-strain solution
-    if (lambda > 0) {
+    // predictor: the secant through the last two equilibria; with one, the converged state
+    // scaled to the new load (exact for a linear response); from the unloaded state, the
+    // small-strain solution
+    if (!std::isnan(lambda_prev)) {
+      st.u = u_ok + (u_ok - u_prev) * ((next - lambda) / (lambda - lambda_prev));
+    } else if (lambda > 0) {
       st.u = u_ok * (next / lambda);
     } else {
       NewtonOptions lin = no;
@@ -257,13 +261,15 @@ StaticResult solve_newton_path(const Model& m, State& st, double from, double to
       solve_newton(m, st, lin, &inc);
     }
     StaticResult r = solve_newton(m, st, no, &inc);
-    if (r.stop != Stop::converged && lambda > 0) {
+    if (r.stop != Stop::converged && (lambda > 0 || !std::isnan(lambda_prev))) {
       st.u = u_ok;  // the predictor can overshoot: retry from the last equilibrium
       r = solve_newton(m, st, no, &inc);
     }
     ns.newton_iterations += inc.newton_iterations;
     ns.cg_iterations += inc.cg_iterations;
     if (r.stop == Stop::converged) {
+      lambda_prev = lambda;
+      u_prev = u_ok;
       lambda = next;
       u_ok = st.u;
       res = r;

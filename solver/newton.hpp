@@ -92,7 +92,8 @@ using PathObserver = std::function<void(double load_factor, const State& state)>
 /// Follows the equilibrium path in load from factor `from` (the state's displacement must be its
 /// equilibrium) to `to` by Newton with automatic increments: a failed increment (no convergence,
 /// a non-positive-definite tangent, no descent) is retried with half the step from the last
-/// converged state, a fast one enlarges the next by 1.5. Stop::diverged when the step falls
+/// converged state, a fast one enlarges the next by 1.5; each increment starts from the secant
+/// through the last two equilibria. Stop::diverged when the step falls
 /// below min_step (the message names the load factor reached); the state is then the last
 /// converged one.
 StaticResult solve_newton_path(const Model& model, State& state, double from, double to,

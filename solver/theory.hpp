@@ -77,4 +77,19 @@ inline std::pair<double, double> elastica_tip(double k) {
   return {e.y, e.x - 1};
 }
 
+/// Sway buckling of a portal frame with clamped bases, columns of height H and a beam of span B
+/// (centre lines, rigid joints, the same EI everywhere, a load P on top of each column): the
+/// beam bends antisymmetrically and holds each column top with a rotational spring 6EI/B; the
+/// column, clamped at its base and free to sway, then buckles at k = √(P/EI) with
+/// tan(kH) = −kH B / (6H). Returns kH ∈ (π/2, π) (π/2: no beam, π: a rigid beam); the critical
+/// load per column is (kH)² EI / H².
+inline double portal_sway_kh(double H, double B) {
+  double lo = M_PI / 2 + 1e-12, hi = M_PI - 1e-12;  // tan x + x B/(6H) rises from −∞ to +
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (std::tan(mid) + mid * B / (6 * H) > 0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace hmps::solver::theory

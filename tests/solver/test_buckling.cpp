@@ -4,6 +4,7 @@
 
 #include "solver/analysis_case.hpp"
 #include "solver/buckling.hpp"
+#include "solver/theory.hpp"
 #include "solver/lattice.hpp"
 
 using namespace hmps::solver;
@@ -58,4 +59,15 @@ TEST_CASE("the buckling indicator concentrates in a slender column, not in its s
                                   << br.load_factors[0]);
   REQUIRE(column + base == Approx(1.0));
   REQUIRE(column > 0.9);
+}
+
+TEST_CASE("portal-frame sway theory spans the cantilever and the sway-clamped column", "[buckling]") {
+  using namespace hmps::solver;
+  // no beam: a cantilever (kH = π/2); a rigid beam: clamped with sway (kH = π)
+  REQUIRE(theory::portal_sway_kh(1.0, 1e9) == Approx(M_PI / 2).epsilon(1e-6));
+  REQUIRE(theory::portal_sway_kh(1.0, 1e-9) == Approx(M_PI).epsilon(1e-6));
+  // H = B: tan x = −x/6, x = 2.7165 (checked by hand: tan 2.7165 = −0.4528)
+  const double x = theory::portal_sway_kh(1.0, 1.0);
+  REQUIRE(std::tan(x) == Approx(-x / 6).epsilon(1e-9));
+  REQUIRE(x == Approx(2.7165).epsilon(1e-3));
 }
