@@ -24,6 +24,7 @@ struct VerifyArgs {
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
   bool no_elastica = false;          ///< skip the elastica rows
   bool no_beams = false;             ///< skip the figure 5 beams
+  bool modes = false;                ///< run the natural-frequency study instead
   std::string json_file;
   std::string out_dir = "results/verify";
   std::string cases_dir = HMPS_CASES_DIR;
@@ -34,6 +35,8 @@ int run_verify(const VerifyArgs& args);
 bool verify_elastica(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
 /// The thesis's figure 5 beams in hmps verify (CSV, SVG, VTU, PNG per beam); false on a failure.
 bool verify_beams(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
+/// `hmps verify --modes`: lowest natural frequencies, seed against stabilised model.
+int run_modes_study(const VerifyArgs& args);
 /// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
 int run_stabilisation_study(const VerifyArgs& args);
 

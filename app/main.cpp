@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   verify->add_flag("--no-sweep", ve.no_sweep, "skip the viscosity sweep");
   verify->add_flag("--no-elastica", ve.no_elastica, "skip the elastica rows");
   verify->add_flag("--no-beams", ve.no_beams, "skip the figure 5 beams");
+  verify->add_flag("--modes", ve.modes,
+                   "lowest natural frequencies of a coarse cantilever, seed and stabilised");
   verify->add_option("--strategy", ve.strategy,
                      "solve every case with this strategy instead (relaxation, newton)")
       ->check(CLI::IsMember({"relaxation", "newton"}));

@@ -161,6 +161,7 @@ int run_verify(const VerifyArgs& a) {
     return 2;
   }
   if (a.stabilisation_study) return run_stabilisation_study(a);
+  if (a.modes) return run_modes_study(a);
   std::vector<Row> rows;
   bool all_converged = true;
   for (const Entry& e : entries()) {

@@ -8,6 +8,7 @@ add_library(hmps_solver STATIC
   kernels.cpp
   lattice.cpp
   model.cpp
+  modes.cpp
   neighbors.cpp
   output.cpp
   picture.cpp
