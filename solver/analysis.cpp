@@ -22,6 +22,7 @@ const char* strategy_name(Strategy s) {
     case Strategy::relaxation: return "relaxation";
     case Strategy::load_increment: return "load_increment";
     case Strategy::newton: return "newton";
+    case Strategy::fire: return "fire";
   }
   return "?";
 }

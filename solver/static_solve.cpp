@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "kernels.hpp"
+#include "model.hpp"
 
 namespace hmps::solver {
 
@@ -13,8 +14,94 @@ double load_scale_at(const StaticOptions& o, double t) {
   return 1.0;
 }
 
+namespace {
+
+// FIRE: symplectic Euler on the undamped forces; after each step the velocity is mixed toward
+// the force direction, v ← (1 − a) v + a |v| F/|F|; after 5 downhill steps (P = F·v > 0) dt grows
+// by 1.1 up to o.dt and a shrinks by 0.99; an uphill step zeroes v, halves dt and resets a = 0.1
+StaticResult solve_fire(const Model& m, State& st, const StaticOptions& o,
+                        const StepObserver& observer) {
+  StaticResult res;
+  const double load_norm = m.load_norm();
+  const double mass = m.material.density * m.volume;
+  Eigen::Matrix3Xd F(3, m.n);
+  double dt = 0.5 * o.dt, a = 0.1;
+  int downhill = 0;
+  double work = 0;
+  for (long k = 0; k < o.max_steps; ++k) {
+    const StressSums ss = compute_stress(m, st);
+    compute_force(m, st, F);
+    F = m.volume * F + m.load;
+    zero_fixed(m, F);
+    const double fn = F.norm(), vn = st.v.norm();
+    const double P = (F.array() * st.v.array()).sum();
+    if (P > 0) {
+      if (fn > 0) st.v = (1 - a) * st.v + (a * vn / fn) * F;
+      if (++downhill > 5) dt = std::min(1.1 * dt, o.dt), a *= 0.99;
+    } else {
+      st.v.setZero();
+      dt *= 0.5;
+      a = 0.1;
+      downhill = 0;
+    }
+    st.v += (dt / mass) * F;
+    zero_fixed(m, st.v);
+    work += dt * (m.load.array() * st.v.array()).sum();
+    st.u += dt * st.v;
+    st.time += dt;
+    ++st.step;
+    const double kinetic = 0.5 * mass * st.v.squaredNorm();
+    StepInfo info;
+    info.step = st.step;
+    info.time = st.time;
+    info.load_scale = 1;
+    info.kinetic = kinetic;
+    info.elastic = ss.elastic_energy;
+    info.external_work = work;
+    info.residual = load_norm > 0 ? fn / load_norm : 0.0;
+    info.kinetic_ratio =
+        ss.elastic_energy > 0 ? std::sqrt(kinetic / ss.elastic_energy) : (kinetic > 0 ? 1 : 0);
+    info.min_det = ss.min_det;
+    res.last = info;
+    if (!ss.finite || !std::isfinite(fn) || ss.min_det <= 0 || dt < 1e-6 * o.dt) {
+      res.stop = Stop::diverged;
+      std::ostringstream why;
+      why << "diverged (FIRE) at step " << st.step << ": "
+          << (ss.min_det <= 0    ? "a particle inverted (det F <= 0)"
+              : dt < 1e-6 * o.dt ? "the time step collapsed (every step uphill)"
+                                 : "non-finite values");
+      res.message = why.str();
+      if (observer) observer(info, st);
+      return res;
+    }
+    if (observer && !observer(info, st)) {
+      res.stop = Stop::step_limit;
+      res.message = "aborted by observer at step " + std::to_string(st.step);
+      return res;
+    }
+    if (st.step % o.check_interval == 0 && info.residual < o.tolerance &&
+        info.kinetic_ratio < o.tolerance) {
+      res.stop = Stop::converged;
+      std::ostringstream os;
+      os << "converged (FIRE): residual " << info.residual << " and kinetic ratio "
+         << info.kinetic_ratio << " below " << o.tolerance << " at step " << st.step;
+      res.message = os.str();
+      return res;
+    }
+  }
+  res.stop = Stop::step_limit;
+  std::ostringstream os;
+  os << "step limit " << o.max_steps << " reached without convergence (FIRE, residual "
+     << res.last.residual << ", tolerance " << o.tolerance << ")";
+  res.message = os.str();
+  return res;
+}
+
+}  // namespace
+
 StaticResult solve_static(const Model& m, State& st, const StaticOptions& o,
                           const StepObserver& observer) {
+  if (o.strategy == Strategy::fire) return solve_fire(m, st, o, observer);
   StaticResult res;
   const double load_norm = m.load_norm();
   const double visc = o.nu * 6.0 / (m.lap_lambda * m.n0);
@@ -74,8 +161,8 @@ StaticResult solve_static(const Model& m, State& st, const StaticOptions& o,
         info.kinetic_ratio < o.tolerance) {
       res.stop = Stop::converged;
       std::ostringstream os;
-      os << "converged: residual " << info.residual << " and kinetic ratio "
-         << info.kinetic_ratio << " below " << o.tolerance << " at step " << st.step;
+      os << "converged: residual " << info.residual << " and kinetic ratio " << info.kinetic_ratio
+         << " below " << o.tolerance << " at step " << st.step;
       res.message = os.str();
       return res;
     }

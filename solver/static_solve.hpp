@@ -22,6 +22,8 @@ enum class Strategy {
   relaxation,      ///< full load from t = 0; the damped motion settles (thesis: 動的緩和法)
   load_increment,  ///< load ramped linearly over ramp_time, then held (thesis: 動的荷重増分法)
   newton,          ///< Newton–CG on the static equations (solve_newton), no time stepping
+  fire,            ///< FIRE relaxation (Bitzek et al. 2006): velocity mixing toward the force,
+                   ///< reset on uphill motion, adaptive time step up to StaticOptions::dt
 };
 
 /// Settings of a static solve. Defaults are what `hmps analyze` uses.

@@ -144,3 +144,21 @@ TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", 
   // stiffer than the seed model's 4.338e-10 m, toward the continuum's ≈ 3.18e-10 m
   REQUIRE(-nw.probes[0] < 3.3e-10);
 }
+
+TEST_CASE("FIRE reaches the Newton equilibrium in a fraction of the relaxation steps", "[newton]") {
+  using namespace hmps::solver;
+  AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
+  spec.stabilisation = kDefaultStabilisation;
+  spec.solver.strategy = Strategy::fire;
+  const AnalysisResult fire = run_analysis(prepare_case(spec), RunOptions{});
+  spec.solver.strategy = Strategy::newton;
+  spec.solver.tolerance = 1e-10;
+  const AnalysisResult nw = run_analysis(prepare_case(spec), RunOptions{});
+  REQUIRE(fire.solve.stop == Stop::converged);
+  REQUIRE(nw.solve.stop == Stop::converged);
+  INFO("FIRE " << fire.probes[0] << " in " << fire.solve.last.step << " steps, Newton "
+               << nw.probes[0]);
+  REQUIRE(fire.probes[0] == Approx(nw.probes[0]).epsilon(1e-5));
+  // MPS-viscosity relaxation needs 16,930 steps on this case (README); FIRE measured 1,102
+  REQUIRE(fire.solve.last.step < 4000);
+}
