@@ -159,6 +159,7 @@ int run_bench_static(const BenchArgs& a) {
     curves.push_back(run_dynamic(pc, Strategy::relaxation, ref, a.time_limit));
     curves.push_back(run_dynamic(pc, Strategy::load_increment, ref, a.time_limit));
     curves.push_back(run_dynamic(pc, Strategy::fire, ref, a.time_limit));
+    curves.push_back(run_dynamic(pc, Strategy::adr, ref, a.time_limit));
     std::vector<PlotSeries> series;
     for (const Curve& c : curves) {
       md << "| " << name << " | " << m.n << " | " << c.strategy << (c.timed_out ? " (stopped at the time limit)" : "");

@@ -23,6 +23,7 @@ const char* strategy_name(Strategy s) {
     case Strategy::load_increment: return "load_increment";
     case Strategy::newton: return "newton";
     case Strategy::fire: return "fire";
+    case Strategy::adr: return "adr";
   }
   return "?";
 }

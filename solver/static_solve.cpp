@@ -5,6 +5,7 @@
 
 #include "kernels.hpp"
 #include "model.hpp"
+#include "newton.hpp"
 
 namespace hmps::solver {
 
@@ -97,11 +98,117 @@ StaticResult solve_fire(const Model& m, State& st, const StaticOptions& o,
   return res;
 }
 
+// ADR: unit time step; fictitious diagonal masses λ_c = (ρ_max / 4) D_c with D the diagonal of
+// the small-strain stiffness and ρ_max a bound on the spectrum of D⁻¹K (power iteration × 1.2,
+// standing in for Kilic–Madenci's Gershgorin row sums, which a matrix-free K does not give);
+// damping c = 2 √(uᵀ ¹K u / uᵀu) with the local stiffness ¹K_c = −ΔF_c / (λ_c Δu̇_c)
+StaticResult solve_adr(const Model& m, State& st, const StaticOptions& o,
+                       const StepObserver& observer) {
+  StaticResult res;
+  const double load_norm = m.load_norm();
+  // diagonal of K0 per component and the bound on D⁻¹K
+  const Eigen::Matrix<double, 9, Eigen::Dynamic> D9 = stiffness_diagonal_blocks(m);
+  Eigen::Matrix3Xd D(3, m.n);
+  for (int i = 0; i < m.n; ++i)
+    for (int c = 0; c < 3; ++c) D(c, i) = D9(4 * c, i);
+  State ref = make_state(m);
+  compute_stress(m, ref);
+  TangentScratch sc;
+  Eigen::Matrix3Xd v(3, m.n), kv(3, m.n);
+  for (int i = 0; i < m.n; ++i)
+    v.col(i) = Eigen::Vector3d(std::sin(1.1 * i), std::cos(0.3 * i + 1), std::sin(2.3 * i + 0.5));
+  zero_fixed(m, v);
+  double rho = 0;
+  for (int k = 0; k < 20; ++k) {
+    v /= v.norm();
+    tangent_product(m, ref, v, sc, kv);
+    kv *= -m.volume;
+    zero_fixed(m, kv);
+    v = kv.cwiseQuotient(D);
+    zero_fixed(m, v);
+    rho = v.norm();
+  }
+  const Eigen::Matrix3Xd lam = (0.25 * 1.2 * rho) * D;
+  Eigen::Matrix3Xd F(3, m.n), F_old(3, m.n), vel = Eigen::Matrix3Xd::Zero(3, m.n);
+  double work = 0;
+  for (long k = 0; k < o.max_steps; ++k) {
+    const StressSums ss = compute_stress(m, st);
+    compute_force(m, st, F);
+    F = m.volume * F + m.load;
+    zero_fixed(m, F);
+    const double fn = F.norm();
+    // damping from the local stiffness of the last step
+    double c = 0;
+    if (k > 0) {
+      double num = 0, den = 0;
+      for (int i = 0; i < m.n; ++i)
+        for (int a = 0; a < 3; ++a) {
+          const double dv = vel(a, i);
+          if (dv == 0) continue;
+          const double k1 = -(F(a, i) - F_old(a, i)) / (lam(a, i) * dv);
+          num += st.u(a, i) * k1 * st.u(a, i);
+          den += st.u(a, i) * st.u(a, i);
+        }
+      if (den > 0 && num > 0) c = std::min(2 * std::sqrt(num / den), 1.9);
+    }
+    if (k == 0)
+      vel = 0.5 * F.cwiseQuotient(lam);
+    else
+      vel = ((2 - c) * vel + 2 * F.cwiseQuotient(lam)) / (2 + c);
+    zero_fixed(m, vel);
+    F_old = F;
+    work += (m.load.array() * vel.array()).sum();
+    st.u += vel;
+    st.time += 1;
+    ++st.step;
+    StepInfo info;
+    info.step = st.step;
+    info.time = st.time;
+    info.load_scale = 1;
+    info.elastic = ss.elastic_energy;
+    info.external_work = work;
+    info.residual = load_norm > 0 ? fn / load_norm : 0.0;
+    // a fictitious kinetic ratio: the step against the displacement
+    info.kinetic_ratio = st.u.norm() > 0 ? vel.norm() / st.u.norm() : 1;
+    info.min_det = ss.min_det;
+    res.last = info;
+    if (!ss.finite || !std::isfinite(fn) || ss.min_det <= 0) {
+      res.stop = Stop::diverged;
+      res.message =
+          "diverged (ADR) at step " + std::to_string(st.step) +
+          (ss.min_det <= 0 ? ": a particle inverted (det F <= 0)" : ": non-finite values");
+      if (observer) observer(info, st);
+      return res;
+    }
+    if (observer && !observer(info, st)) {
+      res.stop = Stop::step_limit;
+      res.message = "aborted by observer at step " + std::to_string(st.step);
+      return res;
+    }
+    if (st.step % o.check_interval == 0 && info.residual < o.tolerance &&
+        info.kinetic_ratio < o.tolerance) {
+      res.stop = Stop::converged;
+      std::ostringstream os;
+      os << "converged (ADR): residual " << info.residual << " and step ratio "
+         << info.kinetic_ratio << " below " << o.tolerance << " at step " << st.step;
+      res.message = os.str();
+      return res;
+    }
+  }
+  res.stop = Stop::step_limit;
+  std::ostringstream os;
+  os << "step limit " << o.max_steps << " reached without convergence (ADR, residual "
+     << res.last.residual << ", tolerance " << o.tolerance << ")";
+  res.message = os.str();
+  return res;
+}
+
 }  // namespace
 
 StaticResult solve_static(const Model& m, State& st, const StaticOptions& o,
                           const StepObserver& observer) {
   if (o.strategy == Strategy::fire) return solve_fire(m, st, o, observer);
+  if (o.strategy == Strategy::adr) return solve_adr(m, st, o, observer);
   StaticResult res;
   const double load_norm = m.load_norm();
   const double visc = o.nu * 6.0 / (m.lap_lambda * m.n0);

@@ -24,6 +24,8 @@ enum class Strategy {
   newton,          ///< Newton–CG on the static equations (solve_newton), no time stepping
   fire,            ///< FIRE relaxation (Bitzek et al. 2006): velocity mixing toward the force,
                    ///< reset on uphill motion, adaptive time step up to StaticOptions::dt
+  adr,             ///< adaptive dynamic relaxation (after Kilic and Madenci 2010): fictitious
+                   ///< diagonal masses from a spectral bound, damping from a Rayleigh quotient
 };
 
 /// Settings of a static solve. Defaults are what `hmps analyze` uses.

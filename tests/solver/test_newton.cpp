@@ -145,11 +145,13 @@ TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", 
   REQUIRE(-nw.probes[0] < 3.3e-10);
 }
 
-TEST_CASE("FIRE reaches the Newton equilibrium in a fraction of the relaxation steps", "[newton]") {
+TEST_CASE("FIRE and ADR reach the Newton equilibrium in a fraction of the relaxation steps",
+          "[newton]") {
   using namespace hmps::solver;
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
   spec.stabilisation = kDefaultStabilisation;
-  spec.solver.strategy = Strategy::fire;
+  spec.solver.strategy = GENERATE(Strategy::fire, Strategy::adr);
+  CAPTURE(strategy_name(spec.solver.strategy));
   const AnalysisResult fire = run_analysis(prepare_case(spec), RunOptions{});
   spec.solver.strategy = Strategy::newton;
   spec.solver.tolerance = 1e-10;
@@ -159,6 +161,7 @@ TEST_CASE("FIRE reaches the Newton equilibrium in a fraction of the relaxation s
   INFO("FIRE " << fire.probes[0] << " in " << fire.solve.last.step << " steps, Newton "
                << nw.probes[0]);
   REQUIRE(fire.probes[0] == Approx(nw.probes[0]).epsilon(1e-5));
-  // MPS-viscosity relaxation needs 16,930 steps on this case (README); FIRE measured 1,102
+  // MPS-viscosity relaxation needs 16,930 steps on this case (README); FIRE measured 1,102,
+  // ADR 1,794
   REQUIRE(fire.solve.last.step < 4000);
 }
