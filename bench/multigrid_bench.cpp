@@ -40,9 +40,10 @@ Row run(const PreparedCase& pc, Preconditioner p, int repeats) {
     NewtonOptions no;
     no.tolerance = 1e-6;
     no.preconditioner = p;
+    no.multigrid.min_particles = 0;  // measure the hierarchy even where the default skips it
     NewtonStats ns;
     auto t0 = Clock::now();
-    { TangentCG probe(m, p); }
+    { TangentCG probe(m, p, no.multigrid); }
     setups.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
     t0 = Clock::now();
     row.converged = solve_newton(m, st, no, &ns).stop == Stop::converged;

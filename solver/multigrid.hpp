@@ -16,6 +16,10 @@ struct MultigridOptions {
   /// The smoother damps eigenvalues of D⁻¹K in [λmax / smoothing_range, λmax] [-].
   double smoothing_range = 8;
   int coarsest_particles = 250;  ///< a level this small (or smaller) is factorised densely
+  /// TangentCG uses block Jacobi instead below this many particles, where the hierarchy's set-up
+  /// costs more than it saves (`hmps bench static`: block Jacobi 3.8× faster at 1,100 particles,
+  /// a tie at 4,400, multigrid 1.7× faster at 8,400)
+  int min_particles = 4000;
   int max_levels = 10;           ///< levels including the fine one
   int power_iterations = 6;      ///< iterations of the λmax(D⁻¹K) estimate per level
 };

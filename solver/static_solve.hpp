@@ -13,7 +13,7 @@ namespace hmps::solver {
 enum class Preconditioner {
   none,          ///< plain CG
   block_jacobi,  ///< inverse 3×3 diagonal blocks of the reference stiffness
-  multigrid,     ///< geometric multigrid V-cycle (multigrid.hpp); block Jacobi below 1,000
+  multigrid,     ///< geometric multigrid V-cycle (multigrid.hpp); block Jacobi below 4,000
                  ///< particles, where it does not pay
 };
 

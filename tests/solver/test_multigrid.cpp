@@ -71,6 +71,7 @@ TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the C
     const Model& m = pc.cm.model;
     NewtonOptions mg, bj;
     mg.preconditioner = Preconditioner::multigrid;
+    mg.multigrid.min_particles = 0;  // the 1,100-particle case too
     bj.preconditioner = Preconditioner::block_jacobi;
     mg.tolerance = bj.tolerance = 1e-8;
     State a = make_state(m), b = make_state(m);
@@ -97,6 +98,7 @@ TEST_CASE("a plate too thin to coarsen in thickness is semi-coarsened in its pla
   REQUIRE(info.particles.size() >= 2);
   REQUIRE(info.particles[1] == 18 * 10 * 2);
   NewtonOptions mg, bj;
+  mg.multigrid.min_particles = 0;
   bj.preconditioner = Preconditioner::block_jacobi;
   State a = make_state(m), b = make_state(m);
   NewtonStats sa, sb;
@@ -111,6 +113,7 @@ TEST_CASE("without a coarse level the cycle falls back to a Chebyshev smoother",
   const Model m = clamped_box(30, 8, 8);
   MultigridOptions one;
   one.max_levels = 1;
+  one.min_particles = 0;
   Multigrid probe(m, block_jacobi_inverse(m), one);
   REQUIRE(probe.info().particles.size() == 1);
   REQUIRE_FALSE(probe.info().dense_coarsest);
@@ -137,6 +140,7 @@ TEST_CASE("multigrid follows a large-deformation load path", "[multigrid]") {
   for (int i = 0; i < m.n; ++i)
     if (m.load(2, i) != 0) m.load(2, i) = -P / tip;
   PathOptions mg, bj;
+  mg.newton.multigrid.min_particles = 0;
   bj.newton.preconditioner = Preconditioner::block_jacobi;
   State a = make_state(m), b = make_state(m);
   NewtonStats sa, sb;
