@@ -17,6 +17,29 @@ double load_scale_at(const StaticOptions& o, double t) {
 
 namespace {
 
+// the end of a step of every explicit strategy: the observer may abort the run, or it converges
+// (residual and ratio below the tolerance at full load); true when the solve stops here. `tag`
+// names the strategy in the message ("" or " (FIRE)"), `ratio` the second measure.
+bool end_of_step(const char* tag, const char* ratio, bool full_load, const StepInfo& info,
+                 const StaticOptions& o, const StepObserver& observer, const State& st,
+                 StaticResult& res) {
+  if (observer && !observer(info, st)) {
+    res.stop = Stop::step_limit;
+    res.message = "aborted by observer at step " + std::to_string(st.step);
+    return true;
+  }
+  if (full_load && st.step % o.check_interval == 0 && info.residual < o.tolerance &&
+      info.kinetic_ratio < o.tolerance) {
+    res.stop = Stop::converged;
+    std::ostringstream os;
+    os << "converged" << tag << ": residual " << info.residual << " and " << ratio << " "
+       << info.kinetic_ratio << " below " << o.tolerance << " at step " << st.step;
+    res.message = os.str();
+    return true;
+  }
+  return false;
+}
+
 // FIRE: symplectic Euler on the undamped forces; after each step the velocity is mixed toward
 // the force direction, v ← (1 − a) v + a |v| F/|F|; after 5 downhill steps (P = F·v > 0) dt grows
 // by 1.1 up to o.dt and a shrinks by 0.99; an uphill step zeroes v, halves dt and resets a = 0.1
@@ -75,20 +98,7 @@ StaticResult solve_fire(const Model& m, State& st, const StaticOptions& o,
       if (observer) observer(info, st);
       return res;
     }
-    if (observer && !observer(info, st)) {
-      res.stop = Stop::step_limit;
-      res.message = "aborted by observer at step " + std::to_string(st.step);
-      return res;
-    }
-    if (st.step % o.check_interval == 0 && info.residual < o.tolerance &&
-        info.kinetic_ratio < o.tolerance) {
-      res.stop = Stop::converged;
-      std::ostringstream os;
-      os << "converged (FIRE): residual " << info.residual << " and kinetic ratio "
-         << info.kinetic_ratio << " below " << o.tolerance << " at step " << st.step;
-      res.message = os.str();
-      return res;
-    }
+    if (end_of_step(" (FIRE)", "kinetic ratio", true, info, o, observer, st, res)) return res;
   }
   res.stop = Stop::step_limit;
   std::ostringstream os;
@@ -180,20 +190,7 @@ StaticResult solve_adr(const Model& m, State& st, const StaticOptions& o,
       if (observer) observer(info, st);
       return res;
     }
-    if (observer && !observer(info, st)) {
-      res.stop = Stop::step_limit;
-      res.message = "aborted by observer at step " + std::to_string(st.step);
-      return res;
-    }
-    if (st.step % o.check_interval == 0 && info.residual < o.tolerance &&
-        info.kinetic_ratio < o.tolerance) {
-      res.stop = Stop::converged;
-      std::ostringstream os;
-      os << "converged (ADR): residual " << info.residual << " and step ratio "
-         << info.kinetic_ratio << " below " << o.tolerance << " at step " << st.step;
-      res.message = os.str();
-      return res;
-    }
+    if (end_of_step(" (ADR)", "step ratio", true, info, o, observer, st, res)) return res;
   }
   res.stop = Stop::step_limit;
   std::ostringstream os;
@@ -258,21 +255,8 @@ StaticResult solve_static(const Model& m, State& st, const StaticOptions& o,
       if (observer) observer(info, st);
       return res;
     }
-    if (observer && !observer(info, st)) {
-      res.stop = Stop::step_limit;
-      res.message = "aborted by observer at step " + std::to_string(st.step);
+    if (end_of_step("", "kinetic ratio", p.load_scale >= 1.0, info, o, observer, st, res))
       return res;
-    }
-    const bool full_load = p.load_scale >= 1.0;
-    if (full_load && (st.step % o.check_interval == 0) && info.residual < o.tolerance &&
-        info.kinetic_ratio < o.tolerance) {
-      res.stop = Stop::converged;
-      std::ostringstream os;
-      os << "converged: residual " << info.residual << " and kinetic ratio " << info.kinetic_ratio
-         << " below " << o.tolerance << " at step " << st.step;
-      res.message = os.str();
-      return res;
-    }
   }
   res.stop = Stop::step_limit;
   std::ostringstream os;
