@@ -149,7 +149,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   if (const json* sj = root.get("solver")) {
     ObjectReader s(*sj, "/solver");
     const std::string st =
-        s.string("strategy", "relaxation", {"relaxation", "load_increment", "newton", "fire", "adr"});
+        s.string("strategy", "newton", {"relaxation", "load_increment", "newton", "fire", "adr"});
     c.solver.strategy = st == "relaxation"       ? Strategy::relaxation
                         : st == "load_increment" ? Strategy::load_increment
                         : st == "fire"           ? Strategy::fire

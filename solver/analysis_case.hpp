@@ -47,7 +47,8 @@ struct ProbeSpec {
 
 /// Solver settings; unset optionals are filled from the stability analysis.
 struct SolverSpec {
-  Strategy strategy = Strategy::relaxation;
+  /// load application; newton (the default) won `hmps bench static` at every size and accuracy
+  Strategy strategy = Strategy::newton;
   std::optional<double> alpha;  ///< dt = α l0 / c; default 0.9 of the computed limit
   std::optional<double> nu;     ///< MPS viscosity [m²/s]; default from β = ν dt / l0² = 0.1
   double tolerance = 1e-6;      ///< convergence tolerance [-]

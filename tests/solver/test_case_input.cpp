@@ -112,3 +112,9 @@ TEST_CASE("a time step above the stability limit is refused", "[input]") {
   d["solver"]["alpha"] = 0.5;
   REQUIRE(error_of(d) == "");
 }
+
+TEST_CASE("a static analysis without a strategy is solved by Newton", "[input]") {
+  json d = base();
+  d["solver"].erase("strategy");
+  REQUIRE(parse_case(d, "test.json").solver.strategy == Strategy::newton);
+}
