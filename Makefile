@@ -32,6 +32,7 @@ bench: build
 	$(HMPS) bench voxelize --repeats 3 --json results/bench/voxelize.json
 	$(HMPS) bench static --out results/bench --json results/bench/static.json
 	$(HMPS) bench multigrid --repeats 3 --out results/bench --json results/bench/multigrid.json
+	$(HMPS) bench formfind --out results/bench/formfind --json results/bench/formfind.json
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -1,6 +1,7 @@
 // `hmps buckle CASE --out DIR`: linearised buckling load factors and modes of an analysis case.
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,8 @@
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
 #include "solver/output.hpp"
+#include "solver/picture.hpp"
+#include "solver/theory.hpp"
 
 namespace hmps::app {
 
@@ -59,6 +62,21 @@ int run_buckle(const BuckleArgs& a) {
     if (k == 0) fields.push_back({"buckling_indicator", 1, ind.data()});
     write_file_atomic(fs::path(a.out_dir) / ("mode_" + std::to_string(k + 1) + ".vtu"),
                       vtu_points(m.X, fields));
+    if (k == 0) {
+      // picture: the particles displaced along mode 1 (largest displacement a tenth of the
+      // body's size), coloured by the buckling indicator
+      const double size = (m.X.rowwise().maxCoeff() - m.X.rowwise().minCoeff()).maxCoeff();
+      const double peak = phi.colwise().norm().maxCoeff();
+      const Eigen::Matrix3Xd x = m.X + (peak > 0 ? 0.1 * size / peak : 0.0) * phi;
+      // colour range to the 98th percentile: the loaded layer's local stresses stand out
+      std::vector<double> sorted(ind.data(), ind.data() + ind.size());
+      std::sort(sorted.begin(), sorted.end());
+      PictureOptions po;
+      po.lo = 0;
+      po.hi = sorted.empty() ? NAN : sorted[sorted.size() * 98 / 100];
+      write_file_atomic(fs::path(a.out_dir) / "mode_1_buckling_indicator.png",
+                        encode_png(particle_picture(x, ind, m.l0, po)));
+    }
   }
   // nonlinear check: the structure with an imperfection load along mode 1, followed in load
   if (br.ok && a.path > 0) {
@@ -76,7 +94,14 @@ int run_buckle(const BuckleArgs& a) {
       for (int i : peak) s += st.u.col(i).dot(phi.col(i)) / phi.col(i).squaredNorm();
       return s / static_cast<double>(peak.size());
     };
-    std::vector<double> lam{0}, amp{0};
+    // lateral deflection of the same particles: the part of u normal to the load direction [m]
+    const Eigen::Vector3d dir = m.load.rowwise().sum().normalized();
+    auto lateral = [&](const State& st) {
+      double s = 0;
+      for (int i : peak) s += (st.u.col(i) - st.u.col(i).dot(dir) * dir).norm();
+      return s / static_cast<double>(peak.size());
+    };
+    std::vector<double> lam{0}, amp{0}, lat{0};
     State st = make_state(mi);
     PathOptions po;
     po.initial_step = 0.05;
@@ -88,6 +113,7 @@ int run_buckle(const BuckleArgs& a) {
         solve_newton_path(mi, st, 0, a.path * l1, po, nullptr, [&](double lf, const State& x) {
           lam.push_back(lf);
           amp.push_back(amplitude(x));
+          lat.push_back(lateral(x));
           std::fprintf(stderr,
                        "hmps buckle: path at %.4f x lambda1, "
                        "mode-1 amplitude %.4g m\n",
@@ -95,14 +121,30 @@ int run_buckle(const BuckleArgs& a) {
         });
     const double path_wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    // the last equilibrium of the path, deformed, with its von Mises stress (VTU and PNG)
+    compute_stress(mi, st);
+    const Eigen::VectorXd vm = von_mises(mi, st);
+    const Eigen::Matrix3Xd xf = mi.X + st.u;
+    write_file_atomic(fs::path(a.out_dir) / "path_final.vtu",
+                      vtu_points(xf, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+    write_file_atomic(fs::path(a.out_dir) / "path_final_von_mises.png",
+                      encode_png(particle_picture(xf, vm, mi.l0)));
     // Southwell: δ / λ against δ is a line of slope 1 / λ_cr for the points below 0.95 λ1 and
     // above 0.3 λ1 (least squares)
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int cnt = 0;
     std::ostringstream csv;
-    csv << "load_factor,load_over_lambda1,mode1_amplitude_m\n";
+    csv << "load_factor,load_over_lambda1,mode1_amplitude_m,lateral_m";
+    if (a.elastica_length > 0) csv << ",elastica_lateral_m";
+    csv << "\n";
+    std::vector<double> el;  // the elastica's lateral tip deflection at the same P / λ1 [m]
     for (size_t k = 0; k < lam.size(); ++k) {
-      csv << lam[k] << "," << lam[k] / l1 << "," << amp[k] << "\n";
+      csv << lam[k] << "," << lam[k] / l1 << "," << amp[k] << "," << lat[k];
+      if (a.elastica_length > 0) {
+        el.push_back(a.elastica_length * theory::column_elastica(lam[k] / l1).first);
+        csv << "," << el.back();
+      }
+      csv << "\n";
       if (lam[k] > 0.3 * l1 && lam[k] < 0.95 * l1) {
         const double x = amp[k], y = amp[k] / lam[k];
         sx += x, sy += y, sxx += x * x, sxy += x * y, ++cnt;
@@ -120,10 +162,11 @@ int run_buckle(const BuckleArgs& a) {
     for (double l : lam) ratio.push_back(l / l1);
     PlotOptions plot;
     plot.title = pc.spec.name + ": imperfect structure, load against mode-1 amplitude";
-    plot.xlabel = "displacement along mode 1 at its peak [m]";
+    plot.xlabel = "lateral deflection where mode 1 peaks [m]";
     plot.ylabel = "load / linearised critical load";
-    write_file_atomic(fs::path(a.out_dir) / "path.svg",
-                      svg_line_plot({{"hmps, geometrically nonlinear", amp, ratio}}, plot));
+    std::vector<PlotSeries> curves{{"hmps, geometrically nonlinear", lat, ratio}};
+    if (!el.empty()) curves.push_back({"inextensible elastica (clamped-free column)", el, ratio});
+    write_file_atomic(fs::path(a.out_dir) / "path.svg", svg_line_plot(curves, plot));
     s["path"] = {
         {"imperfection", a.imperfection},
         {"target_load_factor", a.path * l1},
@@ -134,13 +177,23 @@ int run_buckle(const BuckleArgs& a) {
          std::isfinite(slope) ? nlohmann::json(1 / slope) : nlohmann::json()},
         {"takeoff_load_factor", std::isnan(takeoff) ? nlohmann::json() : nlohmann::json(takeoff)},
         {"final_amplitude_m", amp.back()},
+        {"final_lateral_m", lat.back()},
+        {"final_elastica_lateral_m", el.empty() ? nlohmann::json() : nlohmann::json(el.back())},
         {"increments", lam.size() - 1},
         {"wall_s", path_wall}};
     std::printf(
         "%s: imperfect path to %.4g x lambda1: reached %.4g (%s); Southwell %.5g (%.4g x "
-        "lambda1); amplification 10 at %.4g x lambda1; final amplitude %.4g m\n",
+        "lambda1); amplification 10 at %.4g x lambda1; final amplitude %.4g m, lateral "
+        "deflection %.4g m\n",
         pc.spec.name.c_str(), a.path, lam.back() / l1, stop_name(r.stop), 1 / slope, 1 / slope / l1,
-        takeoff / l1, amp.back());
+        takeoff / l1, amp.back(), lat.back());
+    if (!el.empty()) {
+      std::printf("| P / lambda1 | lateral / L hmps | elastica |\n|---|---|---|\n");
+      for (size_t k = 0; k < lam.size(); ++k)
+        if (lam[k] > l1)
+          std::printf("| %.4f | %.4f | %.4f |\n", lam[k] / l1, lat[k] / a.elastica_length,
+                      el[k] / a.elastica_length);
+    }
   }
   write_file_atomic(fs::path(a.out_dir) / "summary.json", s.dump(2) + "\n");
   if (!br.ok) {

@@ -24,6 +24,7 @@ struct VerifyArgs {
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
   bool no_elastica = false;          ///< skip the elastica rows
   bool no_beams = false;             ///< skip the figure 5 beams
+  bool no_buckling = false;          ///< skip the linearised buckling rows
   bool modes = false;                ///< run the natural-frequency study instead
   std::string json_file;
   std::string out_dir = "results/verify";
@@ -35,6 +36,8 @@ int run_verify(const VerifyArgs& args);
 bool verify_elastica(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
 /// The thesis's figure 5 beams in hmps verify (CSV, SVG, VTU, PNG per beam); false on a failure.
 bool verify_beams(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
+/// The linearised buckling rows of hmps verify (columns, portal frame); false on a failure.
+bool verify_buckling(const VerifyArgs& args, std::string& markdown, nlohmann::json& rows);
 /// `hmps verify --modes`: lowest natural frequencies, seed against stabilised model.
 int run_modes_study(const VerifyArgs& args);
 /// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
@@ -48,6 +51,8 @@ struct BuckleArgs {
   int threads = 0;
   double path = 0;             ///< nonlinear check: follow the imperfect path to path × λ1 (0: no)
   double imperfection = 1e-3;  ///< imperfection load along mode 1, as a share of |f_ext| [-]
+  /// free length of a clamped–free column [m]: compare the path with its elastica (0: no)
+  double elastica_length = 0;
 };
 int run_buckle(const BuckleArgs& args);
 
@@ -94,6 +99,9 @@ int run_bench_kernel(const BenchArgs& args);
 
 /// `hmps bench static [--full] [--model seed|stabilised]`: time against error per strategy.
 int run_bench_static(const BenchArgs& args);
+
+/// `hmps bench formfind [--full]`: the bundled design domains to their forms (case table).
+int run_bench_formfind(const BenchArgs& args);
 
 /// `hmps picture FRAME.vtu --out PICTURE.png [--field NAME] [--width PX]`.
 struct PictureArgs {

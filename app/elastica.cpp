@@ -3,12 +3,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "app/commands.hpp"
 #include "solver/analysis.hpp"
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
+#include "solver/output.hpp"
+#include "solver/picture.hpp"
 #include "solver/theory.hpp"
 
 namespace hmps::app {
@@ -29,6 +32,8 @@ bool verify_elastica(const VerifyArgs& a, std::string& markdown, nlohmann::json&
         "hmps | ratio | min det F | Newton | CG | wall [s] | stop |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   bool ok = true;
+  const std::filesystem::path out = std::filesystem::path(a.out_dir) / "elastica";
+  std::filesystem::create_directories(out);
   for (double l0 : spacings) {
     char file[96];
     std::snprintf(file, sizeof file, "%s/cantilever_L0.16_l0_%g.json", a.cases_dir.c_str(), l0);
@@ -59,6 +64,17 @@ bool verify_elastica(const VerifyArgs& a, std::string& markdown, nlohmann::json&
       u = u / (double(tip.size()) * L);
       const auto [wt, ut] = theory::elastica_tip(k);
       const double min_det = compute_stress(m, st).min_det;
+      if (conv) {
+        // the deformed cantilever coloured by von Mises stress, VTU and PNG, per load level
+        const Eigen::VectorXd vm = von_mises(m, st);
+        const Eigen::Matrix3Xd x = m.X + st.u;
+        char stem[64];
+        std::snprintf(stem, sizeof stem, "elastica_l0_%g_k%g", l0, k);
+        write_file_atomic(out / (std::string(stem) + ".vtu"),
+                          vtu_points(x, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+        write_file_atomic(out / (std::string(stem) + "_von_mises.png"),
+                          encode_png(particle_picture(x, vm, m.l0)));
+      }
       char line[320];
       std::snprintf(line, sizeof line,
                     "| %g | %g | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %d | %ld | %.2f | %s |\n",

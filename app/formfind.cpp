@@ -95,7 +95,7 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s\n", rep.message.c_str());
     return 1;
   }
-  return r.status == Status::converged ? 0 : 1;
+  return r.status == Status::converged || r.status == Status::stationary ? 0 : 1;
 }
 
 }  // namespace hmps::app

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   verify->add_flag("--no-sweep", ve.no_sweep, "skip the viscosity sweep");
   verify->add_flag("--no-elastica", ve.no_elastica, "skip the elastica rows");
   verify->add_flag("--no-beams", ve.no_beams, "skip the figure 5 beams");
+  verify->add_flag("--no-buckling", ve.no_buckling, "skip the linearised buckling rows");
   verify->add_flag("--modes", ve.modes,
                    "lowest natural frequencies of a coarse cantilever, seed and stabilised");
   verify->add_option("--strategy", ve.strategy,
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
                      "multiple of the first load factor (path.csv, path.svg)");
   buckle->add_option("--imperfection", bk.imperfection,
                      "imperfection load along mode 1 as a share of the load's norm (1e-3)");
+  buckle->add_option("--elastica", bk.elastica_length,
+                     "free length L [m] of a clamped-free column: add its post-buckling elastica "
+                     "at the same P / lambda1 to path.csv, path.svg and stdout");
 
   hmps::app::VoxelizeArgs vx;
   CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");
@@ -104,6 +108,11 @@ int main(int argc, char** argv) {
   mbench->add_option("--repeats", bs.repeats, "solves per configuration (median)");
   mbench->add_flag("--full", bs.full, "add l0 = 0.0005 (525,000 particles)");
   mbench->add_option("--out", bs.out_dir, "folder of multigrid.md");
+  CLI::App* fbench =
+      bench->add_subcommand("formfind", "the bundled design domains to their forms (case table)");
+  fbench->add_option("--json", bs.json_file, "write the rows as a JSON array");
+  fbench->add_flag("--full", bs.full, "add the 64 x 32 x 32 cantilever domain (slow)");
+  fbench->add_option("--out", bs.out_dir, "folder of formfind.md, the runs and the pictures");
   bench->require_subcommand(1);
 
   try {
@@ -123,5 +132,6 @@ int main(int argc, char** argv) {
   if (*sbench) return hmps::app::run_bench_static(bs);
   if (*picture) return hmps::app::run_picture(pa);
   if (*mbench) return hmps::app::run_bench_multigrid(bs);
+  if (*fbench) return hmps::app::run_bench_formfind(bs);
   return 2;
 }

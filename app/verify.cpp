@@ -249,6 +249,16 @@ int run_verify(const VerifyArgs& a) {
     }
     std::printf("%s", md.c_str());
   }
+  if (!a.no_buckling) {
+    std::string md;
+    try {
+      all_converged = verify_buckling(a, md, arr) && all_converged;
+    } catch (const InputError& err) {
+      std::fprintf(stderr, "hmps verify: buckling: %s\n", err.what());
+      return 2;
+    }
+    std::printf("%s", md.c_str());
+  }
   if (!a.no_sweep) {
     std::vector<std::string> notes;
     viscosity_sweep(a, a.full, notes);

@@ -61,7 +61,10 @@ Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& re
         c.reach[k] = t;
         c.work = info.step;
       }
-    if (t > limit_s) c.timed_out = true;
+    if (t > limit_s) {
+      c.timed_out = true;
+      if (std::isnan(c.reach[0])) c.work = info.step;  // no level reached: the steps done
+    }
     return std::isnan(c.reach[3]) && !c.timed_out;
   };
   solve_static(m, st, so, obs);

@@ -20,6 +20,7 @@ namespace fs = std::filesystem;
 const char* status_name(Status s) {
   switch (s) {
     case Status::converged: return "converged";
+    case Status::stationary: return "stationary";
     case Status::max_iterations: return "max_iterations";
     case Status::interrupted: return "interrupted";
     case Status::failed: return "failed";
@@ -202,7 +203,16 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     const double change = objective_change(c.history, rec.objective);
     Status stop = Status::converged;
     bool stopping = false;
+    // stationary: over the last 5 updates nothing was removed and the cleanup took back exactly
+    // what was added, so the design cannot move toward the target any more
+    bool stationary = c.history.size() >= 5;
+    for (size_t h = c.history.size() - std::min<size_t>(5, c.history.size()); h < c.history.size(); ++h)
+      stationary = stationary && c.history[h].removed == 0 &&
+                   c.history[h].added == c.history[h].cleaned &&
+                   c.history[h].particles == rec.particles;
     if (volume_reached && change < ff.convergence_tolerance) stopping = true;
+    else if (stationary && change < ff.convergence_tolerance)
+      stopping = true, stop = Status::stationary;
     else if (k >= ff.max_iterations) stopping = true, stop = Status::max_iterations;
 
     if (!stopping) {
@@ -292,10 +302,16 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
                    rec.linear ? "linear" : "nonlinear", rec.newton, rec.cg, per, eta);
     }
     if (stopping) {
+      const double vf_now = double(design_now) / double(s.design_sites);
       finish(stop, stop == Status::converged
                        ? "converged: volume fraction reached and objective change " +
                              std::to_string(change) + " < " +
                              std::to_string(ff.convergence_tolerance)
+                   : stop == Status::stationary
+                       ? "stationary: the cleanup rules remove every addition (min_member_size, "
+                         "min_moment_ratio); volume fraction " + std::to_string(vf_now) +
+                             " against the target " + std::to_string(ff.target_volume_fraction) +
+                             ", objective change " + std::to_string(change)
                        : "iteration limit " + std::to_string(ff.max_iterations) + " reached");
       break;
     }

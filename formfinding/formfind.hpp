@@ -44,7 +44,14 @@ struct IterationRecord {
 };
 
 /// How a run ended.
-enum class Status { converged, max_iterations, interrupted, failed };
+enum class Status {
+  converged,       ///< volume fraction reached and the objective's change below the tolerance
+  stationary,      ///< the design no longer changes (every addition removed again by the
+                   ///< cleanup rules) and the objective is steady, short of the target volume
+  max_iterations,  ///< the iteration limit
+  interrupted,     ///< Ctrl-C or FormFindOptions::stop_after; a checkpoint is left
+  failed,          ///< see the message
+};
 
 /// The result of form_find.
 struct FormFindResult {

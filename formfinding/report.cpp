@@ -123,7 +123,8 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
     sm["nonlinearity_checks"] = nl;
     sm["volume_fraction"] = r.history.back().volume_fraction;
   }
-  const bool finished = r.status == Status::converged || r.status == Status::max_iterations;
+  const bool finished = r.status == Status::converged || r.status == Status::stationary ||
+                        r.status == Status::max_iterations;
   if (!finished) {
     rr.message = r.message;
     solver::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");

@@ -109,8 +109,6 @@ for L in [0.04, 0.08, 0.16]:
 # centre particle in y and z (a whole layer fixed in x would clamp the rotation).
 for kind in ["clamped_free", "pinned_pinned"]:
     for l0 in [0.004, 0.002, 0.001]:
-        if kind == "pinned_pinned" and l0 != 0.004:
-            continue
         name = "column_%s_l0_%s" % (kind, fmt(l0))
         L, a, c = 0.4, 0.02, 0.01
         lo = -4 * l0 if kind == "clamped_free" else 0

@@ -20,6 +20,12 @@ struct MultigridOptions {
   /// costs more than it saves (`hmps bench static`: block Jacobi 3.8× faster at 1,100 particles,
   /// a tie at 4,400, multigrid 1.7× faster at 8,400)
   int min_particles = 4000;
+  /// TangentCG uses block Jacobi instead for models whose stabilisation coefficient c is below
+  /// this: the plain model's zero-energy modes are low-energy patterns that are not smooth, so
+  /// neither the smoother nor the coarse levels reduce them (`hmps verify --stabilisation-study`,
+  /// 65,600-particle cantilever with c = 0: 19,692 CG iterations and 855 s with multigrid,
+  /// 6,103 and 38 s with block Jacobi; c = 1: 40 iterations at 8,400 particles)
+  double min_stabilisation = 0.5;
   int max_levels = 10;           ///< levels including the fine one
   int power_iterations = 6;      ///< iterations of the λmax(D⁻¹K) estimate per level
 };

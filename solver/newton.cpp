@@ -85,7 +85,8 @@ TangentCG::TangentCG(const Model& m, Preconditioner pc, const MultigridOptions& 
     : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
   if (pc == Preconditioner::none) return;
   minv_ = block_jacobi_inverse(m);
-  if (pc == Preconditioner::multigrid && m.n >= mo.min_particles)
+  if (pc == Preconditioner::multigrid && m.n >= mo.min_particles &&
+      m.stabilisation >= mo.min_stabilisation)
     mg_ = std::make_unique<Multigrid>(m, minv_, mo);
 }
 

@@ -92,4 +92,21 @@ inline double portal_sway_kh(double H, double B) {
   return 0.5 * (lo + hi);
 }
 
+/// Post-buckling of the inextensible elastica of a clamped–free column under an axial end load
+/// that keeps its direction (Timoshenko and Gere, §2.7): with k = sin(α/2), α the tip rotation,
+/// P / Pcr = (2 K(k) / π)² and the tip's lateral deflection δ / L = 2k / K(k), its axial
+/// displacement (L − y) / L = 2 − 2 E(k) / K(k) (K, E complete elliptic integrals). For a load
+/// ratio P / Pcr ≥ 1 returns (δ / L, (L − y) / L), solving for k by bisection; (0, 0) below 1.
+inline std::pair<double, double> column_elastica(double load_ratio) {
+  if (load_ratio <= 1) return {0.0, 0.0};
+  double lo = 0, hi = 1 - 1e-15;  // P / Pcr rises from 1 to ∞ with k
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double r = std::pow(2 * std::comp_ellint_1(mid) / M_PI, 2);
+    (r > load_ratio ? hi : lo) = mid;
+  }
+  const double k = 0.5 * (lo + hi), K = std::comp_ellint_1(k), E = std::comp_ellint_2(k);
+  return {2 * k / K, 2 - 2 * E / K};
+}
+
 }  // namespace hmps::solver::theory

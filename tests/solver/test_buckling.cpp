@@ -71,3 +71,15 @@ TEST_CASE("portal-frame sway theory spans the cantilever and the sway-clamped co
   REQUIRE(std::tan(x) == Approx(-x / 6).epsilon(1e-9));
   REQUIRE(x == Approx(2.7165).epsilon(1e-3));
 }
+
+TEST_CASE("the post-buckling elastica of a clamped-free column matches Timoshenko and Gere",
+          "[buckling][theory]") {
+  using namespace hmps::solver;
+  // table 2-7 (α = 20°, 40°, 60°): P / Pcr = 1.015, 1.063, 1.152; δ / L = 0.220, 0.422, 0.593
+  const double ratio[3] = {1.0154, 1.0637, 1.1517}, delta[3] = {0.220, 0.422, 0.593};
+  for (int k = 0; k < 3; ++k)
+    REQUIRE(theory::column_elastica(ratio[k]).first == Approx(delta[k]).margin(2e-3));
+  // at α = 60° (k = 1/2): (L − y) / L = 2 − 2 E(1/2) / K(1/2) = 2 − 2 · 1.46746 / 1.68575
+  REQUIRE(theory::column_elastica(1.15172).second == Approx(2 - 2 * 1.467462 / 1.685750).epsilon(1e-3));
+  REQUIRE(theory::column_elastica(0.9).first == 0.0);
+}

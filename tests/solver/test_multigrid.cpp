@@ -151,3 +151,14 @@ TEST_CASE("multigrid follows a large-deformation load path", "[multigrid]") {
   REQUIRE((a.u - b.u).norm() < 1e-4 * b.u.norm());
   REQUIRE(sa.cg_iterations < sb.cg_iterations);
 }
+
+TEST_CASE("the plain model (c = 0) gets block Jacobi: multigrid cannot see its zero-energy modes",
+          "[multigrid]") {
+  MultigridOptions mo;
+  mo.min_particles = 0;
+  const Model stabilised = clamped_box(12, 6, 6);
+  const Model plain = clamped_box(12, 6, 6, 0.0);
+  REQUIRE(TangentCG(stabilised, Preconditioner::multigrid, mo).kind() ==
+          Preconditioner::multigrid);
+  REQUIRE(TangentCG(plain, Preconditioner::multigrid, mo).kind() == Preconditioner::block_jacobi);
+}

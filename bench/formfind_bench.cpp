@@ -1,0 +1,127 @@
+// `hmps bench formfind`: the bundled design domains run to their final forms, with the case
+// table of the form-finding issue (volume, compliance against the full domain and against
+// uniform thinning, iterations, wall time and its split) and pictures of the forms.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "formfinding/formfind.hpp"
+#include "formfinding/report.hpp"
+#include "geometry/domain.hpp"
+#include "solver/output.hpp"
+#include "solver/picture.hpp"
+
+namespace hmps::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace hmps::formfinding;
+
+// the final form's particles seen along `axis`, coloured by the depth along it [m]
+void write_form_picture(const FormFindResult& r, double l0, int axis, const fs::path& file) {
+  const Eigen::Matrix3Xd& p = r.particles;
+  Eigen::VectorXd depth = p.row(axis).transpose();
+  solver::PictureOptions po;
+  po.view_axis = axis;
+  po.width = 900;
+  solver::write_file_atomic(file, solver::encode_png(solver::particle_picture(p, depth, l0, po)));
+}
+
+}  // namespace
+
+int run_bench_formfind(const BenchArgs& a) {
+  std::vector<std::string> names = {"cantilever_2x1x1_demo", "bridge", "canopy", "arch_stl"};
+  if (a.full) names.push_back("cantilever_2x1x1");
+  const fs::path out = a.out_dir.empty() ? "results/bench/formfind" : a.out_dir;
+  fs::create_directories(out);
+  const int threads = omp_get_max_threads();
+  std::ostringstream md;
+  md << "Form finding of the bundled domains (`cases/domains/`), " << threads
+     << " threads. C: the weighted end compliance; solid: the full design domain; thinning: the "
+        "design domain with E scaled by the final volume fraction (same mass); re-analysis: the "
+        "written form_<case>.json through `hmps analyze`'s solver. Wall time split into inner "
+        "solves, model builds (neighbour lists, multigrid), BESO updates and output.\n\n"
+        "| domain | particles (full) | iterations | status | volume fraction (target) | C / "
+        "C solid | C / C thinning | re-analysis \\|ΔC\\| / C | CG iterations | wall [s] | solves / builds / "
+        "updates / output [s] | STL |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  nlohmann::json rows = nlohmann::json::array();
+  int failures = 0;
+  for (const std::string& name : names) {
+    const fs::path file = fs::path(HMPS_CASES_DIR) / "domains" / (name + ".json");
+    std::fprintf(stderr, "bench formfind: %s\n", name.c_str());
+    geometry::Domain d;
+    FormFindResult r;
+    ReportResult rep;
+    FormFindOptions o;
+    o.out_dir = out / name;
+    try {
+      d = geometry::load_domain(file);
+      if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
+      r = form_find(d, o);
+      rep = write_report(d, r, o.out_dir);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench formfind: %s: %s\n", name.c_str(), e.what());
+      ++failures;
+      continue;
+    }
+    double solve = 0, build = 0, update = 0, io = 0;
+    long cg = 0;
+    for (const IterationRecord& h : r.history)
+      solve += h.solve_s, build += h.build_s, update += h.update_s, io += h.io_s, cg += h.cg;
+    const IterationRecord& last = r.history.back();
+    // the largest |re-analysed / optimiser's compliance − 1| over the load cases
+    double reanalysis = NAN;
+    if (rep.summary.contains("reanalysis"))
+      for (const auto& row : rep.summary["reanalysis"])
+        if (row.contains("relative_difference")) {
+          const double dlt = std::abs(row["relative_difference"].get<double>());
+          reanalysis = std::isnan(reanalysis) ? dlt : std::max(reanalysis, dlt);
+        }
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "| %s | %ld | %zu | %s | %.4f (%.2f) | %.4f | %.4f | %.1e | %ld | %.1f | %.1f / "
+                  "%.1f / %.1f / %.1f | %s |\n",
+                  name.c_str(), r.history.front().particles, r.history.size() - 1,
+                  status_name(r.status), last.volume_fraction,
+                  d.form_finding.target_volume_fraction, r.final_objective / r.solid_objective,
+                  r.final_objective / r.baseline_objective, reanalysis, cg, r.wall_s, solve,
+                  build, update, io, rep.ok ? "closed, checked" : rep.message.c_str());
+    md << line;
+    rows.push_back({{"domain", name},
+                    {"particles_full", r.history.front().particles},
+                    {"iterations", r.history.size() - 1},
+                    {"status", status_name(r.status)},
+                    {"volume_fraction", last.volume_fraction},
+                    {"target_volume_fraction", d.form_finding.target_volume_fraction},
+                    {"compliance_over_solid", r.final_objective / r.solid_objective},
+                    {"compliance_over_thinning", r.final_objective / r.baseline_objective},
+                    {"reanalysis_relative_difference", reanalysis},
+                    {"cg_iterations", cg},
+                    {"wall_s", r.wall_s},
+                    {"solve_s", solve},
+                    {"build_s", build},
+                    {"update_s", update},
+                    {"io_s", io},
+                    {"stl_ok", rep.ok}});
+    if (!rep.ok || r.status == Status::failed) ++failures;
+    // pictures: side (along y) and plan (along z) views of the final form
+    for (int axis : {1, 2})
+      write_form_picture(r, d.l0, axis,
+                         out / (name + (axis == 1 ? "_side.png" : "_plan.png")));
+  }
+  std::printf("%s", md.str().c_str());
+  solver::write_file_atomic(out / "formfind.md", md.str());
+  if (!a.json_file.empty()) solver::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace hmps::app
