@@ -39,6 +39,13 @@ int run_buckle(const BuckleArgs& a) {
   BucklingOptions bo;
   bo.modes = a.modes;
   const auto t0 = std::chrono::steady_clock::now();
+  // a progress line per Lanczos step (each one multigrid-preconditioned CG solve)
+  bo.progress = [&](int done, int total, long cg) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr,
+                 "hmps buckle: Lanczos step %d/%d, %ld CG iterations, %.1f s/step, ETA %.0f s\n",
+                 done, total, cg, el / done, el / done * (total - done));
+  };
   const BucklingResult br = linear_buckling(m, bo);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json s;
@@ -125,8 +132,9 @@ int run_buckle(const BuckleArgs& a) {
     compute_stress(mi, st);
     const Eigen::VectorXd vm = von_mises(mi, st);
     const Eigen::Matrix3Xd xf = mi.X + st.u;
-    write_file_atomic(fs::path(a.out_dir) / "path_final.vtu",
-                      vtu_points(xf, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+    write_file_atomic(
+        fs::path(a.out_dir) / "path_final.vtu",
+        vtu_points(xf, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
     write_file_atomic(fs::path(a.out_dir) / "path_final_von_mises.png",
                       encode_png(particle_picture(xf, vm, mi.l0)));
     // Southwell: δ / λ against δ is a line of slope 1 / λ_cr for the points below 0.95 λ1 and

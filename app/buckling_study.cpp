@@ -80,17 +80,18 @@ bool verify_buckling(const VerifyArgs& a, std::string& markdown, nlohmann::json&
                     kind.c_str(), l0, m.n, pcr / 1e3, ref.euler / 1e3, pcr / ref.euler,
                     ref.corrected / 1e3, pcr / ref.corrected, br.cg_iterations, wall);
       md << line;
-      rows.push_back({{"case", kind},
-                      {"model", "stabilised"},
-                      {"quantity", "Pcr"},
-                      {"l0", l0},
-                      {"theory", ref.euler},
-                      {"theory_shear_corrected",
-                       std::isnan(ref.corrected) ? nlohmann::json() : nlohmann::json(ref.corrected)},
-                      {"hmps", br.ok ? nlohmann::json(pcr) : nlohmann::json()},
-                      {"steps", br.cg_iterations},
-                      {"wall_s", wall},
-                      {"stop", br.ok ? "converged" : br.message}});
+      rows.push_back(
+          {{"case", kind},
+           {"model", "stabilised"},
+           {"quantity", "Pcr"},
+           {"l0", l0},
+           {"theory", ref.euler},
+           {"theory_shear_corrected",
+            std::isnan(ref.corrected) ? nlohmann::json() : nlohmann::json(ref.corrected)},
+           {"hmps", br.ok ? nlohmann::json(pcr) : nlohmann::json()},
+           {"steps", br.cg_iterations},
+           {"wall_s", wall},
+           {"stop", br.ok ? "converged" : br.message}});
     }
   markdown = md.str();
   return ok;

@@ -55,7 +55,8 @@ bool verify_elastica(const VerifyArgs& a, std::string& markdown, nlohmann::json&
       NewtonStats ns;
       const auto t0 = std::chrono::steady_clock::now();
       const StaticResult r = solve_newton_path(m, st, lambda, k, po, &ns);
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool conv = r.stop == Stop::converged;
       ok = ok && conv;
       double w = 0, u = 0;
@@ -70,17 +71,18 @@ bool verify_elastica(const VerifyArgs& a, std::string& markdown, nlohmann::json&
         const Eigen::Matrix3Xd x = m.X + st.u;
         char stem[64];
         std::snprintf(stem, sizeof stem, "elastica_l0_%g_k%g", l0, k);
-        write_file_atomic(out / (std::string(stem) + ".vtu"),
-                          vtu_points(x, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+        write_file_atomic(
+            out / (std::string(stem) + ".vtu"),
+            vtu_points(x, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
         write_file_atomic(out / (std::string(stem) + "_von_mises.png"),
                           encode_png(particle_picture(x, vm, m.l0)));
       }
       char line[320];
-      std::snprintf(line, sizeof line,
-                    "| %g | %g | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %d | %ld | %.2f | %s |\n",
-                    l0, k, wt, conv ? w : NAN, conv ? w / wt : NAN, ut, conv ? u : NAN,
-                    conv ? u / ut : NAN, min_det, ns.newton_iterations, ns.cg_iterations, wall,
-                    stop_name(r.stop));
+      std::snprintf(
+          line, sizeof line,
+          "| %g | %g | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %d | %ld | %.2f | %s |\n",
+          l0, k, wt, conv ? w : NAN, conv ? w / wt : NAN, ut, conv ? u : NAN, conv ? u / ut : NAN,
+          min_det, ns.newton_iterations, ns.cg_iterations, wall, stop_name(r.stop));
       md << line;
       for (int q = 0; q < 2; ++q)
         rows.push_back({{"case", "elastica"},

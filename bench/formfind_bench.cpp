@@ -39,8 +39,15 @@ void write_form_picture(const FormFindResult& r, double l0, int axis, const fs::
 }  // namespace
 
 int run_bench_formfind(const BenchArgs& a) {
-  std::vector<std::string> names = {"cantilever_2x1x1_demo", "bridge", "canopy", "arch_stl"};
-  if (a.full) names.push_back("cantilever_2x1x1");
+  // (domain file, spacing override [m]; 0: the file's): the demo domain again at half the
+  // spacing (64 particles along x; the same filter radius, support slab and load strip in
+  // metres, which hold whole layers at both spacings), for mesh independence
+  std::vector<std::pair<std::string, double>> runs = {{"cantilever_2x1x1_demo", 0},
+                                                      {"cantilever_2x1x1_demo", 2.0 / 64},
+                                                      {"bridge", 0},
+                                                      {"canopy", 0},
+                                                      {"arch_stl", 0}};
+  if (a.full) runs.push_back({"cantilever_2x1x1", 0});
   const fs::path out = a.out_dir.empty() ? "results/bench/formfind" : a.out_dir;
   fs::create_directories(out);
   const int threads = omp_get_max_threads();
@@ -51,12 +58,16 @@ int run_bench_formfind(const BenchArgs& a) {
         "written form_<case>.json through `hmps analyze`'s solver. Wall time split into inner "
         "solves, model builds (neighbour lists, multigrid), BESO updates and output.\n\n"
         "| domain | particles (full) | iterations | status | volume fraction (target) | C / "
-        "C solid | C / C thinning | re-analysis \\|ΔC\\| / C | CG iterations | wall [s] | solves / builds / "
+        "C solid | C / C thinning | re-analysis \\|ΔC\\| / C | CG iterations | wall [s] | solves / "
+        "builds / "
         "updates / output [s] | STL |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
   int failures = 0;
-  for (const std::string& name : names) {
-    const fs::path file = fs::path(HMPS_CASES_DIR) / "domains" / (name + ".json");
+  for (const auto& [stem, spacing] : runs) {
+    const fs::path file = fs::path(HMPS_CASES_DIR) / "domains" / (stem + ".json");
+    char tag[64] = "";
+    if (spacing > 0) std::snprintf(tag, sizeof tag, "_l0_%.4g", spacing);
+    const std::string name = stem + tag;
     std::fprintf(stderr, "bench formfind: %s\n", name.c_str());
     geometry::Domain d;
     FormFindResult r;
@@ -65,6 +76,10 @@ int run_bench_formfind(const BenchArgs& a) {
     o.out_dir = out / name;
     try {
       d = geometry::load_domain(file);
+      if (spacing > 0) {
+        d.l0 = spacing;
+        d.name = name;
+      }
       if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
       r = form_find(d, o);
       rep = write_report(d, r, o.out_dir);
@@ -93,8 +108,8 @@ int run_bench_formfind(const BenchArgs& a) {
                   name.c_str(), r.history.front().particles, r.history.size() - 1,
                   status_name(r.status), last.volume_fraction,
                   d.form_finding.target_volume_fraction, r.final_objective / r.solid_objective,
-                  r.final_objective / r.baseline_objective, reanalysis, cg, r.wall_s, solve,
-                  build, update, io, rep.ok ? "closed, checked" : rep.message.c_str());
+                  r.final_objective / r.baseline_objective, reanalysis, cg, r.wall_s, solve, build,
+                  update, io, rep.ok ? "closed, checked" : rep.message.c_str());
     md << line;
     rows.push_back({{"domain", name},
                     {"particles_full", r.history.front().particles},
@@ -115,8 +130,7 @@ int run_bench_formfind(const BenchArgs& a) {
     if (!rep.ok || r.status == Status::failed) ++failures;
     // pictures: side (along y) and plan (along z) views of the final form
     for (int axis : {1, 2})
-      write_form_picture(r, d.l0, axis,
-                         out / (name + (axis == 1 ? "_side.png" : "_plan.png")));
+      write_form_picture(r, d.l0, axis, out / (name + (axis == 1 ? "_side.png" : "_plan.png")));
   }
   std::printf("%s", md.str().c_str());
   solver::write_file_atomic(out / "formfind.md", md.str());

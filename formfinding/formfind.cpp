@@ -19,11 +19,16 @@ namespace fs = std::filesystem;
 
 const char* status_name(Status s) {
   switch (s) {
-    case Status::converged: return "converged";
-    case Status::stationary: return "stationary";
-    case Status::max_iterations: return "max_iterations";
-    case Status::interrupted: return "interrupted";
-    case Status::failed: return "failed";
+    case Status::converged:
+      return "converged";
+    case Status::stationary:
+      return "stationary";
+    case Status::max_iterations:
+      return "max_iterations";
+    case Status::interrupted:
+      return "interrupted";
+    case Status::failed:
+      return "failed";
   }
   return "?";
 }
@@ -31,7 +36,9 @@ const char* status_name(Status s) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // relative change of the objective's sum over the last 5 iterations (the earlier ones in h, then
 // `current`) against the 5 before
@@ -81,7 +88,8 @@ std::string history_svg(const std::vector<IterationRecord>& h) {
 FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
   const auto t_start = Clock::now();
   const geometry::FormFindingSettings& ff = d.form_finding;
-  if (d.load_cases.empty()) throw solver::InputError("/load_cases", "form finding needs a load case");
+  if (d.load_cases.empty())
+    throw solver::InputError("/load_cases", "form finding needs a load case");
   if (d.supports.empty()) throw solver::InputError("/supports", "form finding needs a support");
   const geometry::ParticleSet ps = geometry::voxelize(d);
   FormFindResult res;
@@ -153,7 +161,8 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
       nl.linear = false;
       InnerResult irn = analyse(s, c.solid, d.material, nl, wn, nullptr);
       if (!irn.ok) {
-        finish(Status::failed, "iteration " + std::to_string(k) + " (nonlinear check): " + irn.message);
+        finish(Status::failed,
+               "iteration " + std::to_string(k) + " (nonlinear check): " + irn.message);
         break;
       }
       rec.nonlinearity = std::abs(irn.objective - ir.objective) / std::abs(irn.objective);
@@ -206,14 +215,17 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     // stationary: over the last 5 updates nothing was removed and the cleanup took back exactly
     // what was added, so the design cannot move toward the target any more
     bool stationary = c.history.size() >= 5;
-    for (size_t h = c.history.size() - std::min<size_t>(5, c.history.size()); h < c.history.size(); ++h)
+    for (size_t h = c.history.size() - std::min<size_t>(5, c.history.size()); h < c.history.size();
+         ++h)
       stationary = stationary && c.history[h].removed == 0 &&
                    c.history[h].added == c.history[h].cleaned &&
                    c.history[h].particles == rec.particles;
-    if (volume_reached && change < ff.convergence_tolerance) stopping = true;
+    if (volume_reached && change < ff.convergence_tolerance)
+      stopping = true;
     else if (stationary && change < ff.convergence_tolerance)
       stopping = true, stop = Status::stationary;
-    else if (k >= ff.max_iterations) stopping = true, stop = Status::max_iterations;
+    else if (k >= ff.max_iterations)
+      stopping = true, stop = Status::max_iterations;
 
     if (!stopping) {
       // next volume: V_{k+1} = max(V*, V_k (1 − ER)) (or up to V* when below it)
@@ -264,10 +276,12 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
         role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
         buck[p] = c.buckling_indicator.size() == s.n ? c.buckling_indicator[i] : 0.0;
       }
-      const std::string vtu = solver::vtu_points(
-          x, {{"displacement", 3, u.data()}, {"sensitivity", 1, sens.data()},
-              {"energy_density", 1, psi.data()}, {"von_mises", 1, vm.data()},
-              {"frozen", 1, role.data()}, {"buckling_indicator", 1, buck.data()}});
+      const std::string vtu = solver::vtu_points(x, {{"displacement", 3, u.data()},
+                                                     {"sensitivity", 1, sens.data()},
+                                                     {"energy_density", 1, psi.data()},
+                                                     {"von_mises", 1, vm.data()},
+                                                     {"frozen", 1, role.data()},
+                                                     {"buckling_indicator", 1, buck.data()}});
       char name[32];
       std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
       solver::write_file_atomic(o.out_dir / name, vtu);
@@ -294,7 +308,8 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
           vf > ff.target_volume_fraction + 1e-12
               ? std::log(ff.target_volume_fraction / vf) / std::log(1 - ff.evolution_rate)
               : 0;
-      const double eta = per * (std::ceil(left_vol) + std::max(0.0, 10.0 - double(c.history.size())));
+      const double eta =
+          per * (std::ceil(left_vol) + std::max(0.0, 10.0 - double(c.history.size())));
       std::fprintf(stderr,
                    "formfind: it %3d  C/C0 %.4f  vf %.4f  -%ld +%ld (cleanup %ld)  %s %ld Newton"
                    " %ld CG  %.2f s/it  ETA >= %.0f s\n",
@@ -309,9 +324,10 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
                              std::to_string(ff.convergence_tolerance)
                    : stop == Status::stationary
                        ? "stationary: the cleanup rules remove every addition (min_member_size, "
-                         "min_moment_ratio); volume fraction " + std::to_string(vf_now) +
-                             " against the target " + std::to_string(ff.target_volume_fraction) +
-                             ", objective change " + std::to_string(change)
+                         "min_moment_ratio); volume fraction " +
+                             std::to_string(vf_now) + " against the target " +
+                             std::to_string(ff.target_volume_fraction) + ", objective change " +
+                             std::to_string(change)
                        : "iteration limit " + std::to_string(ff.max_iterations) + " reached");
       break;
     }

@@ -3,6 +3,7 @@
 
 The JSON files are committed; this script documents how they were made and regenerates them."""
 import json
+import math
 import os
 
 STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
@@ -104,17 +105,22 @@ for L in [0.04, 0.08, 0.16]:
         })
 
 # issue 6: Euler columns 0.02 x 0.02 x 0.4 m along x, 1 kN compression over the top layer
-# (default stabilised model). Clamped-free: 4 clamped layers behind x = 0. Pinned-pinned: the
-# bottom layer's centre particle fixed, a neighbour of it in z (no torsion), and the top layer's
-# centre particle in y and z (a whole layer fixed in x would clamp the rotation).
+# (default stabilised model). Clamped-free: 4 clamped layers behind x = 0. Pinned-pinned: one
+# particle of the bottom layer fixed, its neighbour in y fixed in z (no torsion), and the same
+# particle of the top layer in y and z (a whole layer fixed in x would clamp the rotation). The
+# particle is the centre one for an odd count across (l0 = 0.004) and l0/2 off the axis for an
+# even count; each region holds exactly one particle (a 2 x 2 patch would restrain rotation:
+# +17 % at l0 = 0.002 before this was fixed).
 for kind in ["clamped_free", "pinned_pinned"]:
     for l0 in [0.004, 0.002, 0.001]:
         name = "column_%s_l0_%s" % (kind, fmt(l0))
         L, a, c = 0.4, 0.02, 0.01
         lo = -4 * l0 if kind == "clamped_free" else 0
 
+        cc = (math.floor(round(a / l0) / 2) + 0.5) * l0  # a particle centre at or next to c
+
         def centre(x0, x1, dy=0.0):
-            return box([x0, c + dy - l0 / 2, c - l0 / 2], [x1, c + dy + l0 / 2, c + l0 / 2])
+            return box([x0, cc + dy - l0 / 4, cc - l0 / 4], [x1, cc + dy + l0 / 4, cc + l0 / 4])
 
         if kind == "clamped_free":
             cons = [{"region": box([lo, 0, 0], [0, a, a]), "fix": ["x", "y", "z"]}]

@@ -57,7 +57,9 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
   std::vector<Eigen::Matrix3Xd> Q, KQ;  // basis and K0 times basis
   Eigen::Matrix3Xd q = Eigen::Matrix3Xd::Zero(3, m.n), w(3, m.n), kq(3, m.n), g(3, m.n);
   // start: a smooth vector (the pre-buckling shape plus a lateral perturbation)
-  for (int i = 0; i < m.n; ++i) q.col(i) = pre.u.col(i) + Eigen::Vector3d(0.3, 0.7, 0.5) * pre.u.norm() / std::sqrt(double(m.n)) * std::sin(7.1 * i);
+  for (int i = 0; i < m.n; ++i)
+    q.col(i) = pre.u.col(i) + Eigen::Vector3d(0.3, 0.7, 0.5) * pre.u.norm() /
+                                  std::sqrt(double(m.n)) * std::sin(7.1 * i);
   zero_fixed(m, q);
   cg.apply(ref, q, kq);
   double nq = std::sqrt(dot(q, kq));
@@ -74,6 +76,7 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
       return res;
     }
     res.cg_iterations += it;
+    if (o.progress) o.progress(j + 1, steps, res.cg_iterations);
     // full re-orthogonalisation in the K0 inner product: w -= Σ q_i (q_iᵀ K0 w)
     for (int pass = 0; pass < 2; ++pass)
       for (size_t i = 0; i < Q.size(); ++i) w -= dot(KQ[i], w) * Q[i];

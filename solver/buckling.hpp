@@ -2,6 +2,7 @@
 /// \file Linearised buckling: load factors and modes of (K0 + λ K_G) φ = 0, matrix-free.
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,26 +12,29 @@ namespace hmps::solver {
 
 /// Settings of linear_buckling.
 struct BucklingOptions {
-  int modes = 3;             ///< load factors and modes returned (lowest positive first)
-  int lanczos_steps = 40;    ///< Lanczos steps (each one preconditioned CG solve with K0)
-  double cg_tolerance = 1e-9;  ///< relative residual of the inner K0 solves [-]
+  int modes = 3;                   ///< load factors and modes returned (lowest positive first)
+  int lanczos_steps = 40;          ///< Lanczos steps (each one preconditioned CG solve with K0)
+  double cg_tolerance = 1e-9;      ///< relative residual of the inner K0 solves [-]
   double static_tolerance = 1e-9;  ///< relative residual of the pre-buckling solve [-]
+  /// Called after each Lanczos step with (steps done, steps planned, CG iterations so far);
+  /// for progress lines. Empty: nothing is called.
+  std::function<void(int, int, long)> progress;
 };
 
 /// Result of linear_buckling.
 struct BucklingResult {
   bool ok = false;
   std::string message;
-  bool compressed = false;               ///< some particle's small-strain stress has a negative
-                                         ///< principal strain (else no eigen solve is done)
-  std::vector<double> load_factors;      ///< λ_k > 0 (critical load = λ_k × model.load), ascending
-  std::vector<Eigen::Matrix3Xd> modes;   ///< φ_k (3×n), max |φ| = 1
-  Eigen::Matrix3Xd prebuckling;          ///< linear solution u0 under model.load [m], 3×n
+  bool compressed = false;           ///< some particle's small-strain stress has a negative
+                                     ///< principal strain (else no eigen solve is done)
+  std::vector<double> load_factors;  ///< λ_k > 0 (critical load = λ_k × model.load), ascending
+  std::vector<Eigen::Matrix3Xd> modes;  ///< φ_k (3×n), max |φ| = 1
+  Eigen::Matrix3Xd prebuckling;         ///< linear solution u0 under model.load [m], 3×n
   /// Per particle, the share of the first mode's geometric (initial-stress) energy that is
   /// released, −½ φᵀ K_G,i φ normalised to sum 1 over the particles that release it (0 where
   /// the stress stiffens): where the structure buckles (the form finder's indicator).
   Eigen::VectorXd indicator;
-  long cg_iterations = 0;                ///< inner CG iterations in all
+  long cg_iterations = 0;  ///< inner CG iterations in all
 };
 
 /// Linearised buckling about the reference configuration: u0 = K0⁻¹ f_ext (small strain),

@@ -26,8 +26,8 @@ struct MultigridOptions {
   /// 65,600-particle cantilever with c = 0: 19,692 CG iterations and 855 s with multigrid,
   /// 6,103 and 38 s with block Jacobi; c = 1: 40 iterations at 8,400 particles)
   double min_stabilisation = 0.5;
-  int max_levels = 10;           ///< levels including the fine one
-  int power_iterations = 6;      ///< iterations of the λmax(D⁻¹K) estimate per level
+  int max_levels = 10;       ///< levels including the fine one
+  int power_iterations = 6;  ///< iterations of the λmax(D⁻¹K) estimate per level
 };
 
 /// What the hierarchy looks like (for reports and tests).

@@ -28,13 +28,15 @@ double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums
 }  // namespace
 
 Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& m) {
-  Eigen::Matrix<double, 9, Eigen::Dynamic> D = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, m.n);
+  Eigen::Matrix<double, 9, Eigen::Dynamic> D =
+      Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, m.n);
   auto alpha = [&](int k) { return m.scale.empty() ? 1.0 : m.scale[k]; };
   double ak = 1;
   auto add = [&](int i, const Eigen::Vector3d& c) {
     Eigen::Map<Eigen::Matrix3d> B(D.col(i).data());
-    B += ak * m.volume * (m.mu * c.squaredNorm() * Eigen::Matrix3d::Identity() +
-                          (m.lambda + m.mu) * c * c.transpose());
+    B += ak * m.volume *
+         (m.mu * c.squaredNorm() * Eigen::Matrix3d::Identity() +
+          (m.lambda + m.mu) * c * c.transpose());
   };
   for (int k = 0; k < m.n; ++k) {
     ak = alpha(k);
@@ -91,8 +93,9 @@ TangentCG::TangentCG(const Model& m, Preconditioner pc, const MultigridOptions& 
 }
 
 Preconditioner TangentCG::kind() const {
-  return mg_ ? Preconditioner::multigrid
-             : minv_.empty() ? Preconditioner::none : Preconditioner::block_jacobi;
+  return mg_             ? Preconditioner::multigrid
+         : minv_.empty() ? Preconditioner::none
+                         : Preconditioner::block_jacobi;
 }
 
 void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
@@ -224,8 +227,10 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     if (!accepted) {
       st.u = u0;
       res.stop = Stop::diverged;
-      res.message = "diverged: no step along the Newton direction reduces the residual at "
-                    "Newton iteration " + std::to_string(it);
+      res.message =
+          "diverged: no step along the Newton direction reduces the residual at "
+          "Newton iteration " +
+          std::to_string(it);
       return res;
     }
   }
@@ -290,8 +295,9 @@ StaticResult solve_newton_path(const Model& m, State& st, double from, double to
       int worst = 0;
       double dmin = INFINITY;
       for (int i = 0; i < m.n; ++i) {
-        const double d = (Eigen::Matrix3d::Identity() +
-                          Eigen::Map<const Eigen::Matrix3d>(st.H.data() + 9 * i)).determinant();
+        const double d =
+            (Eigen::Matrix3d::Identity() + Eigen::Map<const Eigen::Matrix3d>(st.H.data() + 9 * i))
+                .determinant();
         if (d < dmin) dmin = d, worst = i;
       }
       os << "the load path stops at load factor " << lambda << " (" << r.message

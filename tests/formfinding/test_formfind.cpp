@@ -97,8 +97,10 @@ TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]"
   double worst_kept = 1, best_gone = 0;
   for (int i = 0; i < s.n; ++i) {
     if (pinned[i]) continue;
-    if (solid[i]) worst_kept = std::min(worst_kept, alpha[i]);
-    else best_gone = std::max(best_gone, alpha[i]);
+    if (solid[i])
+      worst_kept = std::min(worst_kept, alpha[i]);
+    else
+      best_gone = std::max(best_gone, alpha[i]);
   }
   REQUIRE(best_gone < worst_kept);
   // new random sensitivities: additions are capped at 1 % of the design sites
@@ -111,7 +113,8 @@ TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]"
     if (pinned[i]) REQUIRE(solid[i]);
 }
 
-TEST_CASE("the filter preserves constants and symmetrize makes mirror images equal", "[formfinding]") {
+TEST_CASE("the filter preserves constants and symmetrize makes mirror images equal",
+          "[formfinding]") {
   json dj = cantilever(16, 0.5);
   dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
   const geometry::Domain d = write_domain(dj, "filter");
@@ -133,17 +136,19 @@ TEST_CASE("the filter preserves constants and symmetrize makes mirror images equ
   REQUIRE(pairs == s.n);
 }
 
-TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable", "[formfinding]") {
+TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable",
+          "[formfinding]") {
   const geometry::Domain d = write_domain(cantilever(16, 0.5), "cleanup");
   const Sites s = sites_of(d);
   std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
   int island = -1;
   for (int i = 0; i < s.n; ++i) {
     const Eigen::Vector3i k = s.ijk[i];
-    if (s.frozen[i]) solid[i] = 1;                         // the wall and the loaded edge
-    if (k[0] == 1 && k[2] >= 2) solid[i] = 1;              // a one-particle sheet on the wall
-    if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) solid[i] = 1; // a 2 × 2 beam to the loaded edge
-    if ((k.array() >= Eigen::Array3i(8, 5, 5)).all() && (k.array() <= Eigen::Array3i(9, 6, 6)).all())
+    if (s.frozen[i]) solid[i] = 1;                          // the wall and the loaded edge
+    if (k[0] == 1 && k[2] >= 2) solid[i] = 1;               // a one-particle sheet on the wall
+    if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) solid[i] = 1;  // a 2 × 2 beam to the loaded edge
+    if ((k.array() >= Eigen::Array3i(8, 5, 5)).all() &&
+        (k.array() <= Eigen::Array3i(9, 6, 6)).all())
       solid[i] = 1, island = i;  // a free-floating 2 × 2 × 2 cube
   }
   CleanupOptions co;
@@ -161,7 +166,8 @@ TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analys
   }
 }
 
-TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses", "[formfinding]") {
+TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses",
+          "[formfinding]") {
   const geometry::Domain d = write_domain(cantilever(16, 0.5), "coarse");
   FormFindOptions o;
   o.out_dir = temp_dir() / "coarse";
@@ -192,12 +198,14 @@ TEST_CASE("the form beats uniform thinning of the same mass", "[formfinding]") {
   FormFindOptions o;
   const FormFindResult r = form_find(d, o);
   REQUIRE(r.status == Status::converged);
-  INFO("form / full domain " << r.final_objective / r.solid_objective << ", form / uniform thinning "
+  INFO("form / full domain " << r.final_objective / r.solid_objective
+                             << ", form / uniform thinning "
                              << r.final_objective / r.baseline_objective);
   REQUIRE(r.final_objective < 0.95 * r.baseline_objective);
 }
 
-TEST_CASE("symmetry planes give exactly symmetric forms, even under an asymmetric load", "[formfinding]") {
+TEST_CASE("symmetry planes give exactly symmetric forms, even under an asymmetric load",
+          "[formfinding]") {
   json dj = cantilever(16, 0.5);
   dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
   // the load on one half of the edge only
@@ -206,8 +214,7 @@ TEST_CASE("symmetry planes give exactly symmetric forms, even under an asymmetri
   const FormFindResult r = form_find(d, FormFindOptions{});
   REQUIRE(r.status == Status::converged);
   const Sites& s = *r.sites;
-  for (int i = 0; i < s.n; ++i)
-    REQUIRE(r.solid[i] == r.solid[s.orbit[i]]);
+  for (int i = 0; i < s.n; ++i) REQUIRE(r.solid[i] == r.solid[s.orbit[i]]);
 }
 
 TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[formfinding]") {
@@ -227,7 +234,8 @@ TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[for
   REQUIRE(b.status == a.status);
   REQUIRE(b.solid == a.solid);
   REQUIRE(b.history.size() == a.history.size());
-  for (size_t k = 0; k < a.history.size(); ++k) REQUIRE(b.history[k].objective == a.history[k].objective);
+  for (size_t k = 0; k < a.history.size(); ++k)
+    REQUIRE(b.history[k].objective == a.history[k].objective);
 }
 
 TEST_CASE("the buckling pass reports λ1 every interval and steers the form under avoid",
@@ -242,11 +250,33 @@ TEST_CASE("the buckling pass reports λ1 every interval and steers the form unde
   REQUIRE(a.final_buckling_factor > 0);
   REQUIRE(a.final_buckling_factor < a.history.front().buckling_factor);
   // report leaves the form as without the pass; avoid changes it
-  const FormFindResult plain = form_find(write_domain(cantilever(16, 0.5), "b0"), FormFindOptions{});
+  const FormFindResult plain =
+      form_find(write_domain(cantilever(16, 0.5), "b0"), FormFindOptions{});
   REQUIRE(plain.solid == a.solid);
   const FormFindResult b = form_find(
       write_domain(cantilever(16, 0.5, {{"buckling", "avoid"}, {"buckling_interval", 4}}), "b2"),
       FormFindOptions{});
   REQUIRE(b.status == Status::converged);
   REQUIRE(b.solid != a.solid);
+}
+
+TEST_CASE("self-weight loads every particle with rho g l0^3 and freezes none of them",
+          "[formfinding]") {
+  json plain = cantilever(8, 0.5), heavy = cantilever(8, 0.5);
+  heavy["load_cases"][0]["self_weight"] = true;
+  const geometry::Domain dp = write_domain(plain, "sw_plain"), dh = write_domain(heavy, "sw_heavy");
+  const geometry::ParticleSet pp = geometry::voxelize(dp), ph = geometry::voxelize(dh);
+  REQUIRE(pp.size() == ph.size());
+  const double per = 7850 * 9.81 * std::pow(dh.l0, 3);
+  // the explicit load is unchanged, gravity adds ρ g l0³ in −z on every particle
+  const Eigen::Vector3d total_plain = pp.loads[0].rowwise().sum();
+  const Eigen::Vector3d total_heavy = ph.loads[0].rowwise().sum();
+  REQUIRE(total_plain.z() == Approx(-1e6));
+  REQUIRE(total_heavy.z() == Approx(-1e6 - per * ph.size()).epsilon(1e-12));
+  REQUIRE(total_heavy.x() == Approx(0).margin(1e-9));
+  // frozen sites (supported or explicitly loaded) are the same with and without gravity
+  const Sites sp = make_sites(dp, pp, 2.1, dp.form_finding.filter_radius);
+  const Sites sh = make_sites(dh, ph, 2.1, dh.form_finding.filter_radius);
+  REQUIRE(sp.frozen == sh.frozen);
+  REQUIRE(std::count(sh.frozen.begin(), sh.frozen.end(), 1) < sh.n / 4);
 }

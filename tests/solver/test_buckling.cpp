@@ -4,14 +4,14 @@
 
 #include "solver/analysis_case.hpp"
 #include "solver/buckling.hpp"
-#include "solver/theory.hpp"
 #include "solver/lattice.hpp"
+#include "solver/theory.hpp"
 
 using namespace hmps::solver;
 
 TEST_CASE("a clamped-free column buckles near Euler's load, in two equal modes", "[buckling]") {
-  const CaseModel cm = build_case_model(load_case(std::string(HMPS_CASES_DIR) +
-                                                  "/column_clamped_free_l0_0.004.json"));
+  const CaseModel cm = build_case_model(
+      load_case(std::string(HMPS_CASES_DIR) + "/column_clamped_free_l0_0.004.json"));
   BucklingOptions bo;
   bo.lanczos_steps = 24;
   const BucklingResult br = linear_buckling(cm.model, bo);
@@ -34,10 +34,10 @@ TEST_CASE("the buckling indicator concentrates in a slender column, not in its s
           "[buckling]") {
   // a 0.06 m cube clamped at its base carrying a 0.02 × 0.02 × 0.3 m column, loaded on top
   const double l0 = 0.004;
-  const Eigen::Matrix3Xd X = fill_boxes(
-      {Box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.06, 0.06, 0.06)},
-       Box{Eigen::Vector3d(0.02, 0.02, 0.06), Eigen::Vector3d(0.04, 0.04, 0.36)}},
-      l0);
+  const Eigen::Matrix3Xd X =
+      fill_boxes({Box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.06, 0.06, 0.06)},
+                  Box{Eigen::Vector3d(0.02, 0.02, 0.06), Eigen::Vector3d(0.04, 0.04, 0.36)}},
+                 l0);
   std::vector<std::uint8_t> fixed(X.cols(), 0);
   Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, X.cols());
   std::vector<int> top;
@@ -61,7 +61,8 @@ TEST_CASE("the buckling indicator concentrates in a slender column, not in its s
   REQUIRE(column > 0.9);
 }
 
-TEST_CASE("portal-frame sway theory spans the cantilever and the sway-clamped column", "[buckling]") {
+TEST_CASE("portal-frame sway theory spans the cantilever and the sway-clamped column",
+          "[buckling]") {
   using namespace hmps::solver;
   // no beam: a cantilever (kH = π/2); a rigid beam: clamped with sway (kH = π)
   REQUIRE(theory::portal_sway_kh(1.0, 1e9) == Approx(M_PI / 2).epsilon(1e-6));
@@ -80,6 +81,7 @@ TEST_CASE("the post-buckling elastica of a clamped-free column matches Timoshenk
   for (int k = 0; k < 3; ++k)
     REQUIRE(theory::column_elastica(ratio[k]).first == Approx(delta[k]).margin(2e-3));
   // at α = 60° (k = 1/2): (L − y) / L = 2 − 2 E(1/2) / K(1/2) = 2 − 2 · 1.46746 / 1.68575
-  REQUIRE(theory::column_elastica(1.15172).second == Approx(2 - 2 * 1.467462 / 1.685750).epsilon(1e-3));
+  REQUIRE(theory::column_elastica(1.15172).second ==
+          Approx(2 - 2 * 1.467462 / 1.685750).epsilon(1e-3));
   REQUIRE(theory::column_elastica(0.9).first == 0.0);
 }

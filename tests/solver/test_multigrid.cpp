@@ -158,7 +158,6 @@ TEST_CASE("the plain model (c = 0) gets block Jacobi: multigrid cannot see its z
   mo.min_particles = 0;
   const Model stabilised = clamped_box(12, 6, 6);
   const Model plain = clamped_box(12, 6, 6, 0.0);
-  REQUIRE(TangentCG(stabilised, Preconditioner::multigrid, mo).kind() ==
-          Preconditioner::multigrid);
+  REQUIRE(TangentCG(stabilised, Preconditioner::multigrid, mo).kind() == Preconditioner::multigrid);
   REQUIRE(TangentCG(plain, Preconditioner::multigrid, mo).kind() == Preconditioner::block_jacobi);
 }
