@@ -229,36 +229,24 @@ int run_verify(const VerifyArgs& a) {
     j["stop"] = r.stop;
     arr.push_back(j);
   }
-  if (!a.no_elastica && (a.only.empty() || std::string("elastica").find(a.only) != std::string::npos)) {
+  // a section of rows (elastica, beams, buckling): its markdown on stdout; false on bad input
+  auto section = [&](const char* name, bool (*rows)(const VerifyArgs&, std::string&,
+                                                    nlohmann::json&)) {
     std::string md;
     try {
-      all_converged = verify_elastica(a, md, arr) && all_converged;
+      all_converged = rows(a, md, arr) && all_converged;
     } catch (const InputError& err) {
-      std::fprintf(stderr, "hmps verify: elastica: %s\n", err.what());
-      return 2;
+      std::fprintf(stderr, "hmps verify: %s: %s\n", name, err.what());
+      return false;
     }
     std::printf("%s", md.c_str());
-  }
-  if (!a.no_beams) {
-    std::string md;
-    try {
-      all_converged = verify_beams(a, md, arr) && all_converged;
-    } catch (const InputError& err) {
-      std::fprintf(stderr, "hmps verify: beams: %s\n", err.what());
-      return 2;
-    }
-    std::printf("%s", md.c_str());
-  }
-  if (!a.no_buckling) {
-    std::string md;
-    try {
-      all_converged = verify_buckling(a, md, arr) && all_converged;
-    } catch (const InputError& err) {
-      std::fprintf(stderr, "hmps verify: buckling: %s\n", err.what());
-      return 2;
-    }
-    std::printf("%s", md.c_str());
-  }
+    return true;
+  };
+  const bool elastica =
+      !a.no_elastica && (a.only.empty() || std::string("elastica").find(a.only) != std::string::npos);
+  if (elastica && !section("elastica", verify_elastica)) return 2;
+  if (!a.no_beams && !section("beams", verify_beams)) return 2;
+  if (!a.no_buckling && !section("buckling", verify_buckling)) return 2;
   if (!a.no_sweep) {
     std::vector<std::string> notes;
     viscosity_sweep(a, a.full, notes);

@@ -40,6 +40,16 @@ bool end_of_step(const char* tag, const char* ratio, bool full_load, const StepI
   return false;
 }
 
+// FIRE and ADR reached the step limit: the failure and its message naming `strategy`
+StaticResult& at_step_limit(const char* strategy, const StaticOptions& o, StaticResult& res) {
+  res.stop = Stop::step_limit;
+  std::ostringstream os;
+  os << "step limit " << o.max_steps << " reached without convergence (" << strategy
+     << ", residual " << res.last.residual << ", tolerance " << o.tolerance << ")";
+  res.message = os.str();
+  return res;
+}
+
 // FIRE: symplectic Euler on the undamped forces; after each step the velocity is mixed toward
 // the force direction, v ← (1 − a) v + a |v| F/|F|; after 5 downhill steps (P = F·v > 0) dt grows
 // by 1.1 up to o.dt and a shrinks by 0.99; an uphill step zeroes v, halves dt and resets a = 0.1
@@ -100,12 +110,7 @@ StaticResult solve_fire(const Model& m, State& st, const StaticOptions& o,
     }
     if (end_of_step(" (FIRE)", "kinetic ratio", true, info, o, observer, st, res)) return res;
   }
-  res.stop = Stop::step_limit;
-  std::ostringstream os;
-  os << "step limit " << o.max_steps << " reached without convergence (FIRE, residual "
-     << res.last.residual << ", tolerance " << o.tolerance << ")";
-  res.message = os.str();
-  return res;
+  return at_step_limit("FIRE", o, res);
 }
 
 // ADR: unit time step; fictitious diagonal masses λ_c = (ρ_max / 4) D_c with D the diagonal of
@@ -192,12 +197,7 @@ StaticResult solve_adr(const Model& m, State& st, const StaticOptions& o,
     }
     if (end_of_step(" (ADR)", "step ratio", true, info, o, observer, st, res)) return res;
   }
-  res.stop = Stop::step_limit;
-  std::ostringstream os;
-  os << "step limit " << o.max_steps << " reached without convergence (ADR, residual "
-     << res.last.residual << ", tolerance " << o.tolerance << ")";
-  res.message = os.str();
-  return res;
+  return at_step_limit("ADR", o, res);
 }
 
 }  // namespace
