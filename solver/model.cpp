@@ -34,8 +34,8 @@ namespace {
 constexpr double kRadiusShrink = 1e-9;
 
 struct Stencil {
-  int half = 0;                 // offsets lie in [-half, half]³
-  std::vector<int> slot;        // (2 half + 1)³ table: stencil index or -1
+  int half = 0;           // offsets lie in [-half, half]³
+  std::vector<int> slot;  // (2 half + 1)³ table: stencil index or -1
   std::vector<Eigen::Vector3i> offsets;
   int lookup(const Eigen::Vector3i& o) const {
     if ((o.array().abs() > half).any()) return -1;
@@ -65,7 +65,9 @@ Stencil make_stencil(double re_factor) {
 }  // namespace
 
 Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const Material& material,
-                  std::vector<std::uint8_t> fixed, Eigen::Matrix3Xd load) {
+                  std::vector<std::uint8_t> fixed, Eigen::Matrix3Xd load,
+                  const BuildOptions& options) {
+  const BondFilter& keep = options.keep;
   Model m;
   m.n = static_cast<int>(X.cols());
   m.l0 = l0;
@@ -83,6 +85,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   const int K = static_cast<int>(st.offsets.size());
   m.stencil_size = K;
   std::vector<Eigen::Vector4d> table;
+  double full_moment = 0;
   {
     double sw = 0, swr2 = 0;
     for (int k = 0; k < K; ++k) {
@@ -94,10 +97,23 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     }
     m.n0 = sw;
     m.lap_lambda = swr2 / sw;
+    full_moment = swr2 / 3;  // A of the complete stencil is (Σ w r² / 3) I
   }
 
   // neighbour lists
   NeighborLists nl = find_neighbors(X, m.re * (1 - kRadiusShrink));
+  if (keep) {
+    // drop the pairs the filter rejects (rows stay sorted)
+    std::vector<int> off(1, 0), idx;
+    idx.reserve(nl.index.size());
+    for (int i = 0; i < m.n; ++i) {
+      for (int e = nl.offset[i]; e < nl.offset[i + 1]; ++e)
+        if (keep(i, nl.index[e])) idx.push_back(nl.index[e]);
+      off.push_back(static_cast<int>(idx.size()));
+    }
+    nl.offset = std::move(off);
+    nl.index = std::move(idx);
+  }
   m.offset = std::move(nl.offset);
   m.neighbor = std::move(nl.index);
   const int E = m.entries();
@@ -140,7 +156,8 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     m.kind[i] = StencilKind::full;
   }
   m.pair_table.resize(4, static_cast<Eigen::Index>(table.size()));
-  for (size_t t = 0; t < table.size(); ++t) m.pair_table.col(static_cast<Eigen::Index>(t)) = table[t];
+  for (size_t t = 0; t < table.size(); ++t)
+    m.pair_table.col(static_cast<Eigen::Index>(t)) = table[t];
 
   // moment matrices A_i = Σ w r0 r0ᵀ and Σ w r0
   m.Ainv.resize(9, m.n);
@@ -156,10 +173,17 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     if (m.kind[i] == StencilKind::full) m.wr_sum.col(i).setZero();  // exactly, by symmetry
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
     const Eigen::Vector3d ev = es.eigenvalues();
-    if (!(ev[0] > 1e-8 * std::max(ev[2], 1e-300))) {
+    if (options.regularise_moments) {
+      const double floor = 1e-2 * std::max(ev[2], full_moment);
+      if (ev[0] < floor) {
+        A = es.eigenvectors() * ev.cwiseMax(floor).asDiagonal() * es.eigenvectors().transpose();
+        m.kind[i] = StencilKind::partial;  // no longer the shared stencil's A
+      }
+    }
+    if (!options.regularise_moments && !(ev[0] > 1e-8 * std::max(ev[2], 1e-300))) {
       std::ostringstream os;
-      os << "particle " << i << " at (" << X(0, i) << ", " << X(1, i) << ", " << X(2, i)
-         << ") has " << (m.offset[i + 1] - m.offset[i])
+      os << "particle " << i << " at (" << X(0, i) << ", " << X(1, i) << ", " << X(2, i) << ") has "
+         << (m.offset[i + 1] - m.offset[i])
          << " neighbours and a singular moment matrix A_i (neighbours all on a line or a plane);"
             " the body is too thin for this radius of influence";
       throw ModelError{os.str()};

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,19 +37,19 @@ struct Model {
   Material material;          ///< elastic constants
   double lambda = 0, mu = 0;  ///< Lamé parameters [Pa]
 
-  Eigen::Matrix3Xd X;          ///< reference positions [m], 3×n
-  std::vector<int> offset;     ///< neighbour row starts, n + 1
-  std::vector<int> neighbor;   ///< neighbour indices j, one per entry e
-  std::vector<int> pair;       ///< column of `pair_table` for each entry e
+  Eigen::Matrix3Xd X;         ///< reference positions [m], 3×n
+  std::vector<int> offset;    ///< neighbour row starts, n + 1
+  std::vector<int> neighbor;  ///< neighbour indices j, one per entry e
+  std::vector<int> pair;      ///< column of `pair_table` for each entry e
   /// Per-pair constants (w0 r0_ij [m], w0 [-]) as columns. The first K columns are the
   /// complete lattice stencil shared by every on-lattice pair; off-lattice pairs append theirs.
   Eigen::Matrix4Xd pair_table;
-  int stencil_size = 0;        ///< K, number of offsets of the complete stencil
+  int stencil_size = 0;                           ///< K, number of offsets of the complete stencil
   Eigen::Matrix<double, 9, Eigen::Dynamic> Ainv;  ///< A_i⁻¹, column-major [1/m²], 9×n
-  Eigen::Matrix3Xd wr_sum;     ///< Σ_j w0_ij r0_ij [m], 3×n (zero at full stencils)
+  Eigen::Matrix3Xd wr_sum;        ///< Σ_j w0_ij r0_ij [m], 3×n (zero at full stencils)
   std::vector<StencilKind> kind;  ///< stencil class per particle
-  double n0 = 0;               ///< Σ_j w0 of the complete stencil [-] (MPS number density)
-  double lap_lambda = 0;       ///< MPS Laplacian λ = Σ w r² / Σ w of the complete stencil [m²]
+  double n0 = 0;                  ///< Σ_j w0 of the complete stencil [-] (MPS number density)
+  double lap_lambda = 0;  ///< MPS Laplacian λ = Σ w r² / Σ w of the complete stencil [m²]
 
   /// Coefficient c of the non-affine (zero-energy-mode) penalty [-]; 0: the seed's plain model.
   /// Energy (c E V / 2S) Σ_i Σ_j w_ij |u_j − u_i − H_i r0_ij|², S = Σ w r² of the complete stencil
@@ -86,11 +87,26 @@ struct ModelError {
   std::string message;
 };
 
+/// Which of the pairs within the radius of influence are bonds: keep(i, j) must be symmetric.
+using BondFilter = std::function<bool(int i, int j)>;
+
+/// Variations of build_model for the multigrid's coarse levels (a preconditioner, where the
+/// model need only be close to the fine one and must not fail).
+struct BuildOptions {
+  /// Only the pairs it accepts are neighbours; empty: every pair within the radius.
+  BondFilter keep;
+  /// A moment matrix whose eigenvalues fall below 1e-2 of its largest (or of the complete
+  /// stencil's) is lifted to that floor instead of rejected: a particle in a sheet or a strand
+  /// then has no strain across it, rather than no model.
+  bool regularise_moments = false;
+};
+
 /// Builds the model for reference positions X [m] on a lattice of spacing l0 [m] with radius
 /// re = re_factor · l0. `fixed` (n flags) and `load` (3×n, [N]) are copied in. Throws
 /// ModelError when a particle's moment matrix A_i is singular (fewer than 3 non-coplanar
-/// neighbours), naming the particle.
+/// neighbours), naming the particle, unless options.regularise_moments.
 Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const Material& material,
-                  std::vector<std::uint8_t> fixed, Eigen::Matrix3Xd load);
+                  std::vector<std::uint8_t> fixed, Eigen::Matrix3Xd load,
+                  const BuildOptions& options = {});
 
 }  // namespace hmps::solver

@@ -81,7 +81,12 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     Eigen::Vector3i f;
     std::unordered_map<std::int64_t, int> id;
     std::vector<Eigen::Vector3i> parent(m.n), coarse_key;
-    for (int keep = 0; keep < 3 && !cm; ++keep) {
+    // attempts: full coarsening, then keeping the thinnest one or two axes, each with strict
+    // moment matrices; last, full coarsening with lifted ones (a perforated form has thin parts
+    // everywhere, and without a coarse level the cycle is a mere smoother)
+    const int attempts = o.regularise_moments ? 4 : 3;
+    for (int attempt = 0; attempt < attempts && !cm; ++attempt) {
+      const int keep = attempt % 3;
       f = Eigen::Vector3i::Constant(2);
       for (int k = 0; k < keep; ++k) f[thin[k]] = 1;
       id.clear();
@@ -92,7 +97,13 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
           coarse_key.push_back(parent[i]);
       }
       const int nc = static_cast<int>(coarse_key.size());
-      if (nc * 2 > m.n) break;  // not a lattice that coarsens
+      if (nc * 2 > m.n) {  // not a lattice that coarsens
+        if (attempt < 3 && o.regularise_moments) {
+          attempt = 2;
+          continue;
+        }
+        break;
+      }
       // coarse sites at the centres of their children: (f P + f/2) h per axis
       const Eigen::Vector3d hc = F.h.cwiseProduct(f.cast<double>());
       Eigen::Matrix3Xd Xc(3, nc);
@@ -106,9 +117,37 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
         fixed[J] |= m.fixed[i];
         share[J] += child * (m.scale.empty() ? 1.0 : m.scale[i]);
       }
+      // coarse bonds the fine material supports: sites whose children are bonded, or two sites
+      // two cells apart whose middle site is bonded to both (a rediscretised level would
+      // otherwise bridge holes and slender gaps of a perforated form)
+      BuildOptions bo;
+      bo.regularise_moments = attempt == 3;
+      std::vector<std::vector<int>> conn;
+      if (o.connected_bonds) {
+        std::vector<int> cidx(m.n);
+        for (int i = 0; i < m.n; ++i) cidx[i] = id[pack(parent[i])];
+        conn.resize(nc);
+        for (int i = 0; i < m.n; ++i)
+          for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
+            if (cidx[m.neighbor[e]] != cidx[i]) conn[cidx[i]].push_back(cidx[m.neighbor[e]]);
+        for (auto& c : conn) {
+          std::sort(c.begin(), c.end());
+          c.erase(std::unique(c.begin(), c.end()), c.end());
+        }
+        bo.keep = [&conn, &coarse_key, &id](int I, int J) {
+          auto linked = [&conn](int a, int b) {
+            return std::binary_search(conn[a].begin(), conn[a].end(), b);
+          };
+          if (linked(I, J)) return true;
+          const Eigen::Vector3i d = coarse_key[J] - coarse_key[I];
+          if (d[0] % 2 || d[1] % 2 || d[2] % 2) return false;
+          const auto it = id.find(pack(coarse_key[I] + d / 2));
+          return it != id.end() && linked(I, it->second) && linked(it->second, J);
+        };
+      }
       try {
         cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material, fixed,
-                                                 Eigen::Matrix3Xd::Zero(3, nc)));
+                                                 Eigen::Matrix3Xd::Zero(3, nc), bo));
         cm->volume = hc.prod();  // a semi-coarsened cell is not a cube
         cm->scale = std::move(share);
       } catch (const ModelError&) {

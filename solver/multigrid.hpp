@@ -26,6 +26,15 @@ struct MultigridOptions {
   /// 65,600-particle cantilever with c = 0: 19,692 CG iterations and 855 s with multigrid,
   /// 6,103 and 38 s with block Jacobi; c = 1: 40 iterations at 8,400 particles)
   double min_stabilisation = 0.5;
+  /// Coarse levels keep only the bonds their children's material connects (see Multigrid);
+  /// false: every pair within the coarse radius of influence (plain rediscretisation).
+  bool connected_bonds = true;
+  /// Where neither full nor semi-coarsening gives a coarse model with regular moment matrices
+  /// (the thin members of a perforated form), coarsen fully and lift the near-singular ones
+  /// (BuildOptions::regularise_moments) instead of ending the hierarchy: a form of the
+  /// 64 × 32 × 32 cantilever at 27,000 particles took 297 CG iterations without a coarse level,
+  /// 43 with the lifted ones, 35 with connected_bonds as well.
+  bool regularise_moments = true;
   int max_levels = 10;       ///< levels including the fine one
   int power_iterations = 6;  ///< iterations of the λmax(D⁻¹K) estimate per level
 };
@@ -38,7 +47,10 @@ struct MultigridInfo {
 
 /// A geometric multigrid V-cycle for K = −V ∂f/∂u. The coarse levels are the same HMPS model
 /// rediscretised on lattices of spacing 2ˡ l0 (a coarse site wherever one of its 8 children
-/// exists; a component is fixed if it is fixed at any child), with trilinear prolongation from
+/// exists; a component is fixed if it is fixed at any child; with connected_bonds, a coarse pair
+/// is bonded only where a child of one is bonded to a child of the other, or, two cells apart,
+/// through the middle site; where a coarse lattice has particles in sheets or strands, their
+/// moment matrices are lifted, see regularise_moments), with trilinear prolongation from
 /// the coarse cell centres (weights ¾ and ¼ per axis, renormalised over the coarse sites that
 /// exist) and restriction by its transpose. Smoother: Chebyshev on block-Jacobi, the same
 /// polynomial before and after the coarse correction, so that the cycle is a fixed symmetric

@@ -161,3 +161,52 @@ TEST_CASE("the plain model (c = 0) gets block Jacobi: multigrid cannot see its z
   REQUIRE(TangentCG(stabilised, Preconditioner::multigrid, mo).kind() == Preconditioner::multigrid);
   REQUIRE(TangentCG(plain, Preconditioner::multigrid, mo).kind() == Preconditioner::block_jacobi);
 }
+
+TEST_CASE("a frame of two-particle bars gets a complete hierarchy from lifted moment matrices",
+          "[multigrid]") {
+  // bars of 2 × 2 particles on an 8-particle grid: every 2× (or semi-) coarser lattice has
+  // strands with singular moment matrices, so strict coarsening finds no coarse level at all
+  const double l0 = 1e-3;
+  Eigen::Matrix3Xd all =
+      fill_boxes({Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(38, 14, 14) * l0}}, l0);
+  std::vector<int> keep;
+  for (int i = 0; i < all.cols(); ++i) {
+    const Eigen::Vector3i k = (all.col(i) / l0).array().floor().cast<int>();
+    const bool a = k[0] % 8 < 2, b = k[1] % 8 < 2, c = k[2] % 8 < 2;
+    if ((a && b) || (b && c) || (a && c)) keep.push_back(i);
+  }
+  Eigen::Matrix3Xd X(3, keep.size());
+  for (size_t p = 0; p < keep.size(); ++p) X.col(p) = all.col(keep[p]);
+  std::vector<std::uint8_t> fixed(X.cols(), 0);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, X.cols());
+  for (int i = 0; i < X.cols(); ++i) {
+    if (X(0, i) < 2e-3) fixed[i] = kFixX | kFixY | kFixZ;
+    if (X(0, i) > 36e-3) load(2, i) = -1.0;
+  }
+  Model m = build_model(X, l0, 2.1, Material{}, fixed, load);
+  m.stabilisation = kDefaultStabilisation;
+
+  MultigridOptions strict, lifted;
+  strict.min_particles = lifted.min_particles = 0;
+  strict.regularise_moments = false;
+  REQUIRE(Multigrid(m, block_jacobi_inverse(m), strict).info().particles.size() == 1);
+  const MultigridInfo info = Multigrid(m, block_jacobi_inverse(m), lifted).info();
+  REQUIRE(info.particles.size() >= 2);
+  REQUIRE(info.dense_coarsest);
+
+  NewtonOptions ms, ml, bj;
+  ms.multigrid = strict;
+  ml.multigrid = lifted;
+  bj.preconditioner = Preconditioner::block_jacobi;
+  for (NewtonOptions* o : {&ms, &ml, &bj}) o->linear = true;
+  State a = make_state(m), b = make_state(m), c = make_state(m);
+  NewtonStats sa, sb, sc;
+  REQUIRE(solve_newton(m, a, ms, &sa).stop == Stop::converged);
+  REQUIRE(solve_newton(m, b, ml, &sb).stop == Stop::converged);
+  REQUIRE(solve_newton(m, c, bj, &sc).stop == Stop::converged);
+  INFO("CG iterations: smoother only " << sa.cg_iterations << ", lifted hierarchy "
+                                       << sb.cg_iterations << ", block Jacobi "
+                                       << sc.cg_iterations);
+  REQUIRE((b.u - c.u).norm() < 1e-5 * c.u.norm());
+  REQUIRE(sb.cg_iterations * 3 < sa.cg_iterations);
+}

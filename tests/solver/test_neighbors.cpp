@@ -41,7 +41,55 @@ TEST_CASE("stencil classes and counts on a lattice box", "[model]") {
       ++full;
     }
   }
-  REQUIRE(full == 5 * 5 * 5);    // two layers from each face
+  REQUIRE(full == 5 * 5 * 5);  // two layers from each face
   // corner particle: neighbours inside the octant of radius 2.1
   REQUIRE(m.offset[1] - m.offset[0] == 10);
+}
+
+TEST_CASE("a bond filter keeps only the pairs it accepts", "[model]") {
+  const solver::Model full = test::box_model(6, 6, 6, 0.001, 2.1);
+  const Eigen::Matrix3Xd X = full.X;
+  // keep the 26-neighbour cube, drop the pairs two spacings apart along an axis
+  solver::BuildOptions bo;
+  bo.keep = [&X](int i, int j) { return (X.col(j) - X.col(i)).norm() < 1.9e-3; };
+  const solver::Model m =
+      solver::build_model(X, 0.001, 2.1, solver::Material{}, std::vector<std::uint8_t>(X.cols(), 0),
+                          Eigen::Matrix3Xd::Zero(3, X.cols()), bo);
+  for (int i = 0; i < m.n; ++i) {
+    int expect = 0;
+    for (int e = full.offset[i]; e < full.offset[i + 1]; ++e)
+      expect += (X.col(full.neighbor[e]) - X.col(i)).norm() < 1.9e-3;
+    REQUIRE(m.offset[i + 1] - m.offset[i] == expect);
+    for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+      const int j = m.neighbor[e];
+      REQUIRE((X.col(j) - X.col(i)).norm() < 1.9e-3);
+      REQUIRE(std::find(m.neighbor.begin() + m.offset[j], m.neighbor.begin() + m.offset[j + 1],
+                        i) != m.neighbor.begin() + m.offset[j + 1]);
+    }
+  }
+}
+
+TEST_CASE("lifted moment matrices: a one-layer sheet gets a model with exact in-plane gradients",
+          "[model]") {
+  const double l0 = 0.001;
+  const Eigen::Matrix3Xd X =
+      solver::fill_boxes({solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 5, 1) * l0}}, l0);
+  const int n = static_cast<int>(X.cols());
+  auto build = [&](bool lift) {
+    solver::BuildOptions bo;
+    bo.regularise_moments = lift;
+    return solver::build_model(X, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(n, 0),
+                               Eigen::Matrix3Xd::Zero(3, n), bo);
+  };
+  REQUIRE_THROWS_AS(build(false), solver::ModelError);  // every A_i is singular across the sheet
+  const solver::Model m = build(true);
+  REQUIRE(m.Ainv.allFinite());
+  // an in-plane affine field u = G X: H = G at every particle, no strain across the sheet
+  Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+  G << 1e-3, 2e-3, 0, -1e-3, 3e-3, 0, 4e-3, -2e-3, 0;
+  solver::State s = solver::make_state(m);
+  s.u = G * X;
+  solver::compute_stress(m, s);
+  for (int i = 0; i < n; ++i)
+    REQUIRE((Eigen::Map<const Eigen::Matrix3d>(s.H.col(i).data()) - G).norm() < 1e-12);
 }
