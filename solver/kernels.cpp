@@ -103,28 +103,33 @@ inline v4 load4(const double* p) {
 
 // M = Σ_k (u_j − u_i) ⊗ t_k over a row, as three column vectors. Full rows (KK > 0) read the
 // table in order; other rows through their pair ids.
-template <int KK>
+template <int KK, bool Lap = false>
 inline void moment_row(const int* __restrict nb, const int* __restrict pid,
                        const double* __restrict table, int count, const double* __restrict u,
-                       const double* __restrict ui, double* M) {
-  v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
+                       const double* __restrict ui, double* M, double* lap = nullptr) {
+  v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, a3 = a0, b0 = a0, b1 = a0, b2 = a0, b3 = a0;
   const v4 uiv = {ui[0], ui[1], ui[2], 0};
   const int K = KK > 0 ? KK : count;
-  auto entry = [&](int k, v4& c0, v4& c1, v4& c2) {
+  auto entry = [&](int k, v4& c0, v4& c1, v4& c2, v4& c3) {
     const double* uj = u + 3 * nb[k];
     const double* t = table + 4 * (KK > 0 ? k : pid[k]);
     const v4 d = v4{uj[0], uj[1], uj[2], 0} - uiv;
     c0 += d * t[0], c1 += d * t[1], c2 += d * t[2];
+    if constexpr (Lap) c3 += d * t[3];  // the penalty's Σ w (u_j − u_i) in the same pass
   };
   // two interleaved accumulator sets halve the floating-point dependency chains
   int k = 0;
   for (; k + 1 < K; k += 2) {
-    entry(k, a0, a1, a2);
-    entry(k + 1, b0, b1, b2);
+    entry(k, a0, a1, a2, a3);
+    entry(k + 1, b0, b1, b2, b3);
   }
-  if (k < K) entry(k, a0, a1, a2);
+  if (k < K) entry(k, a0, a1, a2, a3);
   a0 += b0, a1 += b1, a2 += b2;
   for (int r = 0; r < 3; ++r) M[r] = a0[r], M[3 + r] = a1[r], M[6 + r] = a2[r];
+  if constexpr (Lap) {
+    a3 += b3;
+    for (int r = 0; r < 3; ++r) lap[r] = a3[r];
+  }
 }
 
 // f = Σ_k Q_j t_k over a row, and (when Visc) lv = Σ_k w_k (v_j − v_i). Q_j is stored as three
@@ -262,8 +267,10 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   const double* g = st.g.cols() == m.n ? st.g.data() : nullptr;
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double f[3], lv[3] = {0, 0, 0};
-    if (p.visc != 0) force_at<true>(m, Q, i, f, lv);
-    else force_at<false>(m, Q, i, f, lv);
+    if (p.visc != 0)
+      force_at<true>(m, Q, i, f, lv);
+    else
+      force_at<false>(m, Q, i, f, lv);
     if (g)
       for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
     const std::uint8_t fx = m.fixed[i];
@@ -303,22 +310,26 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
 
 namespace {
 
-// δH_i = [Σ_j (δu_j − δu_i) ⊗ w0 r0_ij] A_i⁻¹ from δu (3×n data d)
-inline void delta_h(const Model& m, const double* d, int i, double* dH) {
+// δH_i = [Σ_j (δu_j − δu_i) ⊗ w0 r0_ij] A_i⁻¹ from δu (3×n data d); with Lap also the penalty
+// row sum lap = Σ_j w0 (δu_j − δu_i)
+template <bool Lap = false>
+inline void delta_h(const Model& m, const double* d, int i, double* dH, double* lap = nullptr) {
   double dM[9];
   const int b = m.offset[i];
   if (m.kind[i] == StencilKind::full && m.stencil_size == 32)
-    moment_row<32>(m.neighbor.data() + b, nullptr, m.pair_table.data(), 32, d, d + 3 * i, dM);
+    moment_row<32, Lap>(m.neighbor.data() + b, nullptr, m.pair_table.data(), 32, d, d + 3 * i, dM,
+                        lap);
   else
-    moment_row<0>(m.neighbor.data() + b, m.pair.data() + b, m.pair_table.data(),
-                  m.offset[i + 1] - b, d, d + 3 * i, dM);
+    moment_row<0, Lap>(m.neighbor.data() + b, m.pair.data() + b, m.pair_table.data(),
+                       m.offset[i + 1] - b, d, d + 3 * i, dM, lap);
   mul33(dM, m.Ainv.data() + 9 * i, dH);
 }
 
 // δQ (column-major 3×3) into its padded slot
 inline void store_padded(const double* dQ, double* q) {
   for (int c = 0; c < 3; ++c)
-    q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2], q[4 * c + 3] = 0;
+    q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2],
+          q[4 * c + 3] = 0;
 }
 
 // the force formula on the padded δQ, plus the penalty's δg when given
@@ -341,25 +352,35 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
   const double cs = m.stab_coef();
   if (cs > 0) sc.dg.resize(3, m.n);
-  // pass 1: δQ_i from δu
+    // pass 1: δQ_i from δu
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
-    double dH[9];
-    delta_h(m, d, i, dH);
+    double dH[9], lap[3];
+    const bool fused = cs > 0 && m.scale.empty();
+    if (fused)
+      delta_h<true>(m, d, i, dH, lap);
+    else
+      delta_h(m, d, i, dH);
     const double* Ai = m.Ainv.data() + 9 * i;
     const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
-    Eigen::Matrix3d F, S;
-    stress_at(m, st, i, F, S);
-    const Eigen::Matrix3d dE = 0.5 * (dHm.transpose() * F + F.transpose() * dHm);
-    Eigen::Matrix3d dS = 2 * m.mu * dE;
-    dS.diagonal().array() += m.lambda * dE.trace();
-    const Eigen::Matrix3d dP = dHm * S + F * dS;
     double dQ[9];
-    mul33(dP.data(), Ai, dQ);
+    const double* Hi = st.H.data() + 9 * i;
+    if (std::all_of(Hi, Hi + 9, [](double h) { return h == 0; })) {
+      // at the reference state (the linear analysis): F = I, S = 0, δP = δS = C : sym δH
+      Eigen::Matrix3d dS = m.mu * (dHm + dHm.transpose());
+      dS.diagonal().array() += m.lambda * dHm.trace();
+      mul33(dS.data(), Ai, dQ);
+    } else {
+      Eigen::Matrix3d F, S;
+      stress_at(m, st, i, F, S);
+      const Eigen::Matrix3d dE = 0.5 * (dHm.transpose() * F + F.transpose() * dHm);
+      Eigen::Matrix3d dS = 2 * m.mu * dE;
+      dS.diagonal().array() += m.lambda * dE.trace();
+      const Eigen::Matrix3d dP = dHm * S + F * dS;
+      mul33(dP.data(), Ai, dQ);
+    }
     if (cs > 0) {  // the penalty is quadratic: its derivative is itself on δu
-      double lap[3];
-      if (m.scale.empty()) laplacian_row(m, d, i, lap);
-      else laplacian_row_scaled(m, d, i, lap);
+      if (!fused) laplacian_row_scaled(m, d, i, lap);
       for (int k = 0; k < 9; ++k) dQ[k] -= cs * dH[k];
       for (int c = 0; c < 3; ++c) sc.dg(c, i) = 2 * cs * lap[c];
     }
@@ -411,7 +432,8 @@ Eigen::Matrix3d cauchy_at(const Model& m, const State& st, int i) {
 
 TensorField cauchy_stress(const Model& m, const State& st) {
   TensorField sig(9, m.n);
-  for (int i = 0; i < m.n; ++i) Eigen::Map<Eigen::Matrix3d>(sig.col(i).data()) = cauchy_at(m, st, i);
+  for (int i = 0; i < m.n; ++i)
+    Eigen::Map<Eigen::Matrix3d>(sig.col(i).data()) = cauchy_at(m, st, i);
   return sig;
 }
 

@@ -161,6 +161,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
 
   // moment matrices A_i = Σ w r0 r0ᵀ and Σ w r0
   m.Ainv.resize(9, m.n);
+  int lifted = 0;
   m.wr_sum.setZero(3, m.n);
   for (int i = 0; i < m.n; ++i) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -176,6 +177,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     if (options.regularise_moments) {
       const double floor = 1e-2 * std::max(ev[2], full_moment);
       if (ev[0] < floor) {
+        ++lifted;
         A = es.eigenvectors() * ev.cwiseMax(floor).asDiagonal() * es.eigenvectors().transpose();
         m.kind[i] = StencilKind::partial;  // no longer the shared stencil's A
       }
@@ -190,6 +192,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     }
     Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = A.inverse();
   }
+  if (options.lifted) *options.lifted = lifted;
   return m;
 }
 

@@ -99,6 +99,7 @@ struct BuildOptions {
   /// stencil's) is lifted to that floor instead of rejected: a particle in a sheet or a strand
   /// then has no strain across it, rather than no model.
   bool regularise_moments = false;
+  int* lifted = nullptr;  ///< when set, receives the number of lifted moment matrices
 };
 
 /// Builds the model for reference positions X [m] on a lattice of spacing l0 [m] with radius

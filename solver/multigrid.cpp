@@ -15,6 +15,9 @@ namespace {
 
 int floor_div2(int k) { return k >= 0 ? k / 2 : -((1 - k) / 2); }
 
+// particle loops of the cycle run in parallel above this size
+constexpr int kParallelMin = 2048;
+
 std::int64_t pack(const Eigen::Vector3i& k) {
   const std::int64_t b = 1 << 20;
   return ((std::int64_t(k[0]) + b) << 42) | ((std::int64_t(k[1]) + b) << 21) |
@@ -81,8 +84,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     Eigen::Vector3i f;
     std::unordered_map<std::int64_t, int> id;
     std::vector<Eigen::Vector3i> parent(m.n), coarse_key;
-    // attempts: full coarsening, then keeping the thinnest one or two axes, each with strict
-    // moment matrices; last, full coarsening with lifted ones (a perforated form has thin parts
+    // attempts: full coarsening, accepted if few of its moment matrices need lifting; then
+    // keeping the thinnest one or two axes with strict moment matrices (a plate two particles
+    // thick); last, full coarsening with lifted ones (a perforated form has thin parts
     // everywhere, and without a coarse level the cycle is a mere smoother)
     const int attempts = o.regularise_moments ? 4 : 3;
     for (int attempt = 0; attempt < attempts && !cm; ++attempt) {
@@ -121,7 +125,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       // two cells apart whose middle site is bonded to both (a rediscretised level would
       // otherwise bridge holes and slender gaps of a perforated form)
       BuildOptions bo;
-      bo.regularise_moments = attempt == 3;
+      int lifted = 0;
+      bo.regularise_moments = o.regularise_moments && (attempt == 0 || attempt == 3);
+      bo.lifted = &lifted;
       std::vector<std::vector<int>> conn;
       if (o.connected_bonds) {
         std::vector<int> cidx(m.n);
@@ -148,6 +154,10 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       try {
         cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material, fixed,
                                                  Eigen::Matrix3Xd::Zero(3, nc), bo));
+        if (attempt == 0 && lifted > o.max_lifted_share * nc) {
+          cm.reset();  // a sheet or strand body: semi-coarsening keeps it regular
+          continue;
+        }
         cm->volume = hc.prod();  // a semi-coarsened cell is not a cube
         cm->scale = std::move(share);
       } catch (const ModelError&) {
@@ -346,6 +356,7 @@ void Multigrid::smooth(int l, bool from_zero) {
   const double sigma = theta / delta;
   double rho = 1 / sigma;
   auto dinv = [&](const Eigen::Matrix3Xd& in, Eigen::Matrix3Xd& out, double a, double b) {
+#pragma omp parallel for schedule(static) if (m.n > kParallelMin)
     for (int i = 0; i < m.n; ++i) out.col(i) = a * out.col(i) + b * (L.dinv[i] * in.col(i));
   };
   dinv(L.r, L.d, 0, 1 / theta);
@@ -373,6 +384,7 @@ void Multigrid::cycle(int l) {
   Level& C = *levels_[l + 1];
   smooth(l, true);
   // restrict the residual
+#pragma omp parallel for schedule(static) if (C.m->n > kParallelMin)
   for (int J = 0; J < C.m->n; ++J) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
     for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) s += F.r_w[e] * F.r.col(F.r_idx[e]);
@@ -381,6 +393,7 @@ void Multigrid::cycle(int l) {
   zero_fixed(*C.m, C.b);
   cycle(l + 1);
   // prolong the correction
+#pragma omp parallel for schedule(static) if (F.m->n > kParallelMin)
   for (int i = 0; i < F.m->n; ++i) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
     for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) s += F.p_w[e] * C.x.col(F.p_idx[e]);

@@ -35,6 +35,9 @@ struct MultigridOptions {
   /// 64 × 32 × 32 cantilever at 27,000 particles took 297 CG iterations without a coarse level,
   /// 43 with the lifted ones, 35 with connected_bonds as well.
   bool regularise_moments = true;
+  /// Full coarsening with lifted moment matrices is taken before semi-coarsening when at most
+  /// this share of the coarse particles needs lifting [-].
+  double max_lifted_share = 0.25;
   int max_levels = 10;       ///< levels including the fine one
   int power_iterations = 6;  ///< iterations of the λmax(D⁻¹K) estimate per level
 };

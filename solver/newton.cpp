@@ -107,6 +107,7 @@ void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
     z = r;
     return;
   }
+#pragma omp parallel for schedule(static)
   for (int i = 0; i < m_.n; ++i) z.col(i) = minv_[i] * r.col(i);
   zero_fixed(m_, z);
 }

@@ -10,9 +10,11 @@ TEST_CASE("tangent product equals the finite-difference derivative of the force"
   solver::Model m = test::box_model(7, 6, 5);
   m.stabilisation = GENERATE(0.0, 1.5);
   if (GENERATE(false, true)) test::random_scale(m, 13);
-  CAPTURE(m.stabilisation, m.scale.size());
+  // a finite deformation, and the reference state (the linear analysis's fast path)
+  const bool deformed = GENERATE(true, false);
+  CAPTURE(m.stabilisation, m.scale.size(), deformed);
   solver::State s = solver::make_state(m);
-  s.u = test::random_field(m.n, 0.03 * m.l0, 9);  // finite deformation
+  if (deformed) s.u = test::random_field(m.n, 0.03 * m.l0, 9);
   const Eigen::Matrix3Xd du = test::random_field(m.n, m.l0, 10);
   solver::compute_stress(m, s);
   solver::TangentScratch scratch;
@@ -27,8 +29,8 @@ TEST_CASE("tangent product equals the finite-difference derivative of the force"
   solver::compute_stress(m, t);
   solver::compute_force(m, t, fm);
   const Eigen::Matrix3Xd fd = (fp - fm) / (2 * h);
-  INFO("max |df - fd| = " << (df - fd).cwiseAbs().maxCoeff() << ", max |fd| = "
-                          << fd.cwiseAbs().maxCoeff());
+  INFO("max |df - fd| = " << (df - fd).cwiseAbs().maxCoeff()
+                          << ", max |fd| = " << fd.cwiseAbs().maxCoeff());
   REQUIRE((df - fd).cwiseAbs().maxCoeff() < 1e-6 * fd.cwiseAbs().maxCoeff());
 }
 
