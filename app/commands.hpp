@@ -103,6 +103,10 @@ int run_bench_static(const BenchArgs& args);
 /// `hmps bench formfind [--full]`: the bundled design domains to their forms (case table).
 int run_bench_formfind(const BenchArgs& args);
 
+/// `hmps bench speed [--full]`: the cantilever domain at 32 and 64 (and 128) particles along x
+/// to convergence, with the wall-time split (the form-finding speed goal).
+int run_bench_speed(const BenchArgs& args);
+
 /// `hmps picture FRAME.vtu --out PICTURE.png [--field NAME] [--width PX]`.
 struct PictureArgs {
   std::string vtu_file;

@@ -3,10 +3,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "app/commands.hpp"
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // the solvers allocate and free the same large arrays every solve (models, multigrid levels,
+  // states); keeping freed memory in the process instead of returning it to the kernel saves
+  // the page faults of re-touching it (multigrid set-up about 30 % faster at 36,000 particles)
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
   CLI::App app{"hmps: Hamiltonian MPS structural analysis and form finding"};
   app.require_subcommand(1);
 
@@ -27,8 +37,9 @@ int main(int argc, char** argv) {
   verify->add_flag("--no-buckling", ve.no_buckling, "skip the linearised buckling rows");
   verify->add_flag("--modes", ve.modes,
                    "lowest natural frequencies of a coarse cantilever, seed and stabilised");
-  verify->add_option("--strategy", ve.strategy,
-                     "solve every case with this strategy instead (relaxation, newton)")
+  verify
+      ->add_option("--strategy", ve.strategy,
+                   "solve every case with this strategy instead (relaxation, newton)")
       ->check(CLI::IsMember({"relaxation", "newton"}));
   verify->add_option("--model", ve.model, "seed (the thesis's plain model), stabilised, or both")
       ->check(CLI::IsMember({"seed", "stabilised", "both"}));
@@ -70,7 +81,8 @@ int main(int argc, char** argv) {
   mesh->add_option("--remesh", me.remesh, "isotropic remeshing to this edge length [m]");
 
   hmps::app::FormFindArgs fo;
-  CLI::App* formfind = app.add_subcommand("formfind", "evolve a structural form in a design domain");
+  CLI::App* formfind =
+      app.add_subcommand("formfind", "evolve a structural form in a design domain");
   formfind->add_option("domain", fo.domain_file, "design-domain JSON");
   formfind->add_option("--out", fo.out_dir, "output folder (created)");
   formfind->add_option("--resume", fo.resume_dir, "continue the interrupted run in this folder");
@@ -113,6 +125,12 @@ int main(int argc, char** argv) {
   fbench->add_option("--json", bs.json_file, "write the rows as a JSON array");
   fbench->add_flag("--full", bs.full, "add the 64 x 32 x 32 cantilever domain (slow)");
   fbench->add_option("--out", bs.out_dir, "folder of formfind.md, the runs and the pictures");
+  CLI::App* spbench = bench->add_subcommand(
+      "speed",
+      "the cantilever domain at 32 x 16 x 16 and 64 x 32 x 32 to convergence (speed goal)");
+  spbench->add_option("--json", bs.json_file, "write the rows as a JSON array");
+  spbench->add_flag("--full", bs.full, "add 128 x 64 x 64 (524,288 particles, slow)");
+  spbench->add_option("--out", bs.out_dir, "folder of speed.md and the runs");
   bench->require_subcommand(1);
 
   try {
@@ -133,5 +151,6 @@ int main(int argc, char** argv) {
   if (*picture) return hmps::app::run_picture(pa);
   if (*mbench) return hmps::app::run_bench_multigrid(bs);
   if (*fbench) return hmps::app::run_bench_formfind(bs);
+  if (*spbench) return hmps::app::run_bench_speed(bs);
   return 2;
 }

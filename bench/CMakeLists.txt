@@ -1,4 +1,4 @@
-add_library(hmps_bench STATIC formfind_bench.cpp kernel_bench.cpp multigrid_bench.cpp static_bench.cpp
+add_library(hmps_bench STATIC formfind_bench.cpp kernel_bench.cpp multigrid_bench.cpp speed_bench.cpp static_bench.cpp
                             voxel_bench.cpp)
 target_include_directories(hmps_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hmps_bench PUBLIC hmps::solver hmps::geometry hmps::formfinding)

@@ -12,7 +12,7 @@ namespace hmps::formfinding {
 
 namespace {
 
-constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '2'};
+constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '3'};
 
 struct Writer {
   std::string buf;
@@ -117,6 +117,7 @@ void save_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
     for (double v : {r.nonlinearity, r.build_s, r.solve_s, r.update_s, r.io_s, r.buckling_factor,
                      r.buckling_s})
       w.put(v);
+    w.put_string(r.nonlinear_message);
   }
   w.put_vector(c.frames);
   solver::write_file_atomic(file, w.buf);
@@ -127,7 +128,8 @@ Checkpoint load_checkpoint(const std::filesystem::path& file) {
   if (!in) throw solver::InputError("checkpoint", "cannot read " + file.string());
   const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (buf.size() < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
-    throw solver::InputError("checkpoint", file.string() + " is not an hmps form-finding checkpoint");
+    throw solver::InputError("checkpoint",
+                             file.string() + " is not an hmps form-finding checkpoint");
   Reader r{buf, sizeof(kMagic)};
   Checkpoint c;
   c.domain_file = r.get_string();
@@ -160,11 +162,14 @@ Checkpoint load_checkpoint(const std::filesystem::path& file) {
     for (double* v : {&h.nonlinearity, &h.build_s, &h.solve_s, &h.update_s, &h.io_s,
                       &h.buckling_factor, &h.buckling_s})
       *v = r.get<double>();
+    h.nonlinear_message = r.get_string();
     c.history.push_back(h);
   }
   c.frames = r.get_vector<int>();
-  if (r.pos != buf.size()) throw solver::InputError("checkpoint", "trailing bytes in " + file.string());
-  if (static_cast<int>(c.solid.size()) != c.sites || static_cast<int>(c.warm_valid.size()) != c.sites ||
+  if (r.pos != buf.size())
+    throw solver::InputError("checkpoint", "trailing bytes in " + file.string());
+  if (static_cast<int>(c.solid.size()) != c.sites ||
+      static_cast<int>(c.warm_valid.size()) != c.sites ||
       static_cast<int>(c.pinned.size()) != c.sites)
     throw solver::InputError("checkpoint", "inconsistent site counts in " + file.string());
   return c;

@@ -160,18 +160,25 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
       InnerOptions nl = io;
       nl.linear = false;
       InnerResult irn = analyse(s, c.solid, d.material, nl, wn, nullptr);
-      if (!irn.ok) {
-        finish(Status::failed,
-               "iteration " + std::to_string(k) + " (nonlinear check): " + irn.message);
-        break;
-      }
-      rec.nonlinearity = std::abs(irn.objective - ir.objective) / std::abs(irn.objective);
       // the check's work counts in this iteration
       rec.newton += irn.newton;
       rec.cg += irn.cg;
       rec.build_s += irn.build_s;
       rec.solve_s += irn.solve_s;
-      if (rec.nonlinearity > ff.nonlinearity_tolerance) {
+      if (!irn.ok) {
+        // no nonlinear equilibrium (a limit point below the full load, or Newton stalled): the
+        // linear analysis goes on, the record says so (history: inf; summary: the message)
+        rec.nonlinearity = INFINITY;
+        rec.nonlinear_message = irn.message;
+        if (o.progress)
+          std::fprintf(stderr,
+                       "formfind: it %3d  nonlinear check found no equilibrium (%s); the inner "
+                       "analysis stays linear\n",
+                       k, irn.message.c_str());
+      } else {
+        rec.nonlinearity = std::abs(irn.objective - ir.objective) / std::abs(irn.objective);
+      }
+      if (irn.ok && rec.nonlinearity > ff.nonlinearity_tolerance) {
         c.linear = false;
         c.warm = std::move(wn);
         ir = std::move(irn);

@@ -28,19 +28,21 @@ struct FormFindOptions {
 
 /// One row of history.csv.
 struct IterationRecord {
-  int iteration = 0;                ///< 0: the full design domain
-  std::vector<double> compliance;   ///< per load case [J]
-  double objective = 0;             ///< Σ weight · compliance [J]
-  double volume_fraction = 0;       ///< solid design sites / design sites [-]
-  long particles = 0;               ///< particles analysed
-  long removed = 0, added = 0;      ///< by the threshold update after this analysis
-  long cleaned = 0;                 ///< removed by the cleanup rules after the update
-  long newton = 0, cg = 0;          ///< inner iterations of this analysis
-  bool linear = false;              ///< the inner analysis was linear
-  double nonlinearity = -1;         ///< |C_nl − C_lin| / C_nl when measured, else −1
+  int iteration = 0;               ///< 0: the full design domain
+  std::vector<double> compliance;  ///< per load case [J]
+  double objective = 0;            ///< Σ weight · compliance [J]
+  double volume_fraction = 0;      ///< solid design sites / design sites [-]
+  long particles = 0;              ///< particles analysed
+  long removed = 0, added = 0;     ///< by the threshold update after this analysis
+  long cleaned = 0;                ///< removed by the cleanup rules after the update
+  long newton = 0, cg = 0;         ///< inner iterations of this analysis
+  bool linear = false;             ///< the inner analysis was linear
+  double nonlinearity = -1;        ///< |C_nl − C_lin| / C_nl when measured, else −1; inf when
+                                   ///< the check found no nonlinear equilibrium
+  std::string nonlinear_message;   ///< why the check found none (nonlinearity = inf)
   double build_s = 0, solve_s = 0, update_s = 0, io_s = 0;  ///< wall times [s]
-  double buckling_factor = -1;      ///< λ1 of the buckling pass; −1 none, 0 no mode found
-  double buckling_s = 0;            ///< wall time of the buckling pass [s]
+  double buckling_factor = -1;  ///< λ1 of the buckling pass; −1 none, 0 no mode found
+  double buckling_s = 0;        ///< wall time of the buckling pass [s]
 };
 
 /// How a run ended.
@@ -65,8 +67,8 @@ struct FormFindResult {
   double final_objective = 0;       ///< objective of the final form [J]
   double wall_s = 0;                ///< wall time of this call [s]
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
-  bool linear = true;               ///< the last inner analysis was linear
-  double final_buckling_factor = -1;  ///< λ1 of the final form (buckling report/avoid), −1: off
+  bool linear = true;                  ///< the last inner analysis was linear
+  double final_buckling_factor = -1;   ///< λ1 of the final form (buckling report/avoid), −1: off
 };
 
 /// Runs the form finding of `domain` (settings in domain.form_finding). Writes into out_dir

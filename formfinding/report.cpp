@@ -54,7 +54,8 @@ json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int 
   doc["name"] = d.name + "_form_" + d.load_cases[c].name;
   doc["description"] = "The final form of hmps formfind on " + d.file.filename().string() +
                        ", load case " + d.load_cases[c].name + ", for re-analysis.";
-  doc["material"] = {{"E", d.material.youngs_modulus}, {"poisson", d.material.poisson_ratio},
+  doc["material"] = {{"E", d.material.youngs_modulus},
+                     {"poisson", d.material.poisson_ratio},
                      {"density", d.material.density}};
   doc["lattice"] = {{"l0", s.l0},
                     {"re_factor", s.re / s.l0},
@@ -89,8 +90,7 @@ json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int 
   return doc;
 }
 
-ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
-                          const fs::path& out) {
+ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, const fs::path& out) {
   ReportResult rr;
   json& sm = rr.summary;
   sm["name"] = d.name;
@@ -114,10 +114,15 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
     for (const IterationRecord& h : r.history) {
       build += h.build_s, solve += h.solve_s, update += h.update_s, io += h.io_s;
       newton += h.newton, cg += h.cg, lin += h.linear;
-      if (h.nonlinearity >= 0) nl.push_back({{"iteration", h.iteration}, {"value", h.nonlinearity}});
+      if (std::isinf(h.nonlinearity))
+        nl.push_back({{"iteration", h.iteration}, {"no_equilibrium", h.nonlinear_message}});
+      else if (h.nonlinearity >= 0)
+        nl.push_back({{"iteration", h.iteration}, {"value", h.nonlinearity}});
     }
-    sm["time_split_s"] = {{"model_build", build}, {"inner_solves", solve},
-                          {"sensitivity_update", update}, {"output", io}};
+    sm["time_split_s"] = {{"model_build", build},
+                          {"inner_solves", solve},
+                          {"sensitivity_update", update},
+                          {"output", io}};
     sm["inner_iterations"] = {{"newton", newton}, {"cg", cg}};
     sm["linear_iterations"] = lin;
     sm["nonlinearity_checks"] = nl;
@@ -143,7 +148,8 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
   // the STL for architects, in the domain's units
   geometry::ExportOptions eo;
   eo.scale = d.units == "mm" ? 1e3 : 1.0;
-  const geometry::SurfaceExport ex = geometry::export_surface(r.particles, s->l0, eo, out / "form.stl");
+  const geometry::SurfaceExport ex =
+      geometry::export_surface(r.particles, s->l0, eo, out / "form.stl");
   sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface.offset_tolerance);
   if (!ex.written) {
     rr.ok = false;
@@ -155,15 +161,15 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r,
   for (int c = 0; c < static_cast<int>(d.load_cases.size()); ++c) {
     const std::string file = "form_" + d.load_cases[c].name + ".json";
     solver::write_file_atomic(out / file, form_analysis_json(d, r, c).dump(1) + "\n");
-    json row = {{"load_case", d.load_cases[c].name}, {"file", file},
+    json row = {{"load_case", d.load_cases[c].name},
+                {"file", file},
                 {"optimiser_compliance", r.history.back().compliance[c]}};
     try {
       const solver::PreparedCase pc = solver::prepare_case(solver::load_case(out / file));
       const solver::AnalysisResult ar = solver::run_analysis(pc, solver::RunOptions{});
       row["stop"] = solver::stop_name(ar.solve.stop);
       row["reanalysed_compliance"] = ar.solve.last.external_work;
-      row["relative_difference"] =
-          ar.solve.last.external_work / r.history.back().compliance[c] - 1;
+      row["relative_difference"] = ar.solve.last.external_work / r.history.back().compliance[c] - 1;
       if (ar.solve.stop != solver::Stop::converged) {
         rr.ok = false;
         rr.message = "the re-analysis of " + file + " did not converge: " + ar.solve.message;

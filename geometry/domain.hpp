@@ -32,12 +32,13 @@ struct Body {
   Op op = Op::add;
   Shape shape = Shape::box;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  ///< box [m]
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();                           ///< sphere [m]
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();  ///< cylinder axis [m]
-  double radius = 0;                     ///< sphere, cylinder [m]
-  std::filesystem::path stl;             ///< STL file, resolved against the JSON's folder
-  double stl_scale = 1;                  ///< metres per STL unit (the domain's units)
-  std::string path;                      ///< JSON pointer, for messages
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();                            ///< sphere [m]
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(),
+                  p1 = Eigen::Vector3d::Zero();  ///< cylinder axis [m]
+  double radius = 0;                             ///< sphere, cylinder [m]
+  std::filesystem::path stl;                     ///< STL file, resolved against the JSON's folder
+  double stl_scale = 1;                          ///< metres per STL unit (the domain's units)
+  std::string path;                              ///< JSON pointer, for messages
 };
 
 /// Where supports and loads act, chosen by geometry.
@@ -50,10 +51,10 @@ struct SelectBox {
   };
   Kind kind = Kind::box;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  ///< box [m]
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();                           ///< point [m]
-  int axis = 0;     ///< plane, face: 0 x, 1 y, 2 z
-  double at = 0;    ///< plane: coordinate [m]
-  int side = 1;     ///< face: −1 for the min face, +1 for the max face
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();                             ///< point [m]
+  int axis = 0;   ///< plane, face: 0 x, 1 y, 2 z
+  double at = 0;  ///< plane: coordinate [m]
+  int side = 1;   ///< face: −1 for the min face, +1 for the max face
 };
 
 /// Fixed components on the particles inside a box.
@@ -82,8 +83,8 @@ struct LoadCase {
 
 /// A mirror plane x_axis = at [m] of the domain (its geometry must be symmetric about it).
 struct SymmetryPlane {
-  int axis = 0;     ///< 0 x, 1 y, 2 z
-  double at = 0;    ///< [m], on a lattice face or centre plane
+  int axis = 0;   ///< 0 x, 1 y, 2 z
+  double at = 0;  ///< [m], on a lattice face or centre plane
   std::string path;
 };
 
@@ -96,35 +97,39 @@ enum class InnerAnalysis {
 
 /// Settings that the form finder reads from the domain (docs/design-domain.md, defaults here).
 struct FormFindingSettings {
-  double min_member_size = 0;       ///< smallest member thickness [m]; 0: no rule
-  std::vector<SelectBox> keep_out;  ///< boxes where the optimiser never adds material
+  double min_member_size = 0;           ///< smallest member thickness [m]; 0: no rule
+  std::vector<SelectBox> keep_out;      ///< boxes where the optimiser never adds material
   double target_volume_fraction = 0.3;  ///< final solid design volume / design-domain volume [-]
-  double evolution_rate = 0.02;     ///< volume removed per iteration, fraction of the current [-]
-  double max_addition_ratio = 0.02; ///< most particles added per iteration / design sites [-]
-  double filter_radius = 0;         ///< sensitivity filter radius [m]; 0: 3 l0
-  bool history_average = true;      ///< average each sensitivity with the previous iteration's
+  double evolution_rate = 0.02;      ///< volume removed per iteration, fraction of the current [-]
+  double max_addition_ratio = 0.02;  ///< most particles added per iteration / design sites [-]
+  double filter_radius = 0;          ///< sensitivity filter radius [m]; 0: 3 l0
+  bool history_average = true;       ///< average each sensitivity with the previous iteration's
   double convergence_tolerance = 1e-3;  ///< on the objective's change over 2 × 5 iterations [-]
-  int max_iterations = 100;         ///< outer iterations
-  double inner_tolerance = 1e-5;    ///< relative residual of each inner static solve [-]
+  int max_iterations = 100;             ///< outer iterations
+  /// Relative residual of each inner static solve [-]. 1e-4: on the 64 × 32 × 32 cantilever
+  /// 1e-5 / 1e-4 / 1e-3 gave final compliances within 0.6 % of each other (the spread that
+  /// round-off alone causes in the BESO path) and 5,851 / 4,892 / 3,556 CG iterations.
+  double inner_tolerance = 1e-4;
   InnerAnalysis analysis = InnerAnalysis::automatic;  ///< inner analysis model
   double nonlinearity_tolerance = 0.01;  ///< automatic: |C_nl − C_lin| / C_nl that switches [-]
-  int nonlinearity_interval = 5;    ///< automatic: iterations between nonlinearity checks
-  double min_moment_ratio = 0.1;    ///< remove design particles whose λmin/λmax(A_i) is below [-]
-  int frame_interval = 1;           ///< iterations between ParaView frames (0: final only)
-  double stabilisation = solver::kDefaultStabilisation;  ///< c of the inner model's penalty (0: seed)
+  int nonlinearity_interval = 5;         ///< automatic: iterations between nonlinearity checks
+  double min_moment_ratio = 0.1;  ///< remove design particles whose λmin/λmax(A_i) is below [-]
+  int frame_interval = 1;         ///< iterations between ParaView frames (0: final only)
+  double stabilisation =
+      solver::kDefaultStabilisation;  ///< c of the inner model's penalty (0: seed)
   /// Buckling pass: 0 off, 1 report (λ1 and the indicator in history and frames), 2 avoid (the
   /// indicator also raises the sensitivity of buckling-prone particles).
   int buckling = 0;
-  int buckling_interval = 5;        ///< iterations between buckling passes
-  double buckling_weight = 1;       ///< avoid: indicator share of the strain energy added [-]
+  int buckling_interval = 5;   ///< iterations between buckling passes
+  double buckling_weight = 1;  ///< avoid: indicator share of the strain energy added [-]
 };
 
 /// A design domain with all defaults filled and lengths in metres.
 struct Domain {
   std::filesystem::path file;
   std::string name;
-  std::string units = "m";   ///< "m" or "mm" as written; values below are in metres
-  double l0 = 0;             ///< particle spacing [m]
+  std::string units = "m";  ///< "m" or "mm" as written; values below are in metres
+  double l0 = 0;            ///< particle spacing [m]
   solver::Material material;
   std::vector<Body> bodies;
   std::vector<Support> supports;

@@ -6,6 +6,7 @@ add_library(hmps_solver STATIC
   multigrid.cpp
   newton.cpp
   kernels.cpp
+  lanczos.cpp
   lattice.cpp
   model.cpp
   modes.cpp

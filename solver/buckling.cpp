@@ -5,19 +5,14 @@
 #include <cmath>
 
 #include "kernels.hpp"
+#include "lanczos.hpp"
 #include "newton.hpp"
 
 namespace hmps::solver {
 
-namespace {
-double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) { return a.cwiseProduct(b).sum(); }
-}  // namespace
-
 BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
   BucklingResult res;
   // pre-buckling: the small-strain solution and its stress
-  State ref = make_state(m);
-  compute_stress(m, ref);  // H = 0: the tangent at the reference is K0
   State pre = make_state(m);
   NewtonOptions lin;
   lin.linear = true;
@@ -50,57 +45,24 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
     out *= -m.volume;
     zero_fixed(m, out);
   };
-  TangentCG cg(m, Preconditioner::multigrid);
-
-  // Lanczos for K_G φ = μ K0 φ in the K0 inner product
-  const int steps = std::min<long>(o.lanczos_steps, std::max<long>(2, m.free_dofs()));
-  std::vector<Eigen::Matrix3Xd> Q, KQ;  // basis and K0 times basis
-  Eigen::Matrix3Xd q = Eigen::Matrix3Xd::Zero(3, m.n), w(3, m.n), kq(3, m.n), g(3, m.n);
-  // start: a smooth vector (the pre-buckling shape plus a lateral perturbation)
+  // Lanczos for K_G φ = μ K0 φ in the K0 inner product, from a smooth vector (the pre-buckling
+  // shape plus a lateral perturbation)
+  Eigen::Matrix3Xd q(3, m.n), g(3, m.n);
   for (int i = 0; i < m.n; ++i)
     q.col(i) = pre.u.col(i) + Eigen::Vector3d(0.3, 0.7, 0.5) * pre.u.norm() /
                                   std::sqrt(double(m.n)) * std::sin(7.1 * i);
-  zero_fixed(m, q);
-  cg.apply(ref, q, kq);
-  double nq = std::sqrt(dot(q, kq));
-  q /= nq, kq /= nq;
-  std::vector<double> alpha, beta;
-  for (int j = 0; j < steps; ++j) {
-    Q.push_back(q);
-    KQ.push_back(kq);
-    kg(q, g);
-    alpha.push_back(dot(q, g));
-    const long it = cg.solve(ref, g, w, o.cg_tolerance, 100000);
-    if (it < 0) {
-      res.message = "K0 is not positive definite: the structure is not supported";
-      return res;
-    }
-    res.cg_iterations += it;
-    if (o.progress) o.progress(j + 1, steps, res.cg_iterations);
-    // full re-orthogonalisation in the K0 inner product: w -= Σ q_i (q_iᵀ K0 w)
-    for (int pass = 0; pass < 2; ++pass)
-      for (size_t i = 0; i < Q.size(); ++i) w -= dot(KQ[i], w) * Q[i];
-    cg.apply(ref, w, kq);
-    const double b = std::sqrt(std::max(0.0, dot(w, kq)));
-    if (!(b > 1e-14 * std::abs(alpha.back())) || j + 1 == steps) break;
-    beta.push_back(b);
-    q = w / b;
-    kq /= b;
+  const K0LanczosResult lz = k0_lanczos(m, kg, q, o.lanczos_steps, o.cg_tolerance, o.progress);
+  res.cg_iterations += lz.cg_iterations;
+  if (!lz.ok) {
+    res.message = "K0 is not positive definite: the structure is not supported";
+    return res;
   }
-  const int k = static_cast<int>(alpha.size());
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
-  for (int i = 0; i < k; ++i) T(i, i) = alpha[i];
-  for (int i = 0; i + 1 < k; ++i) T(i, i + 1) = T(i + 1, i) = beta[i];
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(T);
   // most negative μ first ↔ smallest positive λ = −1/μ
-  for (int e = 0; e < k && static_cast<int>(res.load_factors.size()) < o.modes; ++e) {
-    const double mu = es.eigenvalues()[e];
+  for (int e = 0; e < lz.mu.size() && static_cast<int>(res.load_factors.size()) < o.modes; ++e) {
+    const double mu = lz.mu[e];
     if (!(mu < 0)) break;
     res.load_factors.push_back(-1 / mu);
-    Eigen::Matrix3Xd phi = Eigen::Matrix3Xd::Zero(3, m.n);
-    for (int i = 0; i < k; ++i) phi += es.eigenvectors()(i, e) * Q[i];
-    phi /= phi.cwiseAbs().maxCoeff();
-    res.modes.push_back(phi);
+    res.modes.push_back(lz.ritz_vector(e));
   }
   if (res.load_factors.empty()) {
     res.message = "no buckling mode: the load does not compress the structure";

@@ -80,7 +80,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     std::array<int, 3> thin = {0, 1, 2};  // axes by extent, thinnest first
     std::sort(thin.begin(), thin.end(),
               [&](int p, int q) { return hi[p] - lo[p] < hi[q] - lo[q]; });
-    std::unique_ptr<Model> cm;
+    std::unique_ptr<Model> cm, lifted_full;
     Eigen::Vector3i f;
     std::unordered_map<std::int64_t, int> id;
     std::vector<Eigen::Vector3i> parent(m.n), coarse_key;
@@ -152,10 +152,13 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
         };
       }
       try {
-        cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material, fixed,
-                                                 Eigen::Matrix3Xd::Zero(3, nc), bo));
+        if (attempt == 3 && lifted_full)
+          cm = std::move(lifted_full);  // the first attempt's model: the same coarsening
+        else
+          cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material,
+                                                   fixed, Eigen::Matrix3Xd::Zero(3, nc), bo));
         if (attempt == 0 && lifted > o.max_lifted_share * nc) {
-          cm.reset();  // a sheet or strand body: semi-coarsening keeps it regular
+          lifted_full = std::move(cm);  // a sheet or strand body: semi-coarsening keeps it regular
           continue;
         }
         cm->volume = hc.prod();  // a semi-coarsened cell is not a cube
@@ -220,8 +223,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
   }
 
   // λmax(D⁻¹K) at the reference state by power iteration (the fine level's state is set here)
-  State fine_ref = make_state(fine);
-  compute_stress(fine, fine_ref);
+  State fine_ref;  // the tangent product reads only H, zero at the reference
+  fine_ref.H.setZero(9, fine.n);
   fine_state_ = &fine_ref;
   for (size_t l = 0; l < levels_.size(); ++l) {
     Level& L = *levels_[l];

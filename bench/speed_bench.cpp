@@ -1,0 +1,138 @@
+// `hmps bench speed`: the speed goal of the form-finding issue. The 2 × 1 × 1 cantilever domain
+// (cases/domains/cantilever_2x1x1.json) run to convergence at 32 × 16 × 16, 64 × 32 × 32 and,
+// with --full, 128 × 64 × 64 particles, the wall time split into inner solves, model builds
+// (neighbour lists and moment matrices), BESO updates and output; and the 64 × 32 × 32 run again
+// with nonlinear inner analyses throughout.
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "formfinding/formfind.hpp"
+#include "geometry/domain.hpp"
+#include "solver/output.hpp"
+
+namespace hmps::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace hmps::formfinding;
+using Clock = std::chrono::steady_clock;
+
+struct Run {
+  int nx = 64;             // particles along x (the domain is 2 m long)
+  bool nonlinear = false;  // analysis "nonlinear" instead of "auto"
+};
+
+// the domain JSON at nx particles along x: l0 = 2 / nx, the support slab, the load strip and
+// the filter radius (3 l0) scaled with the spacing, so that every grid has the same set-up
+nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
+  nlohmann::json d = base;
+  const double l0 = 2.0 / r.nx;
+  d["l0"] = l0;
+  d["name"] = "cantilever_" + std::to_string(r.nx) + (r.nonlinear ? "_nonlinear" : "");
+  d["supports"][0]["region"]["box"]["max"][0] = l0;
+  auto& load = d["load_cases"][0]["loads"][0]["region"]["box"];
+  load["min"][0] = 2.0 - l0;
+  load["max"][2] = l0;
+  d["form_finding"]["filter_radius"] = 3 * l0;
+  if (r.nonlinear) d["form_finding"]["analysis"] = "nonlinear";
+  return d;
+}
+
+}  // namespace
+
+int run_bench_speed(const BenchArgs& a) {
+  std::vector<Run> runs = {{32, false}, {64, false}, {64, true}};
+  if (a.full) runs.push_back({128, false});
+  const fs::path out = a.out_dir.empty() ? "results/bench/speed" : a.out_dir;
+  fs::create_directories(out);
+  nlohmann::json base;
+  {
+    std::ifstream in(fs::path(HMPS_CASES_DIR) / "domains" / "cantilever_2x1x1.json");
+    in >> base;
+  }
+  const int threads = omp_get_max_threads();
+  std::ostringstream md;
+  md << "Form finding of the 2 × 1 × 1 cantilever domain (cases/domains/cantilever_2x1x1.json: "
+        "clamped at x = 0, line load along the bottom edge of the free end, target volume "
+        "fraction 0.12, filter radius 3 l0) to convergence, "
+     << threads
+     << " threads. Wall: the whole form_find call (voxelisation, every iteration, the "
+        "uniform-thinning baseline); split: inner solves (multigrid set-up included) / model "
+        "builds (neighbour lists, moment matrices) / BESO updates (filter, cleanup) / output "
+        "(frames, history, checkpoint).\n\n"
+        "| grid | particles (full) | inner analysis | iterations | status | wall [s] | s / "
+        "iteration | solves / builds / updates / output [s] | CG iterations (per solve) | C / C "
+        "solid | C / C thinning |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  nlohmann::json rows = nlohmann::json::array();
+  int failures = 0;
+  for (const Run& run : runs) {
+    const nlohmann::json dj = domain_at(base, run);
+    const std::string name = dj["name"];
+    const fs::path file = out / (name + ".json");
+    solver::write_file_atomic(file, dj.dump(1) + "\n");
+    std::fprintf(stderr, "bench speed: %s\n", name.c_str());
+    FormFindResult r;
+    FormFindOptions o;
+    o.out_dir = out / name;
+    o.progress = true;
+    try {
+      const geometry::Domain d = geometry::load_domain(file);
+      if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
+      r = form_find(d, o);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench speed: %s: %s\n", name.c_str(), e.what());
+      ++failures;
+      continue;
+    }
+    if (r.status == Status::failed || r.history.empty()) {
+      std::fprintf(stderr, "bench speed: %s: %s\n", name.c_str(), r.message.c_str());
+      ++failures;
+      continue;
+    }
+    double solve = 0, build = 0, update = 0, io = 0;
+    long cg = 0, solves = 0;
+    for (const IterationRecord& h : r.history) {
+      solve += h.solve_s, build += h.build_s, update += h.update_s, io += h.io_s, cg += h.cg;
+      solves += 1 + (h.nonlinearity >= 0);  // a nonlinearity check is a second solve
+    }
+    const long iterations = static_cast<long>(r.history.size());
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "| %d × %d × %d | %ld | %s | %ld | %s | %.1f | %.2f | %.1f / %.1f / %.1f / "
+                  "%.1f | %ld (%.0f) | %.4f | %.4f |\n",
+                  run.nx, run.nx / 2, run.nx / 2, r.history.front().particles,
+                  run.nonlinear ? "nonlinear" : "auto (linear, checked)", iterations,
+                  status_name(r.status), r.wall_s, r.wall_s / iterations, solve, build, update, io,
+                  cg, double(cg) / solves, r.final_objective / r.solid_objective,
+                  r.final_objective / r.baseline_objective);
+    md << line;
+    rows.push_back({{"grid", run.nx},
+                    {"nonlinear", run.nonlinear},
+                    {"particles_full", r.history.front().particles},
+                    {"iterations", iterations},
+                    {"status", status_name(r.status)},
+                    {"wall_s", r.wall_s},
+                    {"solve_s", solve},
+                    {"build_s", build},
+                    {"update_s", update},
+                    {"io_s", io},
+                    {"cg_iterations", cg},
+                    {"compliance_over_solid", r.final_objective / r.solid_objective},
+                    {"compliance_over_thinning", r.final_objective / r.baseline_objective}});
+  }
+  std::printf("%s", md.str().c_str());
+  solver::write_file_atomic(out / "speed.md", md.str());
+  if (!a.json_file.empty()) solver::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace hmps::app
