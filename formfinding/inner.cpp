@@ -29,7 +29,24 @@ SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
   Eigen::Matrix3Xd X(3, n);
   std::vector<std::uint8_t> fixed(n);
   for (int p = 0; p < n; ++p) X.col(p) = s.x.col(sm.site[p]), fixed[p] = s.fixed[sm.site[p]];
-  sm.model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed, Eigen::Matrix3Xd::Zero(3, n));
+  // neighbour lists: the lattice's lists filtered by the solid set (no search); rows stay
+  // ascending because particles are numbered in site order
+  std::vector<int> particle(s.n, -1);
+  for (int p = 0; p < n; ++p) particle[sm.site[p]] = p;
+  solver::NeighborLists nl;
+  nl.offset.reserve(n + 1);
+  nl.offset.push_back(0);
+  nl.index.reserve(s.near_index.size());
+  for (int p = 0; p < n; ++p) {
+    const int i = sm.site[p];
+    for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
+      if (particle[s.near_index[e]] >= 0) nl.index.push_back(particle[s.near_index[e]]);
+    nl.offset.push_back(static_cast<int>(nl.index.size()));
+  }
+  solver::BuildOptions bo;
+  bo.neighbors = &nl;
+  sm.model =
+      solver::build_model(X, s.l0, s.re / s.l0, material, fixed, Eigen::Matrix3Xd::Zero(3, n), bo);
   sm.model.stabilisation = stabilisation;
   return sm;
 }
@@ -84,7 +101,24 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     solver::zero_fixed(model, st.u);
     st.v.setZero();
     solver::NewtonStats ns;
-    const solver::StaticResult res = solver::solve_newton(model, st, no, &ns);
+    solver::StaticResult res = solver::solve_newton(model, st, no, &ns);
+    if (res.stop != solver::Stop::converged && !o.linear) {
+      // the warm start can sit where the tangent is indefinite (particles whose neighbourhood
+      // changed carry strains of the old form): restart from this form's linear solution, and
+      // failing that follow the load path from the unloaded state; only if that fails too is
+      // the loss of stability the structure's
+      st.u.setZero();
+      solver::NewtonOptions lin = no;
+      lin.linear = true;
+      res = solver::solve_newton(model, st, lin, &ns);
+      if (res.stop == solver::Stop::converged) res = solver::solve_newton(model, st, no, &ns);
+      if (res.stop != solver::Stop::converged) {
+        st.u.setZero();
+        solver::PathOptions po;
+        po.newton = no;
+        res = solver::solve_newton_path(model, st, 0, 1, po, &ns);
+      }
+    }
     r.newton += ns.newton_iterations;
     r.cg += ns.cg_iterations;
     if (res.stop != solver::Stop::converged) {

@@ -101,7 +101,8 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   }
 
   // neighbour lists
-  NeighborLists nl = find_neighbors(X, m.re * (1 - kRadiusShrink));
+  NeighborLists nl =
+      options.neighbors ? *options.neighbors : find_neighbors(X, m.re * (1 - kRadiusShrink));
   if (keep) {
     // drop the pairs the filter rejects (rows stay sorted)
     std::vector<int> off(1, 0), idx;
@@ -163,7 +164,18 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   m.Ainv.resize(9, m.n);
   int lifted = 0;
   m.wr_sum.setZero(3, m.n);
+  // the complete stencil's A, summed in the order of a full row: every full row has exactly it
+  Eigen::Matrix3d A_full = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Vector4d t = m.pair_table.col(k);
+    A_full += t.head<3>() * t.head<3>().transpose() / t[3];
+  }
+  const Eigen::Matrix3d Ainv_full = A_full.inverse();
   for (int i = 0; i < m.n; ++i) {
+    if (m.kind[i] == StencilKind::full) {
+      Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = Ainv_full;
+      continue;  // wr_sum is zero by symmetry
+    }
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
       const Eigen::Vector4d t = m.pair_table.col(m.pair[e]);
@@ -171,7 +183,6 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
       A += wr * wr.transpose() / t[3];
       m.wr_sum.col(i) += wr;
     }
-    if (m.kind[i] == StencilKind::full) m.wr_sum.col(i).setZero();  // exactly, by symmetry
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
     const Eigen::Vector3d ev = es.eigenvalues();
     if (options.regularise_moments) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "material.hpp"
+#include "neighbors.hpp"
 
 namespace hmps::solver {
 
@@ -100,6 +101,10 @@ struct BuildOptions {
   /// then has no strain across it, rather than no model.
   bool regularise_moments = false;
   int* lifted = nullptr;  ///< when set, receives the number of lifted moment matrices
+  /// The pairs closer than re (rows ascending, as find_neighbors gives them) when the caller
+  /// has them: the form finder filters its lattice's lists by the solid set instead of
+  /// searching every iteration. Null: find_neighbors.
+  const NeighborLists* neighbors = nullptr;
 };
 
 /// Builds the model for reference positions X [m] on a lattice of spacing l0 [m] with radius

@@ -93,3 +93,25 @@ TEST_CASE("lifted moment matrices: a one-layer sheet gets a model with exact in-
   for (int i = 0; i < n; ++i)
     REQUIRE((Eigen::Map<const Eigen::Matrix3d>(s.H.col(i).data()) - G).norm() < 1e-12);
 }
+
+TEST_CASE("a model from given neighbour lists equals the searched one", "[model]") {
+  const solver::Model a = test::box_model(7, 6, 5, 0.001, 2.1);
+  const solver::NeighborLists nl = solver::find_neighbors(a.X, a.re * (1 - 1e-9));
+  solver::BuildOptions bo;
+  bo.neighbors = &nl;
+  const solver::Model b = solver::build_model(a.X, a.l0, 2.1, a.material, a.fixed, a.load, bo);
+  REQUIRE(b.offset == a.offset);
+  REQUIRE(b.neighbor == a.neighbor);
+  REQUIRE(b.pair == a.pair);
+  REQUIRE(b.Ainv == a.Ainv);
+  // every row's A_i⁻¹ (the full rows take the stencil's) against its own sum Σ w r0 r0ᵀ
+  for (int i = 0; i < a.n; ++i) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    for (int e = a.offset[i]; e < a.offset[i + 1]; ++e) {
+      const Eigen::Vector3d r = a.r0(e);
+      A += a.weight(e) * r * r.transpose();
+    }
+    const Eigen::Map<const Eigen::Matrix3d> Ai(a.Ainv.col(i).data());
+    REQUIRE((Ai * A - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+  }
+}
