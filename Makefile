@@ -33,6 +33,7 @@ bench: build
 	$(HMPS) bench static --out results/bench --json results/bench/static.json
 	$(HMPS) bench multigrid --repeats 3 --out results/bench --json results/bench/multigrid.json
 	$(HMPS) bench formfind --out results/bench/formfind --json results/bench/formfind.json
+	$(HMPS) bench speed --out results/bench/speed --json results/bench/speed.json
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
