@@ -17,6 +17,15 @@ namespace hmps::formfinding {
 
 namespace fs = std::filesystem;
 
+bool is_stationary(const std::vector<IterationRecord>& history, long particles) {
+  if (history.size() < 5) return false;
+  for (size_t h = history.size() - 5; h < history.size(); ++h)
+    if (history[h].removed != 0 || history[h].added != history[h].cleaned ||
+        history[h].particles != particles)
+      return false;
+  return true;
+}
+
 const char* status_name(Status s) {
   switch (s) {
     case Status::converged:
@@ -219,14 +228,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     const double change = objective_change(c.history, rec.objective);
     Status stop = Status::converged;
     bool stopping = false;
-    // stationary: over the last 5 updates nothing was removed and the cleanup took back exactly
-    // what was added, so the design cannot move toward the target any more
-    bool stationary = c.history.size() >= 5;
-    for (size_t h = c.history.size() - std::min<size_t>(5, c.history.size()); h < c.history.size();
-         ++h)
-      stationary = stationary && c.history[h].removed == 0 &&
-                   c.history[h].added == c.history[h].cleaned &&
-                   c.history[h].particles == rec.particles;
+    const bool stationary = is_stationary(c.history, rec.particles);
     if (volume_reached && change < ff.convergence_tolerance)
       stopping = true;
     else if (stationary && change < ff.convergence_tolerance)

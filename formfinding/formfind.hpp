@@ -77,6 +77,11 @@ struct FormFindResult {
 /// see report.hpp). Throws solver::InputError for an unusable domain or checkpoint.
 FormFindResult form_find(const geometry::Domain& domain, const FormFindOptions& options);
 
+/// The stationary stop's test on the records of the earlier iterations: over the last 5
+/// updates nothing was removed, the cleanup took back exactly what was added, and the analysed
+/// form kept `particles` particles (so the design cannot move toward the target any more).
+bool is_stationary(const std::vector<IterationRecord>& history, long particles);
+
 /// Name of a Status as written in summaries.
 const char* status_name(Status s);
 

@@ -280,3 +280,32 @@ TEST_CASE("self-weight loads every particle with rho g l0^3 and freezes none of 
   REQUIRE(sp.frozen == sh.frozen);
   REQUIRE(std::count(sh.frozen.begin(), sh.frozen.end(), 1) < sh.n / 4);
 }
+
+TEST_CASE("the stationary stop needs five updates that the cleanup undid on an unchanged form",
+          "[formfinding]") {
+  // records as the loop writes them: removed, added, cleaned (net), analysed particles
+  auto record = [](long removed, long added, long cleaned, long particles) {
+    hmps::formfinding::IterationRecord r;
+    r.removed = removed, r.added = added, r.cleaned = cleaned, r.particles = particles;
+    return r;
+  };
+  std::vector<hmps::formfinding::IterationRecord> h = {record(40, 3, 0, 1200)};
+  for (int k = 0; k < 5; ++k) h.push_back(record(0, 12, 12, 1000));
+  REQUIRE(hmps::formfinding::is_stationary(h, 1000));
+  REQUIRE_FALSE(hmps::formfinding::is_stationary(h, 1001));  // this form differs
+  // any of the last five with a removal, a net change, or another particle count: not stationary
+  for (int k = 1; k <= 5; ++k) {
+    auto a = h, b = h, c = h;
+    a[k].removed = 1;
+    b[k].cleaned = 11;
+    c[k].particles = 999;
+    REQUIRE_FALSE(hmps::formfinding::is_stationary(a, 1000));
+    REQUIRE_FALSE(hmps::formfinding::is_stationary(b, 1000));
+    REQUIRE_FALSE(hmps::formfinding::is_stationary(c, 1000));
+  }
+  // fewer than five updates
+  REQUIRE_FALSE(hmps::formfinding::is_stationary({h.begin() + 2, h.end()}, 1000));
+  // the record before the last five does not matter
+  h[0] = record(0, 0, 0, 5);
+  REQUIRE(hmps::formfinding::is_stationary(h, 1000));
+}
