@@ -88,10 +88,7 @@ int run_bench_formfind(const BenchArgs& a) {
       ++failures;
       continue;
     }
-    double solve = 0, build = 0, update = 0, io = 0;
-    long cg = 0;
-    for (const IterationRecord& h : r.history)
-      solve += h.solve_s, build += h.build_s, update += h.update_s, io += h.io_s, cg += h.cg;
+    const RunTotals t = run_totals(r.history);
     const IterationRecord& last = r.history.back();
     // the largest |re-analysed / optimiser's compliance − 1| over the load cases
     double reanalysis = NAN;
@@ -108,8 +105,8 @@ int run_bench_formfind(const BenchArgs& a) {
                   name.c_str(), r.history.front().particles, r.history.size() - 1,
                   status_name(r.status), last.volume_fraction,
                   d.form_finding.target_volume_fraction, r.final_objective / r.solid_objective,
-                  r.final_objective / r.baseline_objective, reanalysis, cg, r.wall_s, solve, build,
-                  update, io, rep.ok ? "closed, checked" : rep.message.c_str());
+                  r.final_objective / r.baseline_objective, reanalysis, t.cg, r.wall_s, t.solve_s,
+                  t.build_s, t.update_s, t.io_s, rep.ok ? "closed, checked" : rep.message.c_str());
     md << line;
     rows.push_back({{"domain", name},
                     {"particles_full", r.history.front().particles},
@@ -120,12 +117,12 @@ int run_bench_formfind(const BenchArgs& a) {
                     {"compliance_over_solid", r.final_objective / r.solid_objective},
                     {"compliance_over_thinning", r.final_objective / r.baseline_objective},
                     {"reanalysis_relative_difference", reanalysis},
-                    {"cg_iterations", cg},
+                    {"cg_iterations", t.cg},
                     {"wall_s", r.wall_s},
-                    {"solve_s", solve},
-                    {"build_s", build},
-                    {"update_s", update},
-                    {"io_s", io},
+                    {"solve_s", t.solve_s},
+                    {"build_s", t.build_s},
+                    {"update_s", t.update_s},
+                    {"io_s", t.io_s},
                     {"stl_ok", rep.ok}});
     if (!rep.ok || r.status == Status::failed) ++failures;
     // pictures: side (along y) and plan (along z) views of the final form

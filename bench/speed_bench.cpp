@@ -98,12 +98,7 @@ int run_bench_speed(const BenchArgs& a) {
       ++failures;
       continue;
     }
-    double solve = 0, build = 0, update = 0, io = 0;
-    long cg = 0, solves = 0;
-    for (const IterationRecord& h : r.history) {
-      solve += h.solve_s, build += h.build_s, update += h.update_s, io += h.io_s, cg += h.cg;
-      solves += 1 + (h.nonlinearity >= 0);  // a nonlinearity check is a second solve
-    }
+    const RunTotals t = run_totals(r.history);
     const long iterations = static_cast<long>(r.history.size());
     char line[512];
     std::snprintf(line, sizeof line,
@@ -111,9 +106,9 @@ int run_bench_speed(const BenchArgs& a) {
                   "%.1f | %ld (%.0f) | %.4f | %.4f |\n",
                   run.nx, run.nx / 2, run.nx / 2, r.history.front().particles,
                   run.nonlinear ? "nonlinear" : "auto (linear, checked)", iterations,
-                  status_name(r.status), r.wall_s, r.wall_s / iterations, solve, build, update, io,
-                  cg, double(cg) / solves, r.final_objective / r.solid_objective,
-                  r.final_objective / r.baseline_objective);
+                  status_name(r.status), r.wall_s, r.wall_s / iterations, t.solve_s, t.build_s,
+                  t.update_s, t.io_s, t.cg, double(t.cg) / t.solves,
+                  r.final_objective / r.solid_objective, r.final_objective / r.baseline_objective);
     md << line;
     rows.push_back({{"grid", run.nx},
                     {"nonlinear", run.nonlinear},
@@ -121,11 +116,11 @@ int run_bench_speed(const BenchArgs& a) {
                     {"iterations", iterations},
                     {"status", status_name(r.status)},
                     {"wall_s", r.wall_s},
-                    {"solve_s", solve},
-                    {"build_s", build},
-                    {"update_s", update},
-                    {"io_s", io},
-                    {"cg_iterations", cg},
+                    {"solve_s", t.solve_s},
+                    {"build_s", t.build_s},
+                    {"update_s", t.update_s},
+                    {"io_s", t.io_s},
+                    {"cg_iterations", t.cg},
                     {"compliance_over_solid", r.final_objective / r.solid_objective},
                     {"compliance_over_thinning", r.final_objective / r.baseline_objective}});
   }

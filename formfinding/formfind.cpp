@@ -17,6 +17,16 @@ namespace hmps::formfinding {
 
 namespace fs = std::filesystem;
 
+RunTotals run_totals(const std::vector<IterationRecord>& history) {
+  RunTotals t;
+  for (const IterationRecord& h : history) {
+    t.build_s += h.build_s, t.solve_s += h.solve_s, t.update_s += h.update_s, t.io_s += h.io_s;
+    t.newton += h.newton, t.cg += h.cg, t.linear += h.linear;
+    t.solves += 1 + (h.nonlinearity >= 0);  // inf (a check without equilibrium) counts too
+  }
+  return t;
+}
+
 bool is_stationary(const std::vector<IterationRecord>& history, long particles) {
   if (history.size() < 5) return false;
   for (size_t h = history.size() - 5; h < history.size(); ++h)

@@ -77,6 +77,15 @@ struct FormFindResult {
 /// see report.hpp). Throws solver::InputError for an unusable domain or checkpoint.
 FormFindResult form_find(const geometry::Domain& domain, const FormFindOptions& options);
 
+/// Sums over a run's history (summary.json's time split, the benches' tables).
+struct RunTotals {
+  double build_s = 0, solve_s = 0, update_s = 0, io_s = 0;  ///< wall times [s]
+  long newton = 0, cg = 0;                                  ///< inner iterations
+  long linear = 0;  ///< iterations whose inner analysis was linear
+  long solves = 0;  ///< inner analyses (a nonlinearity check is a second one)
+};
+RunTotals run_totals(const std::vector<IterationRecord>& history);
+
 /// The stationary stop's test on the records of the earlier iterations: over the last 5
 /// updates nothing was removed, the cleanup took back exactly what was added, and the analysed
 /// form kept `particles` particles (so the design cannot move toward the target any more).

@@ -108,23 +108,20 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, co
   }
   sm["target_volume_fraction"] = d.form_finding.target_volume_fraction;
   if (!r.history.empty()) {
-    double build = 0, solve = 0, update = 0, io = 0;
-    long newton = 0, cg = 0, lin = 0;
+    const RunTotals t = run_totals(r.history);
     json nl = json::array();
     for (const IterationRecord& h : r.history) {
-      build += h.build_s, solve += h.solve_s, update += h.update_s, io += h.io_s;
-      newton += h.newton, cg += h.cg, lin += h.linear;
       if (std::isinf(h.nonlinearity))
         nl.push_back({{"iteration", h.iteration}, {"no_equilibrium", h.nonlinear_message}});
       else if (h.nonlinearity >= 0)
         nl.push_back({{"iteration", h.iteration}, {"value", h.nonlinearity}});
     }
-    sm["time_split_s"] = {{"model_build", build},
-                          {"inner_solves", solve},
-                          {"sensitivity_update", update},
-                          {"output", io}};
-    sm["inner_iterations"] = {{"newton", newton}, {"cg", cg}};
-    sm["linear_iterations"] = lin;
+    sm["time_split_s"] = {{"model_build", t.build_s},
+                          {"inner_solves", t.solve_s},
+                          {"sensitivity_update", t.update_s},
+                          {"output", t.io_s}};
+    sm["inner_iterations"] = {{"newton", t.newton}, {"cg", t.cg}};
+    sm["linear_iterations"] = t.linear;
     sm["nonlinearity_checks"] = nl;
     sm["volume_fraction"] = r.history.back().volume_fraction;
   }

@@ -129,7 +129,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       bo.regularise_moments = o.regularise_moments && (attempt == 0 || attempt == 3);
       bo.lifted = &lifted;
       std::vector<std::vector<int>> conn;
-      if (o.connected_bonds) {
+      const bool reuse = attempt == 3 && lifted_full;  // the first attempt's model, same coarsening
+      if (o.connected_bonds && !reuse) {
         std::vector<int> cidx(m.n);
         for (int i = 0; i < m.n; ++i) cidx[i] = id[pack(parent[i])];
         conn.resize(nc);
@@ -152,8 +153,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
         };
       }
       try {
-        if (attempt == 3 && lifted_full)
-          cm = std::move(lifted_full);  // the first attempt's model: the same coarsening
+        if (reuse)
+          cm = std::move(lifted_full);
         else
           cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material,
                                                    fixed, Eigen::Matrix3Xd::Zero(3, nc), bo));
