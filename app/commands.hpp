@@ -17,10 +17,10 @@ int run_analyze(const AnalyzeArgs& args);
 /// `hmps verify [--full] [--json FILE] [--out DIR]`.
 struct VerifyArgs {
   bool full = false;
-  std::string only;  ///< run only the cases whose file name contains this
-  bool no_sweep = false;  ///< skip the viscosity sweep
-  std::string strategy;   ///< override the cases' strategy (e.g. "newton")
-  std::string model = "both";  ///< "seed", "stabilised" or "both"
+  std::string only;                  ///< run only the cases whose file name contains this
+  bool no_sweep = false;             ///< skip the viscosity sweep
+  std::string strategy;              ///< override the cases' strategy (e.g. "newton")
+  std::string model = "both";        ///< "seed", "stabilised" or "both"
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
   bool no_elastica = false;          ///< skip the elastica rows
   bool no_beams = false;             ///< skip the figure 5 beams
@@ -49,7 +49,7 @@ struct BuckleArgs {
   std::string out_dir;
   int modes = 3;
   int threads = 0;
-  double path = 0;             ///< nonlinear check: follow the imperfect path to path × λ1 (0: no)
+  double path = 0;  ///< nonlinear check: follow the imperfect path to path × λ1 (0: no)
   double imperfection = 1e-3;  ///< imperfection load along mode 1, as a share of |f_ext| [-]
   /// free length of a clamped–free column [m]: compare the path with its elastica (0: no)
   double elastica_length = 0;
@@ -65,13 +65,13 @@ int run_voxelize(const VoxelizeArgs& args);
 
 /// `hmps mesh RESULT --out form.stl`.
 struct MeshArgs {
-  std::string result;      ///< particle VTU or result folder
-  std::string out;         ///< STL file
-  bool ascii = false;      ///< ASCII instead of binary STL
-  std::string units;       ///< "m" or "mm" for the STL; "": the result's summary.json, else m
-  int smoothing = 0;       ///< level-set smoothing steps
-  double l0 = 0;           ///< spacing [m]; 0: inferred from the particles
-  double remesh = 0;       ///< isotropic remeshing target edge [m]; 0: off
+  std::string result;  ///< particle VTU or result folder
+  std::string out;     ///< STL file
+  bool ascii = false;  ///< ASCII instead of binary STL
+  std::string units;   ///< "m" or "mm" for the STL; "": the result's summary.json, else m
+  int smoothing = 0;   ///< level-set smoothing steps
+  double l0 = 0;       ///< spacing [m]; 0: inferred from the particles
+  double remesh = 0;   ///< isotropic remeshing target edge [m]; 0: off
 };
 int run_mesh(const MeshArgs& args);
 
@@ -81,8 +81,9 @@ struct FormFindArgs {
   std::string out_dir;
   std::string resume_dir;  ///< continue the run whose checkpoint is in this folder
   int threads = 0;
-  bool quiet = false;      ///< no progress lines
-  int stop_after = 0;      ///< stop (as if interrupted) after this many iterations (tests)
+  bool quiet = false;  ///< no progress lines
+  int stop_after = 0;  ///< stop (as if interrupted) after this many iterations (tests)
+  bool whole = false;  ///< solve the whole form even where it and its loads are symmetric
 };
 int run_formfind(const FormFindArgs& args);
 
@@ -90,10 +91,10 @@ int run_formfind(const FormFindArgs& args);
 struct BenchArgs {
   std::string json_file;
   int repeats = 7;
-  bool full = false;             ///< static: add the l0 = 0.001 cases (slow)
+  bool full = false;                 ///< static: add the l0 = 0.001 cases (slow)
   std::string model = "stabilised";  ///< static: "seed" or "stabilised"
-  std::string out_dir;           ///< static: folder of the table and plots (results/bench)
-  double time_limit = 60;        ///< static: wall-time limit of a dynamic run [s]
+  std::string out_dir;               ///< static: folder of the table and plots (results/bench)
+  double time_limit = 60;            ///< static: wall-time limit of a dynamic run [s]
 };
 int run_bench_kernel(const BenchArgs& args);
 

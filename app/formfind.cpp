@@ -1,4 +1,6 @@
 // `hmps formfind DOMAIN --out DIR` and `hmps formfind --resume DIR`: the form-finding loop.
+#include "formfinding/formfind.hpp"
+
 #include <omp.h>
 
 #include <atomic>
@@ -8,7 +10,6 @@
 
 #include "app/commands.hpp"
 #include "formfinding/checkpoint.hpp"
-#include "formfinding/formfind.hpp"
 #include "formfinding/report.hpp"
 #include "solver/json_reader.hpp"
 
@@ -25,6 +26,7 @@ int run_formfind(const FormFindArgs& a) {
   FormFindOptions o;
   o.progress = !a.quiet;
   o.stop_after = a.stop_after;
+  o.mirror = !a.whole;
   std::string domain_file = a.domain_file;
   if (!a.resume_dir.empty()) {
     o.out_dir = a.resume_dir;

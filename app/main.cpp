@@ -89,6 +89,9 @@ int main(int argc, char** argv) {
   formfind->add_option("--threads", fo.threads, "threads (0: all cores)");
   formfind->add_flag("--quiet", fo.quiet, "no progress lines");
   formfind->add_option("--stop-after", fo.stop_after, "stop after this many iterations (tests)");
+  formfind->add_flag("--whole", fo.whole,
+                     "solve the whole form even where domain and loads are symmetric (the default "
+                     "solves the symmetric part with mirror images)");
 
   hmps::app::BenchArgs be;
   hmps::app::PictureArgs pa;

@@ -163,6 +163,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     io.linear = c.linear;
     io.tolerance = ff.inner_tolerance;
     io.stabilisation = ff.stabilisation;
+    io.mirror = o.mirror;
     InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &c.warm_valid);
     if (!ir.ok) {
       finish(Status::failed, "iteration " + std::to_string(k) + ": " + ir.message);
@@ -207,6 +208,8 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     rec.compliance = ir.compliance;
     rec.objective = ir.objective;
     rec.particles = ir.particles;
+    res.mirrored = ir.mirrored;
+    res.solved_particles = ir.solved;
     const long design_now = solid_design(s, c.solid);
     rec.volume_fraction = double(design_now) / double(s.design_sites);
     if (k == 0) c.solid_objective = ir.objective;
@@ -384,6 +387,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     io.tolerance = ff.inner_tolerance;
     io.stiffness_scale = double(n) / double(s.n);
     io.stabilisation = ff.stabilisation;
+    io.mirror = o.mirror;
     std::vector<Eigen::Matrix3Xd> w(cases, Eigen::Matrix3Xd::Zero(3, s.n));
     const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, io, w);
     res.baseline_objective = b.ok ? b.objective : NAN;

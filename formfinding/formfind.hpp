@@ -20,6 +20,9 @@ struct FormFindOptions {
   bool resume = false;            ///< continue from out_dir/checkpoint.bin
   bool progress = false;          ///< a progress line per iteration on stderr
   double re_factor = 2.1;         ///< radius of influence re / l0 of the inner analysis
+  /// Solve only the symmetric part of a symmetric domain under symmetric loads (InnerOptions::
+  /// mirror); false: the whole form (comparisons). The buckling pass always takes the whole.
+  bool mirror = true;
   /// Stop as if interrupted after this many iterations of this call (0: never); for tests.
   int stop_after = 0;
   /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.
@@ -68,6 +71,8 @@ struct FormFindResult {
   double wall_s = 0;                ///< wall time of this call [s]
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
   bool linear = true;                  ///< the last inner analysis was linear
+  bool mirrored = false;               ///< the last inner analysis solved only the symmetric part
+  long solved_particles = 0;           ///< particles of that analysis's model (its real particles)
   double final_buckling_factor = -1;   ///< λ1 of the final form (buckling report/avoid), −1: off
 };
 

@@ -1,5 +1,6 @@
 #include "inner.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "solver/buckling.hpp"
@@ -15,40 +16,68 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // the model of the solid sites (particles in site order, no load) and each particle's site;
-// throws solver::ModelError
+// with `mirror` only the symmetric part's sites are particles, followed by ghosts (the sites
+// across the planes that they neighbour); throws solver::ModelError
 struct SolidModel {
   solver::Model model;
-  std::vector<int> site;
+  std::vector<int> site;  ///< per particle (ghosts too), its site
 };
 SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
-                       const solver::Material& material, double stabilisation) {
+                       const solver::Material& material, double stabilisation,
+                       bool mirror = false) {
   SolidModel sm;
   for (int i = 0; i < s.n; ++i)
-    if (solid[i]) sm.site.push_back(i);
+    if (solid[i] && (!mirror || s.mirror_rep[i] == i)) sm.site.push_back(i);
   const int n = static_cast<int>(sm.site.size());
-  Eigen::Matrix3Xd X(3, n);
-  std::vector<std::uint8_t> fixed(n);
-  for (int p = 0; p < n; ++p) X.col(p) = s.x.col(sm.site[p]), fixed[p] = s.fixed[sm.site[p]];
-  // neighbour lists: the lattice's lists filtered by the solid set (no search); rows stay
-  // ascending because particles are numbered in site order
+  // neighbour lists: the lattice's lists filtered by the solid set (no search); a site across
+  // a plane becomes a ghost of its image on the low side
   std::vector<int> particle(s.n, -1);
   for (int p = 0; p < n; ++p) particle[sm.site[p]] = p;
+  solver::Mirror mi;
   solver::NeighborLists nl;
   nl.offset.reserve(n + 1);
   nl.offset.push_back(0);
   nl.index.reserve(s.near_index.size());
   for (int p = 0; p < n; ++p) {
     const int i = sm.site[p];
-    for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
-      if (particle[s.near_index[e]] >= 0) nl.index.push_back(particle[s.near_index[e]]);
+    const size_t row = nl.index.size();
+    for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e) {
+      const int j = s.near_index[e];
+      if (!solid[j]) continue;
+      if (particle[j] < 0) {  // mirror: a ghost
+        particle[j] = static_cast<int>(sm.site.size());
+        sm.site.push_back(j);
+        mi.source.push_back(particle[s.mirror_rep[j]]);
+        mi.flip.push_back(s.mirror_flip[j]);
+      }
+      nl.index.push_back(particle[j]);
+    }
+    if (mirror) std::sort(nl.index.begin() + row, nl.index.end());  // rows ascending
     nl.offset.push_back(static_cast<int>(nl.index.size()));
   }
+  const int all = static_cast<int>(sm.site.size());
+  nl.offset.resize(all + 1, nl.offset.back());  // ghosts have no rows
+  Eigen::Matrix3Xd X(3, all);
+  std::vector<std::uint8_t> fixed(all);
+  for (int p = 0; p < all; ++p) X.col(p) = s.x.col(sm.site[p]), fixed[p] = s.fixed[sm.site[p]];
   solver::BuildOptions bo;
   bo.neighbors = &nl;
-  sm.model =
-      solver::build_model(X, s.l0, s.re / s.l0, material, fixed, Eigen::Matrix3Xd::Zero(3, n), bo);
+  if (mirror) {
+    mi.planes = s.planes;
+    mi.ghosts = all - n;
+    bo.mirror = &mi;
+  }
+  sm.model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed,
+                                 Eigen::Matrix3Xd::Zero(3, all), bo);
   sm.model.stabilisation = stabilisation;
   return sm;
+}
+
+// whether the solid set is mirror symmetric
+bool symmetric_form(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i] != solid[s.mirror_rep[i]]) return false;
+  return true;
 }
 }  // namespace
 
@@ -61,16 +90,25 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   solver::Material mat = material;
   mat.youngs_modulus *= o.stiffness_scale;
   SolidModel sm;
+  r.mirrored = o.mirror && s.symmetric_loads && symmetric_form(s, solid);
   try {
-    sm = solid_model(s, solid, mat, o.stabilisation);
+    sm = solid_model(s, solid, mat, o.stabilisation, r.mirrored);
   } catch (const solver::ModelError& e) {
     r.message = e.message;
     return r;
   }
   solver::Model& model = sm.model;
   const std::vector<int>& site = sm.site;
-  const int n = model.n;
-  r.particles = n;
+  std::vector<int> of_site;  // mirror: the real particle of each low-side site
+  if (r.mirrored) {
+    of_site.assign(s.n, -1);
+    for (int p = 0; p < model.real(); ++p) of_site[site[p]] = p;
+  }
+  auto site_particle = [&](int i) { return of_site[i]; };
+  const int n = model.real();  // ghosts (after the real particles) follow their sources
+  r.particles = static_cast<int>(std::count(solid.begin(), solid.end(), 1));
+  r.solved = n;
+  const double factor = model.mirror_factor();
   r.build_s = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -84,7 +122,8 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.tolerance = o.tolerance;
   no.linear = o.linear;
   for (int c = 0; c < cases; ++c) {
-    for (int p = 0; p < n; ++p) model.load.col(p) = s.loads[c].col(site[p]);
+    for (int p = 0; p < n; ++p)
+      model.load.col(p) = (r.mirrored ? model.mirror.weight[p] : 1.0) * s.loads[c].col(site[p]);
     // warm start; sites new to the form take their solid face neighbours' mean
     for (int p = 0; p < n; ++p) {
       const int i = site[p];
@@ -126,7 +165,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       return r;
     }
     solver::compute_stress(model, st);  // H at the solution
-    r.compliance[c] = (model.load.array() * st.u.array()).sum();
+    r.compliance[c] = factor * (model.load.array() * st.u.array()).sum();
     r.objective += s.case_weight[c] * r.compliance[c];
     const Eigen::VectorXd psi = solver::strain_energy_density(model, st);
     const Eigen::VectorXd vm = solver::von_mises(model, st);
@@ -137,6 +176,18 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       warm[c].col(i) = st.u.col(p);
       if (c == 0) r.displacement.col(i) = st.u.col(p);
     }
+    if (r.mirrored)  // the sites across the planes: their images' values, reflected
+      for (int i = 0; i < s.n; ++i) {
+        const int k = s.mirror_rep[i];
+        if (!solid[i] || k == i) continue;
+        r.sensitivity[i] += s.case_weight[c] * model.volume * psi[site_particle(k)];
+        r.von_mises[i] = std::max(r.von_mises[i], vm[site_particle(k)]);
+        Eigen::Vector3d u = st.u.col(site_particle(k));
+        for (int a = 0; a < 3; ++a)
+          if (s.mirror_flip[i] >> a & 1) u[a] = -u[a];
+        warm[c].col(i) = u;
+        if (c == 0) r.displacement.col(i) = u;
+      }
   }
   r.solve_s = seconds_since(t1);
   r.ok = true;

@@ -13,10 +13,14 @@ namespace hmps::formfinding {
 
 /// Settings of one inner analysis.
 struct InnerOptions {
-  bool linear = false;       ///< small-strain stiffness instead of the nonlinear equilibrium
-  double tolerance = 1e-5;   ///< relative residual of each static solve [-]
+  bool linear = false;         ///< small-strain stiffness instead of the nonlinear equilibrium
+  double tolerance = 1e-5;     ///< relative residual of each static solve [-]
   double stiffness_scale = 1;  ///< factor on E (the uniform-thinning baseline) [-]
   double stabilisation = 0;    ///< c of the non-affine penalty (solver::Model::stabilisation) [-]
+  /// Solve only the symmetric part (mirror images across the planes, solver::Mirror) when the
+  /// domain has symmetry planes, its supports and loads are symmetric and so is the form;
+  /// false: always the whole form.
+  bool mirror = true;
 };
 
 /// What an inner analysis produced.
@@ -29,7 +33,9 @@ struct InnerResult {
   Eigen::VectorXd von_mises;       ///< per site, max over load cases [Pa]; 0 on void sites
   Eigen::Matrix3Xd displacement;   ///< per site, of the first load case [m], 3×n
   long newton = 0, cg = 0;         ///< Newton and CG iterations over the load cases
-  int particles = 0;               ///< particles analysed
+  int particles = 0;               ///< particles of the form
+  int solved = 0;                  ///< particles of the model solved (the symmetric part's)
+  bool mirrored = false;           ///< only the symmetric part was solved
   double build_s = 0;              ///< wall time of the model build (neighbour lists, A_i) [s]
   double solve_s = 0;              ///< wall time of the static solves [s]
 };
@@ -45,11 +51,11 @@ InnerResult analyse(const Sites& sites, const std::vector<std::uint8_t>& solid,
 
 /// The buckling pass of a form.
 struct BucklingPass {
-  bool compressed = false;     ///< some particle has a negative principal stress
-  bool ok = false;             ///< a buckling mode was found
-  double load_factor = 0;      ///< λ1 of load case 0 [-]
-  Eigen::VectorXd indicator;   ///< per site, the buckling indicator (0 on void sites)
-  double seconds = 0;          ///< wall time [s]
+  bool compressed = false;    ///< some particle has a negative principal stress
+  bool ok = false;            ///< a buckling mode was found
+  double load_factor = 0;     ///< λ1 of load case 0 [-]
+  Eigen::VectorXd indicator;  ///< per site, the buckling indicator (0 on void sites)
+  double seconds = 0;         ///< wall time [s]
 };
 
 /// Linearised buckling (solver::linear_buckling) of the solid sites under load case 0; skipped

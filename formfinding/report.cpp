@@ -139,6 +139,9 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, co
                      {"form_over_full_domain", r.final_objective / r.solid_objective},
                      {"form_over_uniform_thinning", r.final_objective / r.baseline_objective},
                      {"inner_analysis", r.linear ? "linear" : "nonlinear"}};
+  // the last inner analysis: the symmetric part only (mirror images), or the whole form
+  sm["inner_model"] = {{"symmetric_part_only", r.mirrored},
+                       {"particles_solved", r.solved_particles}};
   if (r.final_buckling_factor >= 0) sm["buckling_load_factor"] = r.final_buckling_factor;
   rr.ok = true;
 

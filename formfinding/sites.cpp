@@ -130,6 +130,36 @@ Sites make_sites(const geometry::Domain& d, const geometry::ParticleSet& ps, dou
     }
     s.orbit[i] = rep;
   }
+  // the symmetric part: each site's image on the low side of every plane
+  s.mirror_rep.resize(s.n);
+  s.mirror_flip.assign(s.n, 0);
+  for (const auto& p : d.symmetry) s.planes.push_back({p.axis, p.at});
+  for (int i = 0; i < s.n; ++i) {
+    Eigen::Vector3i k = s.ijk[i];
+    for (const auto& p : d.symmetry) {
+      const int m2 = static_cast<int>(std::lround(2 * p.at / s.l0)) - 1;
+      if (k[p.axis] > m2 - k[p.axis]) {
+        k[p.axis] = m2 - k[p.axis];
+        s.mirror_flip[i] |= static_cast<std::uint8_t>(1 << p.axis);
+      }
+    }
+    s.mirror_rep[i] = find(k);
+  }
+  s.symmetric_loads = !d.symmetry.empty();
+  double load_scale = 0;
+  for (const auto& l : s.loads) load_scale = std::max(load_scale, l.cwiseAbs().maxCoeff());
+  for (int i = 0; i < s.n && s.symmetric_loads; ++i) {
+    const int r = s.mirror_rep[i];
+    if (r < 0 || s.fixed[i] != s.fixed[r]) {
+      s.symmetric_loads = false;
+      break;
+    }
+    for (const auto& l : s.loads)
+      for (int c = 0; c < 3; ++c) {
+        const double want = (s.mirror_flip[i] >> c & 1) ? -l(c, r) : l(c, r);
+        if (std::abs(l(c, i) - want) > 1e-9 * load_scale) s.symmetric_loads = false;
+      }
+  }
   // a mirror orbit is frozen as a whole (exact symmetry even under asymmetric loads)
   std::vector<std::uint8_t> orbit_frozen(s.n, 0);
   for (int i = 0; i < s.n; ++i) orbit_frozen[s.orbit[i]] |= s.frozen[i];

@@ -8,24 +8,25 @@
 
 #include "geometry/domain.hpp"
 #include "geometry/voxelize.hpp"
+#include "solver/model.hpp"
 
 namespace hmps::formfinding {
 
 /// Every lattice site of the voxelised design domain (all solid at the start), fixed for a run.
 /// The changing solid set is a mask over these sites.
 struct Sites {
-  int n = 0;                          ///< number of sites
-  double l0 = 0;                      ///< spacing [m]
-  double re = 0;                      ///< radius of influence of the inner analysis [m]
-  Eigen::Matrix3Xd x;                 ///< centres [m], 3×n
-  std::vector<Eigen::Vector3i> ijk;   ///< lattice indices
-  std::vector<std::uint8_t> role;     ///< 0 design, 1 non-design
+  int n = 0;                         ///< number of sites
+  double l0 = 0;                     ///< spacing [m]
+  double re = 0;                     ///< radius of influence of the inner analysis [m]
+  Eigen::Matrix3Xd x;                ///< centres [m], 3×n
+  std::vector<Eigen::Vector3i> ijk;  ///< lattice indices
+  std::vector<std::uint8_t> role;    ///< 0 design, 1 non-design
   /// 1: always solid (non-design, supported or loaded, or a mirror image of such a site)
   std::vector<std::uint8_t> frozen;
-  std::vector<std::uint8_t> no_add;   ///< 1: inside a keep-out box (never re-added)
-  std::vector<std::uint8_t> fixed;    ///< support bits (1 x, 2 y, 4 z)
+  std::vector<std::uint8_t> no_add;     ///< 1: inside a keep-out box (never re-added)
+  std::vector<std::uint8_t> fixed;      ///< support bits (1 x, 2 y, 4 z)
   std::vector<Eigen::Matrix3Xd> loads;  ///< per load case, force per site [N], 3×n
-  std::vector<double> case_weight;    ///< per load case, weight in the objective [-]
+  std::vector<double> case_weight;      ///< per load case, weight in the objective [-]
   std::vector<std::array<int, 6>> face;  ///< face neighbours (−x, +x, −y, +y, −z, +z), −1: none
   /// Sites within re of each site (CSR, ascending), with the lattice offset of each entry.
   std::vector<int> near_offset, near_index;
@@ -34,8 +35,15 @@ struct Sites {
   /// weights r_min − d [m].
   std::vector<int> filter_offset, filter_index;
   std::vector<double> filter_weight;
-  std::vector<int> orbit;             ///< smallest site index of the site's mirror orbit
-  long design_sites = 0;              ///< sites of role design (the volume fraction's base)
+  std::vector<int> orbit;                   ///< smallest site index of the site's mirror orbit
+  std::vector<solver::MirrorPlane> planes;  ///< the domain's symmetry planes
+  /// Per site, the site of its mirror orbit on the low side (x_axis ≤ at) of every plane: the
+  /// particle that stands for it when the inner analysis solves only the symmetric part.
+  std::vector<int> mirror_rep;
+  std::vector<std::uint8_t> mirror_flip;  ///< per site, the axes reflected from mirror_rep
+  /// Supports and every load case are symmetric about the planes (loads reflect into loads).
+  bool symmetric_loads = false;
+  long design_sites = 0;  ///< sites of role design (the volume fraction's base)
 };
 
 /// Builds the site set of a voxelised domain: neighbourhoods, filter weights for radius

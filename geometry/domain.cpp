@@ -58,7 +58,8 @@ SelectBox read_region(const json& v, const std::string& path, double scale,
     const std::string name = q.string("body", "");
     const std::string side = q.string("side", "", {"-x", "+x", "-y", "+y", "-z", "+z"});
     q.finish();
-    auto it = std::find_if(bodies.begin(), bodies.end(), [&](const Body& b) { return b.name == name; });
+    auto it =
+        std::find_if(bodies.begin(), bodies.end(), [&](const Body& b) { return b.name == name; });
     if (it == bodies.end()) throw InputError(path + "/face/body", "no body named \"" + name + "\"");
     if (it->shape != Shape::box)
       throw InputError(path + "/face/body", "faces are defined for box bodies only");
@@ -145,7 +146,8 @@ Domain load_domain(const std::filesystem::path& file) {
       b.stl_scale = s;
     }
     if (shapes != 1)
-      throw InputError(p, "expected exactly one shape: \"box\", \"sphere\", \"cylinder\" or \"stl\"");
+      throw InputError(p,
+                       "expected exactly one shape: \"box\", \"sphere\", \"cylinder\" or \"stl\"");
     r.finish();
     d.bodies.push_back(b);
   }
@@ -216,6 +218,9 @@ Domain load_domain(const std::filesystem::path& file) {
       const double q = 2 * sp.at / d.l0;
       if (std::abs(q - std::round(q)) > 1e-6)
         throw InputError(p + "/at", "must lie on a lattice plane (a multiple of l0/2)");
+      for (const SymmetryPlane& q2 : d.symmetry)
+        if (q2.axis == sp.axis)
+          throw InputError(p + "/axis", "a second symmetry plane on the same axis as " + q2.path);
       d.symmetry.push_back(sp);
     }
   }
@@ -249,7 +254,8 @@ Domain load_domain(const std::filesystem::path& file) {
     if (ff.filter_radius < d.l0)
       throw InputError("/form_finding/filter_radius", "must be at least l0 (3 l0 is the default)");
     if (const json* h = r.get("history_average")) {
-      if (!h->is_boolean()) throw InputError("/form_finding/history_average", "expected true or false");
+      if (!h->is_boolean())
+        throw InputError("/form_finding/history_average", "expected true or false");
       ff.history_average = h->get<bool>();
     }
     ff.convergence_tolerance = r.number("convergence_tolerance", ff.convergence_tolerance);
@@ -267,7 +273,8 @@ Domain load_domain(const std::filesystem::path& file) {
     ff.nonlinearity_tolerance = r.number("nonlinearity_tolerance", ff.nonlinearity_tolerance);
     if (!(ff.nonlinearity_tolerance > 0))
       throw InputError("/form_finding/nonlinearity_tolerance", "must be > 0");
-    ff.nonlinearity_interval = static_cast<int>(r.integer("nonlinearity_interval", ff.nonlinearity_interval));
+    ff.nonlinearity_interval =
+        static_cast<int>(r.integer("nonlinearity_interval", ff.nonlinearity_interval));
     if (ff.nonlinearity_interval < 1)
       throw InputError("/form_finding/nonlinearity_interval", "must be >= 1");
     ff.min_moment_ratio = r.number("min_moment_ratio", ff.min_moment_ratio);
@@ -280,7 +287,8 @@ Domain load_domain(const std::filesystem::path& file) {
     if (ff.buckling_interval < 1)
       throw InputError("/form_finding/buckling_interval", "must be >= 1");
     ff.buckling_weight = r.number("buckling_weight", ff.buckling_weight);
-    if (!(ff.buckling_weight >= 0)) throw InputError("/form_finding/buckling_weight", "must be >= 0");
+    if (!(ff.buckling_weight >= 0))
+      throw InputError("/form_finding/buckling_weight", "must be >= 0");
     ff.stabilisation = r.number("stabilisation", ff.stabilisation);
     if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
       throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");

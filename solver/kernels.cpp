@@ -180,9 +180,49 @@ inline void force_at(const Model& m, const double* Q, int i, double* f, double* 
   }
 }
 
+// a mirrored model's ghosts: reflected copies of their sources' padded blocks (3×3 stress
+// columns, then the velocity block when present) in a stride-16 field
+void mirror_blocks(const Model& m, double* Q, bool velocity) {
+  const int real = m.real();
+  for (int g = 0; g < m.mirror.ghosts; ++g) {
+    const std::uint8_t fl = m.mirror.flip[g];
+    const double* src = Q + kQStride * m.mirror.source[g];
+    double* dst = Q + kQStride * (real + g);
+    for (int c = 0; c < 3; ++c) {
+      const double sc = (fl >> c & 1) ? -1.0 : 1.0;
+      for (int r = 0; r < 3; ++r) dst[4 * c + r] = ((fl >> r & 1) ? -sc : sc) * src[4 * c + r];
+      dst[4 * c + 3] = 0;
+      if (velocity) dst[12 + c] = sc * src[12 + c];
+    }
+  }
+}
+
+// the same for a 9×n field of column-major 3×3 tensors
+void mirror_tensors(const Model& m, double* T) {
+  const int real = m.real();
+  for (int g = 0; g < m.mirror.ghosts; ++g) {
+    const std::uint8_t fl = m.mirror.flip[g];
+    const double* src = T + 9 * m.mirror.source[g];
+    double* dst = T + 9 * (real + g);
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r)
+        dst[3 * c + r] = (((fl >> r) ^ (fl >> c)) & 1 ? -1.0 : 1.0) * src[3 * c + r];
+  }
+}
+
+// a mirrored model's equations: real rows times ω_i, ghost rows zero
+void weight_rows(const Model& m, Eigen::Matrix3Xd& f) {
+  if (!m.mirrored()) return;
+  const int real = m.real();
+  for (int i = 0; i < real; ++i)
+    if (m.mirror.weight[i] != 1) f.col(i) *= m.mirror.weight[i];
+  f.rightCols(m.mirror.ghosts).setZero();
+}
+
 }  // namespace
 
 StressSums compute_stress(const Model& m, State& st) {
+  if (m.mirrored()) expand_mirror(m, st.u);
   const int K = m.stencil_size;
   const double* table = m.pair_table.data();
   const double* u = st.u.data();
@@ -227,10 +267,14 @@ StressSums compute_stress(const Model& m, State& st) {
     for (int c = 0; c < 3; ++c)
       Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
     Qi[12] = v[3 * i], Qi[13] = v[3 * i + 1], Qi[14] = v[3 * i + 2];
-    s.a += psi;
+    s.a += m.mirror.weight.empty() ? psi : m.mirror.weight[i] * psi;
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;
   });
+  if (m.mirrored()) {
+    mirror_blocks(m, st.Q.data(), true);
+    mirror_tensors(m, st.H.data());
+  }
   StressSums out;
   out.min_det = std::numeric_limits<double>::infinity();
   for (const BlockSums& b : st.blocks) {
@@ -252,6 +296,7 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
     if (st.g.cols() == m.n)
       for (int c = 0; c < 3; ++c) f(c, i) += st.g(c, i);
   }
+  weight_rows(m, f);
 }
 
 StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
@@ -274,10 +319,12 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
     if (g)
       for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
     const std::uint8_t fx = m.fixed[i];
+    // a mirrored model's load is ω-weighted: the particle's own load is load / ω
+    const double wi = m.mirror.weight.empty() ? 1.0 : m.mirror.weight[i];
     double ke = 0;
     for (int c = 0; c < 3; ++c) {
       const double pl = p.load_scale * load[3 * i + c];
-      const double a = f[c] * inv_rho + pl * inv_mass + p.visc * lv[c];
+      const double a = f[c] * inv_rho + (wi > 0 ? pl / wi : 0.0) * inv_mass + p.visc * lv[c];
       const bool fixed = fx >> c & 1;
       const double vc = fixed ? 0.0 : v[3 * i + c] + p.dt * a;
       vn[3 * i + c] = vc;
@@ -287,7 +334,7 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
       ke += vc * vc;
       s.c += pl * du;
       if (!fixed) {
-        const double r = m.volume * f[c] + pl;
+        const double r = wi * m.volume * f[c] + pl;
         s.a += r * r;
       }
     }
@@ -349,6 +396,11 @@ void force_pass(const Model& m, const TangentScratch& sc, bool with_dg, Eigen::M
 void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
                      TangentScratch& sc, Eigen::Matrix3Xd& df) {
   const double* d = du.data();
+  if (m.mirrored()) {  // the ghosts follow their sources
+    sc.du = du;
+    expand_mirror(m, sc.du);
+    d = sc.du.data();
+  }
   sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
   const double cs = m.stab_coef();
   if (cs > 0) sc.dg.resize(3, m.n);
@@ -388,22 +440,32 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
       for (int k = 0; k < 9; ++k) dQ[k] *= m.scale[i];
     store_padded(dQ, sc.dQ.data() + kQStride * i);
   }
+  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
   // pass 2: the force formula on δQ
   force_pass(m, sc, cs > 0, df);
+  weight_rows(m, df);
 }
 
 void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
                        TangentScratch& sc, Eigen::Matrix3Xd& df) {
   sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
+  const double* d = du.data();
+  if (m.mirrored()) {
+    sc.du = du;
+    expand_mirror(m, sc.du);
+    d = sc.du.data();
+  }
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double dH[9], dP[9], dQ[9];
-    delta_h(m, du.data(), i, dH);
+    delta_h(m, d, i, dH);
     mul33(dH, S.data() + 9 * i, dP);
     mul33(dP, m.Ainv.data() + 9 * i, dQ);
     store_padded(dQ, sc.dQ.data() + kQStride * i);
   }
+  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
   force_pass(m, sc, false, df);
+  weight_rows(m, df);
 }
 
 void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {

@@ -20,10 +20,13 @@ struct StressSums {
 /// state.g = 2 c_s Σ_j w (u_j − u_i): the force formula then yields the exact gradient of the
 /// penalty, f_i += c_s Σ_j w [2(u_j − u_i) − (H_i + H_j) r0_ij] (H_i is the least-squares fit,
 /// so the penalty is stationary in H), and the energy includes ½ c_s V Σ_j w |d_ij|².
+/// A mirrored model (Model::mirror) first sets the ghosts' displacements from their sources,
+/// copies the sources' H and Q reflected to the ghosts, and weights ψ_i by ω_i.
 StressSums compute_stress(const Model& model, State& state);
 
 /// Elastic force per unit volume f_i = Σ_j w0_ij (P_i A_i⁻¹ + P_j A_j⁻¹) r0_ij [N/m³] from
-/// state.Q, i.e. −(1/V) ∂W/∂x_i. Writes `f` (3×n).
+/// state.Q, i.e. −(1/V) ∂W/∂x_i. Writes `f` (3×n). A mirrored model's rows are weighted by ω_i
+/// (the ghosts' rows zero), i.e. the gradient of its ω-weighted energy.
 void compute_force(const Model& model, const State& state, Eigen::Matrix3Xd& f);
 
 /// Parameters of one fused step.
@@ -77,6 +80,7 @@ struct TangentScratch {
   /// δ(P A⁻¹) in State::Q's layout (three columns padded to four, then 4 unused rows) [Pa/m³]
   Eigen::Matrix<double, 16, Eigen::Dynamic> dQ;
   Eigen::Matrix3Xd dg;  ///< δ of the penalty Laplacian [N/m⁴ · m] (stabilised models)
+  Eigen::Matrix3Xd du;  ///< δu with its ghost columns set (mirrored models) [m]
 };
 
 /// Directional derivative of the elastic force per unit volume at the stresses of `state`

@@ -27,6 +27,45 @@ void zero_fixed(const Model& m, Eigen::Matrix3Xd& x) {
         if (m.fixed[i] >> c & 1) x(c, i) = 0;
 }
 
+void expand_mirror(const Model& m, Eigen::Matrix3Xd& x) {
+  const int r = m.real();
+  for (int g = 0; g < m.mirror.ghosts; ++g) {
+    const std::uint8_t fl = m.mirror.flip[g];
+    for (int c = 0; c < 3; ++c)
+      x(c, r + g) = (fl >> c & 1) ? -x(c, m.mirror.source[g]) : x(c, m.mirror.source[g]);
+  }
+}
+
+MirrorImages mirror_images(const Eigen::Matrix3Xd& X, const std::vector<MirrorPlane>& planes,
+                           double radius) {
+  MirrorImages mi;
+  std::vector<Eigen::Vector3d> pos;
+  const int np = static_cast<int>(planes.size());
+  const double on = 1e-9 * radius;
+  for (int g = 1; g < (1 << np); ++g)
+    for (int i = 0; i < X.cols(); ++i) {
+      Eigen::Vector3d y = X.col(i);
+      std::uint8_t fl = 0;
+      bool near = true;
+      for (int p = 0; p < np && near; ++p) {
+        if (!(g >> p & 1)) continue;
+        const double d = X(planes[p].axis, i) - planes[p].at;
+        // a particle on the plane is its own image there; one farther than the radius has no
+        // neighbour across it
+        near = std::abs(d) > on && std::abs(d) < radius;
+        y[planes[p].axis] = planes[p].at - d;
+        fl |= static_cast<std::uint8_t>(1 << planes[p].axis);
+      }
+      if (!near) continue;
+      pos.push_back(y);
+      mi.source.push_back(i);
+      mi.flip.push_back(fl);
+    }
+  mi.x.resize(3, static_cast<Eigen::Index>(pos.size()));
+  for (size_t k = 0; k < pos.size(); ++k) mi.x.col(static_cast<Eigen::Index>(k)) = pos[k];
+  return mi;
+}
+
 namespace {
 
 // the radius is shrunk by this relative amount so that pairs at exactly re (w = 0) are
@@ -79,6 +118,23 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   m.X = X;
   m.fixed = std::move(fixed);
   m.load = std::move(load);
+  const int real = options.mirror ? m.n - options.mirror->ghosts : m.n;
+  if (options.mirror) {
+    // ghosts: all fixed, no load; real particles on a plane: weight ½ per plane, normal fixed
+    m.mirror = *options.mirror;
+    m.mirror.weight.assign(m.n, 0.0);
+    for (int i = 0; i < real; ++i) {
+      double w = 1;
+      for (const MirrorPlane& p : m.mirror.planes)
+        if (std::abs(X(p.axis, i) - p.at) < 1e-6 * l0) {
+          w *= 0.5;
+          m.fixed[i] |= static_cast<std::uint8_t>(1 << p.axis);
+        }
+      m.mirror.weight[i] = w;
+      m.load.col(i) *= w;
+    }
+    for (int i = real; i < m.n; ++i) m.fixed[i] = kFixX | kFixY | kFixZ, m.load.col(i).setZero();
+  }
 
   // complete lattice stencil: the shared head of the pair table
   const Stencil st = make_stencil(re_factor);
@@ -114,6 +170,10 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     }
     nl.offset = std::move(off);
     nl.index = std::move(idx);
+  }
+  if (real < m.n) {  // ghosts have no rows of their own
+    nl.index.resize(nl.offset[real]);
+    std::fill(nl.offset.begin() + real, nl.offset.end(), nl.offset[real]);
   }
   m.offset = std::move(nl.offset);
   m.neighbor = std::move(nl.index);
@@ -171,7 +231,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     A_full += t.head<3>() * t.head<3>().transpose() / t[3];
   }
   const Eigen::Matrix3d Ainv_full = A_full.inverse();
-  for (int i = 0; i < m.n; ++i) {
+  for (int i = 0; i < real; ++i) {
     if (m.kind[i] == StencilKind::full) {
       Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = Ainv_full;
       continue;  // wr_sum is zero by symmetry
@@ -202,6 +262,17 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
       throw ModelError{os.str()};
     }
     Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = A.inverse();
+  }
+  // ghosts: their source's A⁻¹ and Σ w r0, reflected
+  for (int i = real; i < m.n; ++i) {
+    const int src = m.mirror.source[i - real];
+    const std::uint8_t fl = m.mirror.flip[i - real];
+    for (int c = 0; c < 3; ++c) {
+      const double sc = (fl >> c & 1) ? -1.0 : 1.0;
+      m.wr_sum(c, i) = sc * m.wr_sum(c, src);
+      for (int r = 0; r < 3; ++r)
+        m.Ainv(3 * c + r, i) = ((fl >> r & 1) ? -sc : sc) * m.Ainv(3 * c + r, src);
+    }
   }
   if (options.lifted) *options.lifted = lifted;
   return m;

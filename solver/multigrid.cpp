@@ -67,9 +67,12 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
          levels_.back()->m->n > o.coarsest_particles) {
     Level& F = *levels_.back();
     const Model& m = *F.m;
-    std::vector<Eigen::Vector3i> key(m.n);
+    // a mirrored fine model coarsens its real particles: the coarse levels are the symmetric
+    // part of the body without images (the planes free surfaces), a preconditioner only
+    const int nr = m.real();
+    std::vector<Eigen::Vector3i> key(nr);
     Eigen::Vector3i lo = Eigen::Vector3i::Constant(INT_MAX), hi = -lo;
-    for (int i = 0; i < m.n; ++i) {
+    for (int i = 0; i < nr; ++i) {
       key[i] = (m.X.col(i).cwiseQuotient(F.h) - Eigen::Vector3d::Constant(0.5))
                    .array()
                    .round()
@@ -83,7 +86,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     std::unique_ptr<Model> cm, lifted_full;
     Eigen::Vector3i f;
     std::unordered_map<std::int64_t, int> id;
-    std::vector<Eigen::Vector3i> parent(m.n), coarse_key;
+    std::vector<Eigen::Vector3i> parent(nr), coarse_key;
     // attempts: full coarsening, accepted if few of its moment matrices need lifting; then
     // keeping the thinnest one or two axes with strict moment matrices (a plate two particles
     // thick); last, full coarsening with lifted ones (a perforated form has thin parts
@@ -95,13 +98,13 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       for (int k = 0; k < keep; ++k) f[thin[k]] = 1;
       id.clear();
       coarse_key.clear();
-      for (int i = 0; i < m.n; ++i) {
+      for (int i = 0; i < nr; ++i) {
         for (int a = 0; a < 3; ++a) parent[i][a] = f[a] == 2 ? floor_div2(key[i][a]) : key[i][a];
         if (id.emplace(pack(parent[i]), static_cast<int>(coarse_key.size())).second)
           coarse_key.push_back(parent[i]);
       }
       const int nc = static_cast<int>(coarse_key.size());
-      if (nc * 2 > m.n) {  // not a lattice that coarsens
+      if (nc * 2 > nr) {  // not a lattice that coarsens
         if (attempt < 3 && o.regularise_moments) {
           attempt = 2;
           continue;
@@ -116,7 +119,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       std::vector<std::uint8_t> fixed(nc, 0);
       std::vector<double> share(nc, 0);  // children's stiffness over the coarse cell's volume
       const double child = 1.0 / f.prod();
-      for (int i = 0; i < m.n; ++i) {
+      for (int i = 0; i < nr; ++i) {
         const int J = id[pack(parent[i])];
         fixed[J] |= m.fixed[i];
         share[J] += child * (m.scale.empty() ? 1.0 : m.scale[i]);
@@ -131,12 +134,13 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       std::vector<std::vector<int>> conn;
       const bool reuse = attempt == 3 && lifted_full;  // the first attempt's model, same coarsening
       if (o.connected_bonds && !reuse) {
-        std::vector<int> cidx(m.n);
-        for (int i = 0; i < m.n; ++i) cidx[i] = id[pack(parent[i])];
+        std::vector<int> cidx(nr);
+        for (int i = 0; i < nr; ++i) cidx[i] = id[pack(parent[i])];
         conn.resize(nc);
-        for (int i = 0; i < m.n; ++i)
+        for (int i = 0; i < nr; ++i)
           for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
-            if (cidx[m.neighbor[e]] != cidx[i]) conn[cidx[i]].push_back(cidx[m.neighbor[e]]);
+            if (m.neighbor[e] < nr && cidx[m.neighbor[e]] != cidx[i])
+              conn[cidx[i]].push_back(cidx[m.neighbor[e]]);
         for (auto& c : conn) {
           std::sort(c.begin(), c.end());
           c.erase(std::unique(c.begin(), c.end()), c.end());
@@ -175,6 +179,10 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     // axis, 1 along a kept one), over the coarse sites that exist
     F.p_off.assign(1, 0);
     for (int i = 0; i < m.n; ++i) {
+      if (i >= nr) {  // a ghost follows its source
+        F.p_off.push_back(static_cast<int>(F.p_idx.size()));
+        continue;
+      }
       double sum = 0;
       const int start = static_cast<int>(F.p_idx.size());
       for (int c = 0; c < 8; ++c) {
@@ -206,7 +214,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     F.r_idx.resize(F.p_idx.size());
     F.r_w.resize(F.p_idx.size());
     std::vector<int> fill(F.r_off.begin(), F.r_off.end() - 1);
-    for (int i = 0; i < m.n; ++i)
+    for (int i = 0; i < nr; ++i)
       for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) {
         const int slot = fill[F.p_idx[e]]++;
         F.r_idx[slot] = i;

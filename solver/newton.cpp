@@ -62,6 +62,9 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
       Eigen::Map<Eigen::Matrix3d>(D.col(k).data()).diagonal().array() +=
           m.volume * cs * (sum - alpha(k) * g.dot(Ak * g));
     }
+  // a mirrored model's rows are weighted (kernels: weight_rows); ghosts are fixed
+  if (m.mirrored())
+    for (int i = 0; i < m.real(); ++i) D.col(i) *= m.mirror.weight[i];
   return D;
 }
 

@@ -9,6 +9,7 @@ add_executable(hmps_tests
   solver/test_case_input.cpp
   solver/test_dynamics.cpp
   solver/test_forces.cpp
+  solver/test_mirror.cpp
   solver/test_modes.cpp
   solver/test_multigrid.cpp
   solver/test_neighbors.cpp

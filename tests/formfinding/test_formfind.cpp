@@ -8,6 +8,7 @@
 #include <random>
 
 #include "formfinding/formfind.hpp"
+#include "formfinding/inner.hpp"
 #include "formfinding/report.hpp"
 #include "formfinding/sites.hpp"
 #include "formfinding/update.hpp"
@@ -308,4 +309,63 @@ TEST_CASE("the stationary stop needs five updates that the cleanup undid on an u
   // the record before the last five does not matter
   h[0] = record(0, 0, 0, 5);
   REQUIRE(hmps::formfinding::is_stationary(h, 1000));
+}
+
+TEST_CASE("the inner analysis of the symmetric part equals the whole form's", "[formfinding]") {
+  // planes between site layers (8 sites across) and through one (7 sites across)
+  for (const bool odd : {false, true}) {
+    CAPTURE(odd);
+    json dj = cantilever(16, 0.5);
+    if (odd) {
+      dj["bodies"][0]["box"]["max"][1] = 0.875;
+      dj["supports"][0]["region"]["box"]["max"][1] = 0.875;
+      dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.875;
+    }
+    dj["symmetry"] = {{{"axis", "y"}, {"at", odd ? 0.4375 : 0.5}}};
+    const geometry::Domain d = write_domain(dj, odd ? "mirror_odd" : "mirror_even");
+    const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+    REQUIRE(s.symmetric_loads);
+    // the full domain and a perforated symmetric form (every third x layer thinned)
+    std::vector<std::uint8_t> holes(s.n, 1), full(s.n, 1);
+    for (int i = 0; i < s.n; ++i) {
+      const Eigen::Vector3i k = s.ijk[s.mirror_rep[i]];  // symmetric by construction
+      if (k[0] % 3 == 1 && k[0] > 1 && k[2] >= 2 && k[2] <= 5 && k[1] <= 1) holes[i] = 0;
+    }
+    for (int i = 0; i < s.n; ++i) REQUIRE(holes[i] == holes[s.mirror_rep[i]]);
+    for (const auto* solid : {&full, &holes}) {
+      for (const bool linear : {true, false}) {
+        InnerOptions io;
+        io.linear = linear;
+        io.tolerance = 1e-10;
+        io.stabilisation = 3.5;
+        std::vector<Eigen::Matrix3Xd> w1(1, Eigen::Matrix3Xd::Zero(3, s.n)), w2 = w1;
+        io.mirror = true;
+        const InnerResult part = analyse(s, *solid, d.material, io, w1);
+        io.mirror = false;
+        const InnerResult whole = analyse(s, *solid, d.material, io, w2);
+        REQUIRE(part.ok);
+        REQUIRE(whole.ok);
+        REQUIRE(part.mirrored);
+        REQUIRE_FALSE(whole.mirrored);
+        REQUIRE(part.solved < 0.6 * whole.solved);
+        REQUIRE(part.particles == whole.particles);
+        REQUIRE(part.compliance[0] == Approx(whole.compliance[0]).epsilon(1e-8));
+        const double smax = whole.sensitivity.cwiseAbs().maxCoeff();
+        REQUIRE((part.sensitivity - whole.sensitivity).cwiseAbs().maxCoeff() < 1e-6 * smax);
+        const double umax = whole.displacement.cwiseAbs().maxCoeff();
+        REQUIRE((part.displacement - whole.displacement).cwiseAbs().maxCoeff() < 1e-6 * umax);
+      }
+    }
+  }
+  // an asymmetric load: the whole form is solved
+  json dj = cantilever(16, 0.5);
+  dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+  dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
+  const geometry::Domain d = write_domain(dj, "mirror_asym");
+  const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+  REQUIRE_FALSE(s.symmetric_loads);
+  std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
+  const InnerResult r = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, {}, w);
+  REQUIRE(r.ok);
+  REQUIRE_FALSE(r.mirrored);
 }
