@@ -1,7 +1,8 @@
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "app/commands.hpp"
 #include "solver/analysis.hpp"
@@ -65,8 +66,8 @@ int run_analyze(const AnalyzeArgs& a) {
     return 1;
   }
   std::printf("%s: %s after %ld steps (%.4g s simulated, %.2f s wall, %d threads)\n",
-              pc.spec.name.c_str(), stop_name(r.solve.stop), r.solve.last.step,
-              r.solve.last.time, r.wall_s, r.threads);
+              pc.spec.name.c_str(), stop_name(r.solve.stop), r.solve.last.step, r.solve.last.time,
+              r.wall_s, r.threads);
   std::printf("  %s\n", r.solve.message.c_str());
   for (size_t k = 0; k < r.probes.size(); ++k)
     std::printf("  %s = %.6e\n", r.probe_names[k].c_str(), r.probes[k]);

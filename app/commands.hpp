@@ -81,9 +81,10 @@ struct FormFindArgs {
   std::string out_dir;
   std::string resume_dir;  ///< continue the run whose checkpoint is in this folder
   int threads = 0;
-  bool quiet = false;  ///< no progress lines
-  int stop_after = 0;  ///< stop (as if interrupted) after this many iterations (tests)
-  bool whole = false;  ///< solve the whole form even where it and its loads are symmetric
+  bool quiet = false;        ///< no progress lines
+  int stop_after = 0;        ///< stop (as if interrupted) after this many iterations (tests)
+  bool whole = false;        ///< solve the whole form even where it and its loads are symmetric
+  bool rebuild_all = false;  ///< rebuild every model row each iteration (no incremental update)
 };
 int run_formfind(const FormFindArgs& args);
 

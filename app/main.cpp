@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
   formfind->add_flag("--whole", fo.whole,
                      "solve the whole form even where domain and loads are symmetric (the default "
                      "solves the symmetric part with mirror images)");
+  formfind->add_flag("--rebuild-all", fo.rebuild_all,
+                     "rebuild every particle's neighbour row and moment matrix each iteration "
+                     "(the default rebuilds only those near the changed surface)");
 
   hmps::app::BenchArgs be;
   hmps::app::PictureArgs pa;

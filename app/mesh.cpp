@@ -36,7 +36,8 @@ double infer_spacing(const Eigen::Matrix3Xd& x) {
     for (int i = 0; i < x.cols(); ++i) c[i] = x(a, i);
     std::sort(c.begin(), c.end());
     for (size_t i = 1; i < c.size(); ++i)
-      if (c[i] - c[i - 1] > 1e-9 * std::max(1.0, std::abs(c[i]))) best = std::min(best, c[i] - c[i - 1]);
+      if (c[i] - c[i - 1] > 1e-9 * std::max(1.0, std::abs(c[i])))
+        best = std::min(best, c[i] - c[i - 1]);
   }
   return best;
 }
@@ -62,7 +63,8 @@ int run_mesh(const MeshArgs& a) {
   const double l0 = a.l0 > 0 ? a.l0 : infer_spacing(x);
   // STL in the domain's units (from the result's summary.json) unless given
   std::string units = a.units;
-  if (units.empty() && fs::is_directory(a.result) && fs::exists(fs::path(a.result) / "summary.json")) {
+  if (units.empty() && fs::is_directory(a.result) &&
+      fs::exists(fs::path(a.result) / "summary.json")) {
     std::ifstream sj(fs::path(a.result) / "summary.json");
     const nlohmann::json s = nlohmann::json::parse(sj, nullptr, false);
     if (s.is_object() && s.contains("units") && s["units"].is_string()) units = s["units"];

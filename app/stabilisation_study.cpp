@@ -19,11 +19,11 @@ using namespace hmps::solver;
 namespace {
 
 struct Run {
-  double w = NAN;          // |tip deflection| [m]
-  long cg = 0;             // CG iterations
-  double wall_s = 0;       // [s]
-  double alpha_max = 0;    // undamped stability limit of α
-  long relax_steps = -1;   // dynamic relaxation steps (only where measured)
+  double w = NAN;         // |tip deflection| [m]
+  long cg = 0;            // CG iterations
+  double wall_s = 0;      // [s]
+  double alpha_max = 0;   // undamped stability limit of α
+  long relax_steps = -1;  // dynamic relaxation steps (only where measured)
 };
 
 Run run_case(const std::string& file, double c, bool relaxation, int threads) {

@@ -86,31 +86,30 @@ std::vector<Entry> entries() {
     }
   const double Ls[3] = {0.04, 0.08, 0.16};
   const double l0s[3] = {0.004, 0.002, 0.001};
-  const double thesis[3][3] = {{1.53e-10, 5.06e-11, 4.67e-11},
-                               {5.23e-10, 3.52e-10, 3.27e-10},
-                               {3.46e-9, 2.70e-9, 2.52e-9}};
+  const double thesis[3][3] = {
+      {1.53e-10, 5.06e-11, 4.67e-11}, {5.23e-10, 3.52e-10, 3.27e-10}, {3.46e-9, 2.70e-9, 2.52e-9}};
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) {
       char file[64];
       std::snprintf(file, sizeof file, "cantilever_L%g_l0_%g.json", Ls[a], l0s[b]);
       const double L = Ls[a], th = thesis[a][b];
       const bool quick = b == 0 || (b == 1 && a == 0);
-      out.push_back({file, quick, "cantilever", L,
-                     [L, th](const Material& m, const std::vector<double>& p) {
-                       Row w = make_row("cantilever", "w_tip");
-                       w.theory = theory::cantilever_euler_bernoulli(m, 0.005, L, 0.02, 0.02);
-                       w.theory_timoshenko = theory::cantilever_timoshenko(m, 0.005, L, 0.02, 0.02);
-                       w.thesis = th;
-                       w.hmps = -p[0];
-                       return std::vector<Row>{w};
-                     }});
+      out.push_back(
+          {file, quick, "cantilever", L, [L, th](const Material& m, const std::vector<double>& p) {
+             Row w = make_row("cantilever", "w_tip");
+             w.theory = theory::cantilever_euler_bernoulli(m, 0.005, L, 0.02, 0.02);
+             w.theory_timoshenko = theory::cantilever_timoshenko(m, 0.005, L, 0.02, 0.02);
+             w.thesis = th;
+             w.hmps = -p[0];
+             return std::vector<Row>{w};
+           }});
     }
   return out;
 }
 
 void viscosity_sweep(const VerifyArgs& a, bool full, std::vector<std::string>& notes) {
-  const std::string file = a.cases_dir + (full ? "/cantilever_L0.16_l0_0.002.json"
-                                               : "/cantilever_L0.16_l0_0.004.json");
+  const std::string file =
+      a.cases_dir + (full ? "/cantilever_L0.16_l0_0.002.json" : "/cantilever_L0.16_l0_0.004.json");
   AnalysisCase base = load_case(file);
   const PreparedCase ref = prepare_case(base);
   // viscosities as multiples of the default (β = 0.3)
@@ -139,8 +138,8 @@ void viscosity_sweep(const VerifyArgs& a, bool full, std::vector<std::string>& n
     }
     series.push_back(s);
     char note[200];
-    std::snprintf(note, sizeof note, "nu = %.3g m^2/s: %s after %ld steps, tip w = %.4e m",
-                  pc.nu, stop_name(r.solve.stop), r.solve.last.step, -r.probes[0]);
+    std::snprintf(note, sizeof note, "nu = %.3g m^2/s: %s after %ld steps, tip w = %.4e m", pc.nu,
+                  stop_name(r.solve.stop), r.solve.last.step, -r.probes[0]);
     notes.push_back(note);
   }
   PlotOptions po;
@@ -194,25 +193,28 @@ int run_verify(const VerifyArgs& a) {
         row.strategy = strategy_name(pc.spec.solver.strategy);
         row.L = e.L;
         row.l0 = pc.cm.model.l0;
-        row.steps = pc.spec.solver.strategy == Strategy::newton ? r.cg_iterations : r.solve.last.step;
+        row.steps =
+            pc.spec.solver.strategy == Strategy::newton ? r.cg_iterations : r.solve.last.step;
         row.wall_s = r.wall_s;
         row.stop = stop_name(r.solve.stop);
         rows.push_back(row);
       }
     }
   }
-  std::printf("| case | model | strategy | L [m] | l0 [m] | quantity | theory (EB) | Timoshenko | "
-              "thesis | hmps | hmps/theory | hmps/Timoshenko | hmps/thesis | steps (CG its) | "
-              "wall [s] | stop |\n");
+  std::printf(
+      "| case | model | strategy | L [m] | l0 [m] | quantity | theory (EB) | Timoshenko | "
+      "thesis | hmps | hmps/theory | hmps/Timoshenko | hmps/thesis | steps (CG its) | "
+      "wall [s] | stop |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   nlohmann::json arr = nlohmann::json::array();
   for (const Row& r : rows) {
-    std::printf("| %s | %s | %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %s | %ld | %.2f | %s |\n",
-                r.case_name.c_str(), r.model.c_str(), r.strategy.c_str(), r.L, r.l0, r.quantity.c_str(),
-                num(r.theory).c_str(), num(r.theory_timoshenko).c_str(), num(r.thesis).c_str(),
-                num(r.hmps).c_str(), num(r.hmps / r.theory).c_str(),
-                num(r.hmps / r.theory_timoshenko).c_str(), num(r.hmps / r.thesis).c_str(),
-                r.steps, r.wall_s, r.stop.c_str());
+    std::printf(
+        "| %s | %s | %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %s | %ld | %.2f | %s |\n",
+        r.case_name.c_str(), r.model.c_str(), r.strategy.c_str(), r.L, r.l0, r.quantity.c_str(),
+        num(r.theory).c_str(), num(r.theory_timoshenko).c_str(), num(r.thesis).c_str(),
+        num(r.hmps).c_str(), num(r.hmps / r.theory).c_str(),
+        num(r.hmps / r.theory_timoshenko).c_str(), num(r.hmps / r.thesis).c_str(), r.steps,
+        r.wall_s, r.stop.c_str());
     nlohmann::json j;
     j["case"] = r.case_name;
     j["model"] = r.model;
@@ -221,7 +223,8 @@ int run_verify(const VerifyArgs& a) {
     j["L"] = r.L;
     j["l0"] = r.l0;
     j["theory"] = r.theory;
-    j["theory_timoshenko"] = std::isnan(r.theory_timoshenko) ? nlohmann::json() : nlohmann::json(r.theory_timoshenko);
+    j["theory_timoshenko"] =
+        std::isnan(r.theory_timoshenko) ? nlohmann::json() : nlohmann::json(r.theory_timoshenko);
     j["thesis"] = r.thesis;
     j["hmps"] = r.hmps;
     j["steps"] = r.steps;
@@ -230,8 +233,8 @@ int run_verify(const VerifyArgs& a) {
     arr.push_back(j);
   }
   // a section of rows (elastica, beams, buckling): its markdown on stdout; false on bad input
-  auto section = [&](const char* name, bool (*rows)(const VerifyArgs&, std::string&,
-                                                    nlohmann::json&)) {
+  auto section = [&](const char* name,
+                     bool (*rows)(const VerifyArgs&, std::string&, nlohmann::json&)) {
     std::string md;
     try {
       all_converged = rows(a, md, arr) && all_converged;
@@ -242,16 +245,15 @@ int run_verify(const VerifyArgs& a) {
     std::printf("%s", md.c_str());
     return true;
   };
-  const bool elastica =
-      !a.no_elastica && (a.only.empty() || std::string("elastica").find(a.only) != std::string::npos);
+  const bool elastica = !a.no_elastica && (a.only.empty() || std::string("elastica").find(a.only) !=
+                                                                 std::string::npos);
   if (elastica && !section("elastica", verify_elastica)) return 2;
   if (!a.no_beams && !section("beams", verify_beams)) return 2;
   if (!a.no_buckling && !section("buckling", verify_buckling)) return 2;
   if (!a.no_sweep) {
     std::vector<std::string> notes;
     viscosity_sweep(a, a.full, notes);
-    std::printf("\nViscosity sweep (figure 3), %s/viscosity_sweep.{csv,svg}:\n",
-                a.out_dir.c_str());
+    std::printf("\nViscosity sweep (figure 3), %s/viscosity_sweep.{csv,svg}:\n", a.out_dir.c_str());
     for (const auto& n : notes) std::printf("- %s\n", n.c_str());
   }
   if (!a.json_file.empty()) {

@@ -1,10 +1,11 @@
 // `hmps voxelize DOMAIN --out DIR`: the particle set of a design domain, as VTU and a summary.
+#include "geometry/voxelize.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
-#include "geometry/voxelize.hpp"
 #include "solver/json_reader.hpp"
 #include "solver/output.hpp"
 
@@ -34,13 +35,11 @@ int run_voxelize(const VoxelizeArgs& a) {
     loaded[i] = 0;
     for (const auto& f : ps.loads) loaded[i] += f.col(i).squaredNorm() > 0 ? 1 : 0;
   }
-  std::vector<solver::VtuField> fields{{"role", 1, role.data()},
-                                       {"fixed", 1, fixed.data()},
-                                       {"loaded_cases", 1, loaded.data()}};
+  std::vector<solver::VtuField> fields{
+      {"role", 1, role.data()}, {"fixed", 1, fixed.data()}, {"loaded_cases", 1, loaded.data()}};
   std::vector<std::string> names;
   for (size_t k = 0; k < ps.loads.size(); ++k) names.push_back("load_" + d.load_cases[k].name);
-  for (size_t k = 0; k < ps.loads.size(); ++k)
-    fields.push_back({names[k], 3, ps.loads[k].data()});
+  for (size_t k = 0; k < ps.loads.size(); ++k) fields.push_back({names[k], 3, ps.loads[k].data()});
   solver::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
                             solver::vtu_points(ps.x, fields));
   nlohmann::json s;

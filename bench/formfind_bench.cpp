@@ -39,14 +39,23 @@ void write_form_picture(const FormFindResult& r, double l0, int axis, const fs::
 }  // namespace
 
 int run_bench_formfind(const BenchArgs& a) {
-  // (domain file, spacing override [m]; 0: the file's): the demo domain again at half the
-  // spacing (64 particles along x; the same filter radius, support slab and load strip in
-  // metres, which hold whole layers at both spacings), for mesh independence
-  std::vector<std::pair<std::string, double>> runs = {{"cantilever_2x1x1_demo", 0},
-                                                      {"cantilever_2x1x1_demo", 2.0 / 64},
-                                                      {"bridge", 0},
-                                                      {"canopy", 0},
-                                                      {"arch_stl", 0}};
+  // (domain file, spacing override [m] (0: the file's), whole form solved?): the demo domain
+  // again at half the spacing (64 particles along x; the same filter radius, support slab and
+  // load strip in metres, which hold whole layers at both spacings), for mesh independence;
+  // the canopy (two symmetry planes, symmetric loads) again with the whole form solved, for the
+  // saving of solving only its symmetric part (the bridge has a pin and a roller and a
+  // one-sided load case: its form is kept symmetric, but the whole is solved)
+  struct Entry {
+    std::string stem;
+    double spacing = 0;
+    bool whole = false;
+  };
+  std::vector<Entry> runs = {{"cantilever_2x1x1_demo", 0},
+                             {"cantilever_2x1x1_demo", 2.0 / 64},
+                             {"bridge", 0},
+                             {"canopy", 0},
+                             {"canopy", 0, true},
+                             {"arch_stl", 0}};
   if (a.full) runs.push_back({"cantilever_2x1x1", 0});
   const fs::path out = a.out_dir.empty() ? "results/bench/formfind" : a.out_dir;
   fs::create_directories(out);
@@ -56,24 +65,29 @@ int run_bench_formfind(const BenchArgs& a) {
      << " threads. C: the weighted end compliance; solid: the full design domain; thinning: the "
         "design domain with E scaled by the final volume fraction (same mass); re-analysis: the "
         "written form_<case>.json through `hmps analyze`'s solver. Wall time split into inner "
-        "solves, model builds (neighbour lists, multigrid), BESO updates and output.\n\n"
-        "| domain | particles (full) | iterations | status | volume fraction (target) | C / "
-        "C solid | C / C thinning | re-analysis \\|ΔC\\| / C | CG iterations | wall [s] | solves / "
-        "builds / "
-        "updates / output [s] | STL |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "solves, model builds (neighbour lists, multigrid), BESO updates and output. Solved: the "
+        "particles of the last inner model (the symmetric part, with mirror images, where the "
+        "domain and its loads are symmetric; _whole: the whole form, for comparison).\n\n"
+        "| domain | particles (full) | solved | iterations | status | volume fraction (target) "
+        "| C / C solid | C / C thinning | re-analysis \\|ΔC\\| / C | CG iterations | wall [s] | "
+        "solves / builds / updates / output [s] | STL |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
   int failures = 0;
-  for (const auto& [stem, spacing] : runs) {
+  for (const Entry& run : runs) {
+    const std::string& stem = run.stem;
+    const double spacing = run.spacing;
     const fs::path file = fs::path(HMPS_CASES_DIR) / "domains" / (stem + ".json");
     char tag[64] = "";
     if (spacing > 0) std::snprintf(tag, sizeof tag, "_l0_%.4g", spacing);
-    const std::string name = stem + tag;
+    const std::string name = stem + tag + (run.whole ? "_whole" : "");
     std::fprintf(stderr, "bench formfind: %s\n", name.c_str());
     geometry::Domain d;
     FormFindResult r;
     ReportResult rep;
     FormFindOptions o;
     o.out_dir = out / name;
+    o.mirror = !run.whole;
     try {
       d = geometry::load_domain(file);
       if (spacing > 0) {
@@ -100,16 +114,18 @@ int run_bench_formfind(const BenchArgs& a) {
         }
     char line[512];
     std::snprintf(line, sizeof line,
-                  "| %s | %ld | %zu | %s | %.4f (%.2f) | %.4f | %.4f | %.1e | %ld | %.1f | %.1f / "
-                  "%.1f / %.1f / %.1f | %s |\n",
-                  name.c_str(), r.history.front().particles, r.history.size() - 1,
-                  status_name(r.status), last.volume_fraction,
+                  "| %s | %ld | %ld | %zu | %s | %.4f (%.2f) | %.4f | %.4f | %.1e | %ld | %.1f | "
+                  "%.1f / %.1f / %.1f / %.1f | %s |\n",
+                  name.c_str(), r.history.front().particles, r.solved_particles,
+                  r.history.size() - 1, status_name(r.status), last.volume_fraction,
                   d.form_finding.target_volume_fraction, r.final_objective / r.solid_objective,
                   r.final_objective / r.baseline_objective, reanalysis, t.cg, r.wall_s, t.solve_s,
                   t.build_s, t.update_s, t.io_s, rep.ok ? "closed, checked" : rep.message.c_str());
     md << line;
     rows.push_back({{"domain", name},
                     {"particles_full", r.history.front().particles},
+                    {"particles_solved", r.solved_particles},
+                    {"symmetric_part_only", r.mirrored},
                     {"iterations", r.history.size() - 1},
                     {"status", status_name(r.status)},
                     {"volume_fraction", last.volume_fraction},

@@ -37,8 +37,10 @@ int run_bench_kernel(const BenchArgs& a) {
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("hmps bench kernel: %u hardware threads, OpenMP max %d\n", cores,
               omp_get_num_procs());
-  std::printf("| threads | particles | entries | full-stencil share | ns/entry/step (median of %d) | "
-              "min | max |\n|---|---|---|---|---|---|---|\n", a.repeats);
+  std::printf(
+      "| threads | particles | entries | full-stencil share | ns/entry/step (median of %d) | "
+      "min | max |\n|---|---|---|---|---|---|---|\n",
+      a.repeats);
   nlohmann::json rows = nlohmann::json::array();
   for (int side : {15, 32}) {
     const Model m = cube_model(side, 0.001);
@@ -50,7 +52,7 @@ int run_bench_kernel(const BenchArgs& a) {
       for (int c = 0; c < 3; ++c) st.u(c, i) = nd(rng), st.v(c, i) = nd(rng);
     StepParams p;
     p.dt = 1e-8;
-    p.visc = 1e5;  // a viscosity pass is included
+    p.visc = 1e5;                    // a viscosity pass is included
     const long target = 40'000'000;  // entry-steps per repeat
     const int steps = std::max<long>(5, target / m.entries());
     for (int threads : {1, 2}) {
@@ -62,15 +64,19 @@ int run_bench_kernel(const BenchArgs& a) {
           compute_stress(m, st);
           force_and_update(m, st, p);
         }
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (r > 0) ns.push_back(el * 1e9 / (double(steps) * m.entries()));  // first is warm-up
       }
       std::sort(ns.begin(), ns.end());
       const double med = ns[ns.size() / 2];
       std::printf("| %d | %d | %d | %.2f | %.3f | %.3f | %.3f |\n", threads, m.n, m.entries(),
                   double(interior) / m.n, med, ns.front(), ns.back());
-      rows.push_back({{"threads", threads}, {"particles", m.n}, {"entries", m.entries()},
-                      {"ns_per_entry_step", med}, {"cores", cores}});
+      rows.push_back({{"threads", threads},
+                      {"particles", m.n},
+                      {"entries", m.entries()},
+                      {"ns_per_entry_step", med},
+                      {"cores", cores}});
     }
   }
   if (!a.json_file.empty()) {

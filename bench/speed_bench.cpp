@@ -29,6 +29,7 @@ using Clock = std::chrono::steady_clock;
 struct Run {
   int nx = 64;             // particles along x (the domain is 2 m long)
   bool nonlinear = false;  // analysis "nonlinear" instead of "auto"
+  bool symmetric = false;  // a symmetry plane y = 0.5 m: only the symmetric half is solved
 };
 
 // the domain JSON at nx particles along x: l0 = 2 / nx, the support slab, the load strip and
@@ -37,7 +38,9 @@ nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
   nlohmann::json d = base;
   const double l0 = 2.0 / r.nx;
   d["l0"] = l0;
-  d["name"] = "cantilever_" + std::to_string(r.nx) + (r.nonlinear ? "_nonlinear" : "");
+  d["name"] = "cantilever_" + std::to_string(r.nx) + (r.nonlinear ? "_nonlinear" : "") +
+              (r.symmetric ? "_symmetric" : "");
+  if (r.symmetric) d["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
   d["supports"][0]["region"]["box"]["max"][0] = l0;
   auto& load = d["load_cases"][0]["loads"][0]["region"]["box"];
   load["min"][0] = 2.0 - l0;
@@ -50,8 +53,8 @@ nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
 }  // namespace
 
 int run_bench_speed(const BenchArgs& a) {
-  std::vector<Run> runs = {{32, false}, {64, false}, {64, true}};
-  if (a.full) runs.push_back({128, false});
+  std::vector<Run> runs = {{32, false}, {64, false}, {64, false, true}, {64, true}};
+  if (a.full) runs.push_back({128, false}), runs.push_back({128, false, true});
   const fs::path out = a.out_dir.empty() ? "results/bench/speed" : a.out_dir;
   fs::create_directories(out);
   nlohmann::json base;
@@ -68,10 +71,11 @@ int run_bench_speed(const BenchArgs& a) {
      << " threads. Wall: the whole form_find call (voxelisation, every iteration, the "
         "uniform-thinning baseline); split: inner solves (multigrid set-up included) / model "
         "builds (neighbour lists, moment matrices) / BESO updates (filter, cleanup) / output "
-        "(frames, history, checkpoint).\n\n"
-        "| grid | particles (full) | inner analysis | iterations | status | wall [s] | s / "
-        "iteration | solves / builds / updates / output [s] | CG iterations (per solve) | C / C "
-        "solid | C / C thinning |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "(frames, history, checkpoint). Solved: the particles of the last inner model (with the "
+        "symmetry plane y = 0.5 m: the symmetric half, with mirror images).\n\n"
+        "| grid | particles (full) | solved | inner analysis | iterations | status | wall [s] | s "
+        "/ iteration | solves / builds / updates / output [s] | CG iterations (per solve) | C / "
+        "C solid | C / C thinning |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
   int failures = 0;
   for (const Run& run : runs) {
@@ -102,16 +106,20 @@ int run_bench_speed(const BenchArgs& a) {
     const long iterations = static_cast<long>(r.history.size());
     char line[512];
     std::snprintf(line, sizeof line,
-                  "| %d × %d × %d | %ld | %s | %ld | %s | %.1f | %.2f | %.1f / %.1f / %.1f / "
-                  "%.1f | %ld (%.0f) | %.4f | %.4f |\n",
-                  run.nx, run.nx / 2, run.nx / 2, r.history.front().particles,
-                  run.nonlinear ? "nonlinear" : "auto (linear, checked)", iterations,
-                  status_name(r.status), r.wall_s, r.wall_s / iterations, t.solve_s, t.build_s,
-                  t.update_s, t.io_s, t.cg, double(t.cg) / t.solves,
+                  "| %d × %d × %d | %ld | %ld | %s | %ld | %s | %.1f | %.2f | %.1f / %.1f / %.1f "
+                  "/ %.1f | %ld (%.0f) | %.4f | %.4f |\n",
+                  run.nx, run.nx / 2, run.nx / 2, r.history.front().particles, r.solved_particles,
+                  run.nonlinear   ? "nonlinear"
+                  : run.symmetric ? "auto, symmetric half"
+                                  : "auto (linear, checked)",
+                  iterations, status_name(r.status), r.wall_s, r.wall_s / iterations, t.solve_s,
+                  t.build_s, t.update_s, t.io_s, t.cg, double(t.cg) / t.solves,
                   r.final_objective / r.solid_objective, r.final_objective / r.baseline_objective);
     md << line;
     rows.push_back({{"grid", run.nx},
                     {"nonlinear", run.nonlinear},
+                    {"symmetric", run.symmetric},
+                    {"particles_solved", r.solved_particles},
                     {"particles_full", r.history.front().particles},
                     {"iterations", iterations},
                     {"status", status_name(r.status)},

@@ -119,16 +119,22 @@ int run_bench_static(const BenchArgs& a) {
                                     "cantilever_L0.16_l0_0.004", "cantilever_L0.16_l0_0.002",
                                     "axial_relaxation_l0_0.002"};
   if (a.full)
-    for (const char* f : {"cantilever_L0.08_l0_0.001", "cantilever_L0.16_l0_0.001",
-                          "axial_relaxation_l0_0.001"})
+    for (const char* f :
+         {"cantilever_L0.08_l0_0.001", "cantilever_L0.16_l0_0.001", "axial_relaxation_l0_0.001"})
       files.push_back(f);
   const std::filesystem::path out = a.out_dir.empty() ? "results/bench" : a.out_dir;
   std::filesystem::create_directories(out);
   std::ostringstream md;
   md << "Wall time [s] to a displacement error |u − u*| / |u*| below each level (u*: Newton to a "
-        "residual of 1e-10), model `" << a.model << "`, " << threads << " threads; Newton: median "
-        "of " << a.repeats << " complete solves per tolerance; dynamic strategies: one run, error "
-        "measured every 50 steps, stopped at " << a.time_limit << " s.\n\n| case | particles | strategy | 1e-2 | 1e-3 | 1e-4 | 1e-6 | "
+        "residual of 1e-10), model `"
+     << a.model << "`, " << threads
+     << " threads; Newton: median "
+        "of "
+     << a.repeats
+     << " complete solves per tolerance; dynamic strategies: one run, error "
+        "measured every 50 steps, stopped at "
+     << a.time_limit
+     << " s.\n\n| case | particles | strategy | 1e-2 | 1e-3 | 1e-4 | 1e-6 | "
         "steps / CG iterations | tip or end displacement of u* | EB | Timoshenko |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
@@ -143,7 +149,8 @@ int run_bench_static(const BenchArgs& a) {
     NewtonOptions tight;
     tight.tolerance = 1e-10;
     if (solve_newton(m, ref_state, tight).stop != Stop::converged) {
-      std::fprintf(stderr, "bench static: %s: the reference solve did not converge\n", name.c_str());
+      std::fprintf(stderr, "bench static: %s: the reference solve did not converge\n",
+                   name.c_str());
       return 1;
     }
     const Eigen::Matrix3Xd ref = ref_state.u;
@@ -165,16 +172,18 @@ int run_bench_static(const BenchArgs& a) {
     curves.push_back(run_dynamic(pc, Strategy::adr, ref, a.time_limit));
     std::vector<PlotSeries> series;
     for (const Curve& c : curves) {
-      md << "| " << name << " | " << m.n << " | " << c.strategy << (c.timed_out ? " (stopped at the time limit)" : "");
+      md << "| " << name << " | " << m.n << " | " << c.strategy
+         << (c.timed_out ? " (stopped at the time limit)" : "");
       for (double t : c.reach) md << " | " << cell(t);
       char tail[160];
       std::snprintf(tail, sizeof tail, " | %ld | %.5g | %s | %s |\n", c.work, probe,
                     cell(eb).c_str(), cell(timo).c_str());
       md << tail;
-      nlohmann::json r = {{"case", name}, {"particles", m.n}, {"strategy", c.strategy},
-                          {"model", a.model}, {"work", c.work}, {"u_star_probe", probe}};
+      nlohmann::json r = {{"case", name},     {"particles", m.n}, {"strategy", c.strategy},
+                          {"model", a.model}, {"work", c.work},   {"u_star_probe", probe}};
       for (int k = 0; k < 4; ++k)
-        r["time_to_" + cell(kLevels[k])] = std::isnan(c.reach[k]) ? nlohmann::json() : nlohmann::json(c.reach[k]);
+        r["time_to_" + cell(kLevels[k])] =
+            std::isnan(c.reach[k]) ? nlohmann::json() : nlohmann::json(c.reach[k]);
       rows.push_back(r);
       series.push_back({c.strategy, c.t, c.err});
     }

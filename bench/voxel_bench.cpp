@@ -1,5 +1,6 @@
 // `hmps bench voxelize`: particles per second and memory of the voxeliser, 1e5 to 1e7 particles.
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -8,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "app/commands.hpp"
 #include "geometry/voxelize.hpp"
@@ -21,8 +21,10 @@ int run_bench_voxelize(const BenchArgs& a) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("hmps-bench-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  std::printf("| target | shape | particles | time [s] (median of %d) | particles/s | mask memory [MB] | "
-              "peak RSS [MB] |\n|---|---|---|---|---|---|---|\n", a.repeats);
+  std::printf(
+      "| target | shape | particles | time [s] (median of %d) | particles/s | mask memory [MB] | "
+      "peak RSS [MB] |\n|---|---|---|---|---|---|---|\n",
+      a.repeats);
   nlohmann::json rows = nlohmann::json::array();
   for (double target : {1e5, 1e6, 1e7}) {
     for (const char* shape : {"sphere", "slab+cylinders"}) {
@@ -36,8 +38,10 @@ int run_bench_voxelize(const BenchArgs& a) {
         const double side = std::sqrt(target / 4) * l0;  // 4 layers thick
         bodies = {{{"box", {{"min", {0, 0, 0}}, {"max", {side, side, 4 * l0}}}}},
                   {{"op", "subtract"},
-                   {"cylinder", {{"p0", {side / 3, side / 3, -l0}}, {"p1", {side / 3, side / 3, 5 * l0}},
-                                 {"radius", side / 8}}}}};
+                   {"cylinder",
+                    {{"p0", {side / 3, side / 3, -l0}},
+                     {"p1", {side / 3, side / 3, 5 * l0}},
+                     {"radius", side / 8}}}}};
       }
       const nlohmann::json doc = {{"l0", l0},
                                   {"material", {{"E", 1e9}, {"poisson", 0.3}, {"density", 1000}}},
@@ -52,7 +56,8 @@ int run_bench_voxelize(const BenchArgs& a) {
       for (int r = 0; r < reps; ++r) {
         const auto t0 = std::chrono::steady_clock::now();
         const ParticleSet ps = voxelize(d, &st);
-        times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        times.push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         n = ps.size();
       }
       std::sort(times.begin(), times.end());
@@ -61,8 +66,11 @@ int run_bench_voxelize(const BenchArgs& a) {
       getrusage(RUSAGE_SELF, &ru);
       std::printf("| %.0e | %s | %ld | %.3f | %.3g | %.1f | %.0f |\n", target, shape, n, med,
                   n / med, st.grid_bytes / 1e6, ru.ru_maxrss / 1e3);
-      rows.push_back({{"shape", shape}, {"particles", n}, {"seconds", med},
-                      {"particles_per_s", n / med}, {"mask_bytes", st.grid_bytes},
+      rows.push_back({{"shape", shape},
+                      {"particles", n},
+                      {"seconds", med},
+                      {"particles_per_s", n / med},
+                      {"mask_bytes", st.grid_bytes},
                       {"peak_rss_kb", ru.ru_maxrss}});
     }
   }

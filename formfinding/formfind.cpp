@@ -154,6 +154,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
   };
 
   int iterations_this_call = 0;
+  InnerCache cache;  // the last inner model: unchanged rows are reused (incremental update)
   while (!c.done) {
     const int k = c.next_iteration;
     IterationRecord rec;
@@ -164,7 +165,8 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     io.tolerance = ff.inner_tolerance;
     io.stabilisation = ff.stabilisation;
     io.mirror = o.mirror;
-    InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &c.warm_valid);
+    InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &c.warm_valid,
+                             o.incremental ? &cache : nullptr);
     if (!ir.ok) {
       finish(Status::failed, "iteration " + std::to_string(k) + ": " + ir.message);
       break;
@@ -179,7 +181,8 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
       std::vector<Eigen::Matrix3Xd> wn = c.warm;
       InnerOptions nl = io;
       nl.linear = false;
-      InnerResult irn = analyse(s, c.solid, d.material, nl, wn, nullptr);
+      InnerResult irn =
+          analyse(s, c.solid, d.material, nl, wn, nullptr, o.incremental ? &cache : nullptr);
       // the check's work counts in this iteration
       rec.newton += irn.newton;
       rec.cg += irn.cg;

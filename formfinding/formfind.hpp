@@ -23,6 +23,9 @@ struct FormFindOptions {
   /// Solve only the symmetric part of a symmetric domain under symmetric loads (InnerOptions::
   /// mirror); false: the whole form (comparisons). The buckling pass always takes the whole.
   bool mirror = true;
+  /// Rebuild only the model rows near the changed surface (InnerCache); false: every row each
+  /// iteration (comparisons; the models are identical).
+  bool incremental = true;
   /// Stop as if interrupted after this many iterations of this call (0: never); for tests.
   int stop_after = 0;
   /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.

@@ -23,39 +23,44 @@ struct SolidModel {
   std::vector<int> site;  ///< per particle (ghosts too), its site
 };
 SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
-                       const solver::Material& material, double stabilisation,
-                       bool mirror = false) {
+                       const solver::Material& material, double stabilisation, bool mirror = false,
+                       const InnerCache* prev = nullptr, int* reused = nullptr) {
   SolidModel sm;
   for (int i = 0; i < s.n; ++i)
     if (solid[i] && (!mirror || s.mirror_rep[i] == i)) sm.site.push_back(i);
   const int n = static_cast<int>(sm.site.size());
-  // neighbour lists: the lattice's lists filtered by the solid set (no search); a site across
-  // a plane becomes a ghost of its image on the low side
   std::vector<int> particle(s.n, -1);
   for (int p = 0; p < n; ++p) particle[sm.site[p]] = p;
+  // mirror: the solid sites across the planes that real particles neighbour become ghosts of
+  // their images on the low side, numbered after the real particles in site order
   solver::Mirror mi;
-  solver::NeighborLists nl;
-  nl.offset.reserve(n + 1);
-  nl.offset.push_back(0);
-  nl.index.reserve(s.near_index.size());
-  for (int p = 0; p < n; ++p) {
-    const int i = sm.site[p];
-    const size_t row = nl.index.size();
-    for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e) {
-      const int j = s.near_index[e];
-      if (!solid[j]) continue;
-      if (particle[j] < 0) {  // mirror: a ghost
+  if (mirror) {
+    std::vector<std::uint8_t> need(s.n, 0);
+    for (int p = 0; p < n; ++p)
+      for (int e = s.near_offset[sm.site[p]]; e < s.near_offset[sm.site[p] + 1]; ++e)
+        if (solid[s.near_index[e]] && particle[s.near_index[e]] < 0) need[s.near_index[e]] = 1;
+    for (int j = 0; j < s.n; ++j)
+      if (need[j]) {
         particle[j] = static_cast<int>(sm.site.size());
         sm.site.push_back(j);
         mi.source.push_back(particle[s.mirror_rep[j]]);
         mi.flip.push_back(s.mirror_flip[j]);
       }
-      nl.index.push_back(particle[j]);
-    }
-    if (mirror) std::sort(nl.index.begin() + row, nl.index.end());  // rows ascending
-    nl.offset.push_back(static_cast<int>(nl.index.size()));
   }
   const int all = static_cast<int>(sm.site.size());
+  // neighbour lists: the lattice's lists filtered by the solid set (no search), rows ascending
+  solver::NeighborLists nl;
+  nl.offset.reserve(all + 1);
+  nl.offset.push_back(0);
+  nl.index.reserve(s.near_index.size());
+  for (int p = 0; p < n; ++p) {
+    const int i = sm.site[p];
+    const size_t row = nl.index.size();
+    for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
+      if (solid[s.near_index[e]]) nl.index.push_back(particle[s.near_index[e]]);
+    if (mirror) std::sort(nl.index.begin() + static_cast<long>(row), nl.index.end());
+    nl.offset.push_back(static_cast<int>(nl.index.size()));
+  }
   nl.offset.resize(all + 1, nl.offset.back());  // ghosts have no rows
   Eigen::Matrix3Xd X(3, all);
   std::vector<std::uint8_t> fixed(all);
@@ -66,6 +71,30 @@ SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
     mi.planes = s.planes;
     mi.ghosts = all - n;
     bo.mirror = &mi;
+  }
+  // incremental: a real particle whose neighbourhood within re kept its solid set keeps the
+  // earlier model's row and moment matrix
+  std::vector<int> reuse_from, renumber;
+  if (prev && prev->valid && prev->mirrored == mirror) {
+    std::vector<std::uint8_t> changed(s.n);
+    for (int i = 0; i < s.n; ++i) changed[i] = solid[i] != prev->solid[i];
+    std::vector<int> before(s.n, -1);
+    for (int q = 0; q < prev->model.real(); ++q) before[prev->site[q]] = q;
+    reuse_from.assign(all, -1);
+    for (int p = 0; p < n; ++p) {
+      const int i = sm.site[p];
+      if (before[i] < 0) continue;
+      bool same = true;
+      for (int e = s.near_offset[i]; e < s.near_offset[i + 1] && same; ++e)
+        same = !changed[s.near_index[e]];
+      if (same) reuse_from[p] = before[i];
+    }
+    renumber.resize(prev->site.size());
+    for (size_t q = 0; q < prev->site.size(); ++q) renumber[q] = particle[prev->site[q]];
+    bo.previous = &prev->model;
+    bo.reuse_from = &reuse_from;
+    bo.renumber = &renumber;
+    bo.reused = reused;
   }
   sm.model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed,
                                  Eigen::Matrix3Xd::Zero(3, all), bo);
@@ -84,7 +113,7 @@ bool symmetric_form(const Sites& s, const std::vector<std::uint8_t>& solid) {
 InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
                     const solver::Material& material, const InnerOptions& o,
                     std::vector<Eigen::Matrix3Xd>& warm,
-                    const std::vector<std::uint8_t>* warm_valid) {
+                    const std::vector<std::uint8_t>* warm_valid, InnerCache* cache) {
   InnerResult r;
   const auto t0 = std::chrono::steady_clock::now();
   solver::Material mat = material;
@@ -92,7 +121,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   SolidModel sm;
   r.mirrored = o.mirror && s.symmetric_loads && symmetric_form(s, solid);
   try {
-    sm = solid_model(s, solid, mat, o.stabilisation, r.mirrored);
+    sm = solid_model(s, solid, mat, o.stabilisation, r.mirrored, cache, &r.reused_rows);
   } catch (const solver::ModelError& e) {
     r.message = e.message;
     return r;
@@ -191,6 +220,13 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   }
   r.solve_s = seconds_since(t1);
   r.ok = true;
+  if (cache) {  // the next analysis's rows come from this model where nothing changed
+    cache->model = std::move(model);
+    cache->site = std::move(sm.site);
+    cache->solid = solid;
+    cache->mirrored = r.mirrored;
+    cache->valid = true;
+  }
   return r;
 }
 

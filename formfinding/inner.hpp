@@ -8,6 +8,7 @@
 
 #include "sites.hpp"
 #include "solver/material.hpp"
+#include "solver/model.hpp"
 
 namespace hmps::formfinding {
 
@@ -37,17 +38,31 @@ struct InnerResult {
   int solved = 0;                  ///< particles of the model solved (the symmetric part's)
   bool mirrored = false;           ///< only the symmetric part was solved
   double build_s = 0;              ///< wall time of the model build (neighbour lists, A_i) [s]
+  int reused_rows = 0;             ///< model rows taken from the cache (unchanged neighbourhoods)
   double solve_s = 0;              ///< wall time of the static solves [s]
+};
+
+/// What the next inner analysis of a run may reuse: the last model built and its sites, so that
+/// only the particles near the changed surface get new neighbour rows and moment matrices.
+struct InnerCache {
+  bool valid = false;
+  solver::Model model;              ///< the last inner model
+  std::vector<int> site;            ///< its particles' sites (ghosts too)
+  std::vector<std::uint8_t> solid;  ///< the solid set it was built for
+  bool mirrored = false;            ///< it was the symmetric part's
 };
 
 /// Builds the model of the solid sites and solves each load case by Newton–CG (block-Jacobi
 /// preconditioned), warm-started from `warm` (per load case, site-indexed 3×n displacements;
 /// sites without a previous value take the mean of their solid face neighbours'). On success
 /// `warm` holds the new solutions.
+/// With a cache, rows whose neighbourhood (within re) did not change since the cached model are
+/// taken from it (renumbered) instead of rebuilt, and the new model is left in it.
 InnerResult analyse(const Sites& sites, const std::vector<std::uint8_t>& solid,
                     const solver::Material& material, const InnerOptions& options,
                     std::vector<Eigen::Matrix3Xd>& warm,
-                    const std::vector<std::uint8_t>* warm_valid = nullptr);
+                    const std::vector<std::uint8_t>* warm_valid = nullptr,
+                    InnerCache* cache = nullptr);
 
 /// The buckling pass of a form.
 struct BucklingPass {

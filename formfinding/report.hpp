@@ -18,9 +18,9 @@ nlohmann::json form_analysis_json(const geometry::Domain& domain, const FormFind
 
 /// Outcome of write_report.
 struct ReportResult {
-  bool ok = false;        ///< the STL passed its checks and the re-analysis converged
-  std::string message;    ///< what failed
-  nlohmann::json summary; ///< the summary.json written
+  bool ok = false;         ///< the STL passed its checks and the re-analysis converged
+  std::string message;     ///< what failed
+  nlohmann::json summary;  ///< the summary.json written
 };
 
 /// For a converged or iteration-limited run: writes form.stl (in the domain's units, only if the

@@ -53,7 +53,8 @@ void remove_marked(const Sites& s, const std::vector<std::uint8_t>& mark,
 }  // namespace
 
 UpdateCounts beso_update(const Sites& s, const Eigen::VectorXd& alpha, const UpdateOptions& o,
-                         const std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid) {
+                         const std::vector<std::uint8_t>& pinned,
+                         std::vector<std::uint8_t>& solid) {
   const std::vector<Orbit> orbits = movable_orbits(s, pinned);
   long frozen_design = 0;
   for (int i = 0; i < s.n; ++i) frozen_design += s.role[i] == 0 && pinned[i];
@@ -122,7 +123,8 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
     for (long a = -reach; a <= reach; ++a)
       for (long b = -reach; b <= reach; ++b)
         for (long c = -reach; c <= reach; ++c)
-          if (a * a + b * b + c * c > 0 && double(a * a + b * b + c * c) <= std::pow(rad / s.l0, 2) * (1 + 1e-9))
+          if (a * a + b * b + c * c > 0 &&
+              double(a * a + b * b + c * c) <= std::pow(rad / s.l0, 2) * (1 + 1e-9))
             ++ball;
     std::vector<std::uint8_t> core(s.n, 0), keep(s.n, 0);
     for (int i = 0; i < s.n; ++i) {

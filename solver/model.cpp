@@ -192,8 +192,31 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   // pair ids; complete rows are reordered into stencil order
   m.pair.assign(E, -1);
   m.kind.assign(m.n, StencilKind::partial);
+  const bool reusing = options.previous && options.reuse_from && options.renumber;
+  std::vector<int> from(reusing ? m.n : 0, -1);  // the earlier model's particle of a reused row
+  int reused = 0;
+  auto reuse = [&](int i) { return reusing ? from[i] : -1; };
+  // the earlier model's row, renumbered, where it lies on the lattice (off-lattice pairs have
+  // ids of the earlier model's table)
+  auto take_row = [&](int i, int b, int cnt) {
+    const Model& pm = *options.previous;
+    const int p = (*options.reuse_from)[i], pb = pm.offset[p];
+    if (pm.offset[p + 1] - pb != cnt)
+      throw ModelError{"build_model: a reused row does not match its neighbour list"};
+    for (int k = 0; k < cnt; ++k)
+      if (pm.pair[pb + k] >= K || (*options.renumber)[pm.neighbor[pb + k]] < 0) return false;
+    for (int k = 0; k < cnt; ++k) {
+      m.neighbor[b + k] = (*options.renumber)[pm.neighbor[pb + k]];
+      m.pair[b + k] = pm.pair[pb + k];
+    }
+    m.kind[i] = pm.kind[p];
+    from[i] = p;
+    ++reused;
+    return true;
+  };
   for (int i = 0; i < m.n; ++i) {
     const int b = m.offset[i], cnt = m.offset[i + 1] - b;
+    if (reusing && (*options.reuse_from)[i] >= 0 && take_row(i, b, cnt)) continue;
     for (int e = b; e < b + cnt; ++e) {
       const int j = m.neighbor[e];
       const int s = aligned[i] && aligned[j] ? st.lookup(key[j] - key[i]) : -1;
@@ -232,6 +255,11 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   }
   const Eigen::Matrix3d Ainv_full = A_full.inverse();
   for (int i = 0; i < real; ++i) {
+    if (const int p = reuse(i); p >= 0) {
+      m.Ainv.col(i) = options.previous->Ainv.col(p);
+      m.wr_sum.col(i) = options.previous->wr_sum.col(p);
+      continue;
+    }
     if (m.kind[i] == StencilKind::full) {
       Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = Ainv_full;
       continue;  // wr_sum is zero by symmetry
@@ -275,6 +303,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     }
   }
   if (options.lifted) *options.lifted = lifted;
+  if (options.reused) *options.reused = reused;
   return m;
 }
 

@@ -157,6 +157,16 @@ struct BuildOptions {
   /// its source's reflected A⁻¹, sets the weights ω (real particles on a plane: ½ per plane, and
   /// their normal component fixed) and multiplies the loads by them. Null: no mirror.
   const Mirror* mirror = nullptr;
+  /// Rows taken from an earlier model instead of built (the form finder's incremental update:
+  /// only particles near the changed surface get new rows and moment matrices). reuse_from[i]
+  /// ≥ 0: particle i's neighbours, pair ids, stencil kind, A_i⁻¹ and Σ w r0 are those of
+  /// particle reuse_from[i] of *previous, its neighbours renumbered by renumber (per particle of
+  /// previous, its index here); the row of `neighbors` must hold the same particles. Needs
+  /// `neighbors` and a previous model on the same lattice and radius.
+  const Model* previous = nullptr;
+  const std::vector<int>* reuse_from = nullptr;  ///< per particle, or −1 (built)
+  const std::vector<int>* renumber = nullptr;    ///< per particle of previous, or −1 (gone)
+  int* reused = nullptr;  ///< when set, receives the number of rows taken from previous
 };
 
 /// Builds the model for reference positions X [m] on a lattice of spacing l0 [m] with radius

@@ -156,17 +156,43 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
           return it != id.end() && linked(I, it->second) && linked(it->second, J);
         };
       }
+      // a mirrored fine level: where the planes lie on faces or centres of the coarse lattice,
+      // the coarse level gets its own mirror images (else none: the planes become free surfaces)
+      Mirror cmirror;
+      Eigen::Matrix3Xd Xm = Xc;
+      bool aligned = m.mirrored();
+      for (const MirrorPlane& pl : m.mirror.planes) {
+        const double q = 2 * pl.at / hc[pl.axis];
+        aligned = aligned && std::abs(q - std::round(q)) < 1e-6;
+      }
+      if (aligned && !reuse) {
+        const MirrorImages mi = mirror_images(Xc, m.mirror.planes, m.re / m.l0 * hc.maxCoeff());
+        cmirror.planes = m.mirror.planes;
+        cmirror.ghosts = static_cast<int>(mi.source.size());
+        cmirror.source = mi.source;
+        cmirror.flip = mi.flip;
+        Xm.resize(3, nc + cmirror.ghosts);
+        Xm << Xc, mi.x;
+        fixed.resize(nc + cmirror.ghosts, 0);
+        bo.mirror = &cmirror;
+        if (bo.keep)  // bonds to images are all kept (the children's bonds are not at hand)
+          bo.keep = [nc, inner = bo.keep](int I, int J) {
+            return I >= nc || J >= nc || inner(I, J);
+          };
+      }
       try {
         if (reuse)
           cm = std::move(lifted_full);
         else
-          cm = std::make_unique<Model>(build_model(Xc, hc.maxCoeff(), m.re / m.l0, m.material,
-                                                   fixed, Eigen::Matrix3Xd::Zero(3, nc), bo));
+          cm =
+              std::make_unique<Model>(build_model(Xm, hc.maxCoeff(), m.re / m.l0, m.material, fixed,
+                                                  Eigen::Matrix3Xd::Zero(3, Xm.cols()), bo));
         if (attempt == 0 && lifted > o.max_lifted_share * nc) {
           lifted_full = std::move(cm);  // a sheet or strand body: semi-coarsening keeps it regular
           continue;
         }
         cm->volume = hc.prod();  // a semi-coarsened cell is not a cube
+        for (int g = 0; g < cm->mirror.ghosts; ++g) share.push_back(share[cm->mirror.source[g]]);
         cm->scale = std::move(share);
       } catch (const ModelError&) {
         cm.reset();  // too thin for this coarsening
@@ -299,7 +325,7 @@ void Multigrid::update(const State& state) {
   for (size_t l = 1; l < levels_.size(); ++l) {
     const Level& F = *levels_[l - 1];
     Level& C = *levels_[l];
-    for (int J = 0; J < C.m->n; ++J) {
+    for (int J = 0; J < C.m->real(); ++J) {  // ghosts follow (compute_stress)
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       double w = 0;
       for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {

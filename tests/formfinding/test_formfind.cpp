@@ -369,3 +369,46 @@ TEST_CASE("the inner analysis of the symmetric part equals the whole form's", "[
   REQUIRE(r.ok);
   REQUIRE_FALSE(r.mirrored);
 }
+
+TEST_CASE("the incremental model update gives the same analysis as a fresh build",
+          "[formfinding]") {
+  for (const bool symmetric : {false, true}) {
+    CAPTURE(symmetric);
+    json dj = cantilever(16, 0.5);
+    if (symmetric) dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+    const geometry::Domain d = write_domain(dj, symmetric ? "incr_sym" : "incr");
+    const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+    InnerOptions io;
+    io.stabilisation = 3.5;
+    std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
+    InnerCache cache;
+    std::vector<std::uint8_t> a(s.n, 1);
+    REQUIRE(analyse(s, a, d.material, io, w, nullptr, &cache).ok);
+    REQUIRE(cache.valid);
+    // a second form: a symmetric pocket removed from the top surface
+    std::vector<std::uint8_t> b = a;
+    for (int i = 0; i < s.n; ++i) {
+      const Eigen::Vector3i k = s.ijk[s.mirror_rep[i]];
+      if (k[0] >= 6 && k[0] <= 8 && k[2] >= 6 && k[1] <= 2) b[i] = 0;
+    }
+    std::vector<Eigen::Matrix3Xd> w1 = w, w2 = w;
+    const InnerResult inc = analyse(s, b, d.material, io, w1, nullptr, &cache);
+    const InnerResult fresh = analyse(s, b, d.material, io, w2, nullptr, nullptr);
+    REQUIRE(inc.ok);
+    REQUIRE(fresh.ok);
+    REQUIRE(inc.mirrored == symmetric);
+    // most rows are kept, those near the pocket are rebuilt, and the analyses are identical
+    INFO("reused " << inc.reused_rows << " of " << inc.solved);
+    REQUIRE(inc.reused_rows > inc.solved / 2);
+    REQUIRE(inc.reused_rows < inc.solved);
+    REQUIRE(fresh.reused_rows == 0);
+    REQUIRE(inc.compliance[0] == fresh.compliance[0]);
+    REQUIRE(inc.cg == fresh.cg);
+    REQUIRE(inc.sensitivity == fresh.sensitivity);
+    REQUIRE(inc.displacement == fresh.displacement);
+    // the same form again: every row is kept
+    std::vector<Eigen::Matrix3Xd> w3 = w;
+    const InnerResult again = analyse(s, b, d.material, io, w3, nullptr, &cache);
+    REQUIRE(again.reused_rows == again.solved);
+  }
+}
