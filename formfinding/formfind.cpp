@@ -165,6 +165,7 @@ FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
     io.tolerance = ff.inner_tolerance;
     io.stabilisation = ff.stabilisation;
     io.mirror = o.mirror;
+    io.removal_energy = ff.removal_energy;
     InnerResult ir = analyse(s, c.solid, d.material, io, c.warm, &c.warm_valid,
                              o.incremental ? &cache : nullptr);
     if (!ir.ok) {

@@ -196,11 +196,15 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     solver::compute_stress(model, st);  // H at the solution
     r.compliance[c] = factor * (model.load.array() * st.u.array()).sum();
     r.objective += s.case_weight[c] * r.compliance[c];
-    const Eigen::VectorXd psi = solver::strain_energy_density(model, st);
+    // sensitivity per particle [J]: the energy lost when it is taken out (its own and what its
+    // neighbours' fits lose), or its own strain energy V ψ_i
+    const Eigen::VectorXd sens =
+        o.removal_energy ? solver::removal_energy(model, st)
+                         : Eigen::VectorXd(model.volume * solver::strain_energy_density(model, st));
     const Eigen::VectorXd vm = solver::von_mises(model, st);
     for (int p = 0; p < n; ++p) {
       const int i = site[p];
-      r.sensitivity[i] += s.case_weight[c] * model.volume * psi[p];
+      r.sensitivity[i] += s.case_weight[c] * sens[p];
       r.von_mises[i] = std::max(r.von_mises[i], vm[p]);
       warm[c].col(i) = st.u.col(p);
       if (c == 0) r.displacement.col(i) = st.u.col(p);
@@ -209,7 +213,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       for (int i = 0; i < s.n; ++i) {
         const int k = s.mirror_rep[i];
         if (!solid[i] || k == i) continue;
-        r.sensitivity[i] += s.case_weight[c] * model.volume * psi[site_particle(k)];
+        r.sensitivity[i] += s.case_weight[c] * sens[site_particle(k)];
         r.von_mises[i] = std::max(r.von_mises[i], vm[site_particle(k)]);
         Eigen::Vector3d u = st.u.col(site_particle(k));
         for (int a = 0; a < 3; ++a)

@@ -22,6 +22,8 @@ struct InnerOptions {
   /// domain has symmetry planes, its supports and loads are symmetric and so is the form;
   /// false: always the whole form.
   bool mirror = true;
+  /// Sensitivity: the removal energy (solver::removal_energy) instead of V ψ_i.
+  bool removal_energy = true;
 };
 
 /// What an inner analysis produced.
@@ -30,16 +32,18 @@ struct InnerResult {
   std::string message;             ///< why not
   std::vector<double> compliance;  ///< per load case, end compliance f_ext · u [J]
   double objective = 0;            ///< Σ weight_c · compliance_c [J]
-  Eigen::VectorXd sensitivity;     ///< per site, Σ weight_c V ψ_c [J]; 0 on void sites
-  Eigen::VectorXd von_mises;       ///< per site, max over load cases [Pa]; 0 on void sites
-  Eigen::Matrix3Xd displacement;   ///< per site, of the first load case [m], 3×n
-  long newton = 0, cg = 0;         ///< Newton and CG iterations over the load cases
-  int particles = 0;               ///< particles of the form
-  int solved = 0;                  ///< particles of the model solved (the symmetric part's)
-  bool mirrored = false;           ///< only the symmetric part was solved
-  double build_s = 0;              ///< wall time of the model build (neighbour lists, A_i) [s]
-  int reused_rows = 0;             ///< model rows taken from the cache (unchanged neighbourhoods)
-  double solve_s = 0;              ///< wall time of the static solves [s]
+  /// Per site, Σ weight_c R_c (the removal energy; V ψ_c with removal_energy false) [J]; 0 on
+  /// void sites.
+  Eigen::VectorXd sensitivity;
+  Eigen::VectorXd von_mises;      ///< per site, max over load cases [Pa]; 0 on void sites
+  Eigen::Matrix3Xd displacement;  ///< per site, of the first load case [m], 3×n
+  long newton = 0, cg = 0;        ///< Newton and CG iterations over the load cases
+  int particles = 0;              ///< particles of the form
+  int solved = 0;                 ///< particles of the model solved (the symmetric part's)
+  bool mirrored = false;          ///< only the symmetric part was solved
+  double build_s = 0;             ///< wall time of the model build (neighbour lists, A_i) [s]
+  int reused_rows = 0;            ///< model rows taken from the cache (unchanged neighbourhoods)
+  double solve_s = 0;             ///< wall time of the static solves [s]
 };
 
 /// What the next inner analysis of a run may reuse: the last model built and its sites, so that

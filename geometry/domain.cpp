@@ -289,6 +289,8 @@ Domain load_domain(const std::filesystem::path& file) {
     ff.buckling_weight = r.number("buckling_weight", ff.buckling_weight);
     if (!(ff.buckling_weight >= 0))
       throw InputError("/form_finding/buckling_weight", "must be >= 0");
+    ff.removal_energy = r.string("sensitivity", "removal_energy",
+                                 {"removal_energy", "strain_energy"}) == "removal_energy";
     ff.stabilisation = r.number("stabilisation", ff.stabilisation);
     if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
       throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");

@@ -122,6 +122,9 @@ struct FormFindingSettings {
   int buckling = 0;
   int buckling_interval = 5;   ///< iterations between buckling passes
   double buckling_weight = 1;  ///< avoid: indicator share of the strain energy added [-]
+  /// Sensitivity of a particle: true, the removal energy (the energy lost when it is taken out,
+  /// its neighbours' least-squares fits included); false, its own strain energy V ψ_i.
+  bool removal_energy = true;
 };
 
 /// A design domain with all defaults filled and lengths in metres.

@@ -509,6 +509,68 @@ Eigen::VectorXd von_mises(const Model& m, const State& st) {
   return vm;
 }
 
+namespace {
+// ψ of the St. Venant–Kirchhoff model from H (column-major) [J/m³]
+inline double svk_energy(const Eigen::Matrix3d& H, double lambda, double mu) {
+  const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
+  const double tr = E.trace();
+  return mu * E.squaredNorm() + 0.5 * lambda * tr * tr;
+}
+}  // namespace
+
+Eigen::VectorXd removal_energy(const Model& m, const State& st) {
+  const int n = m.n, real = m.real();
+  const double cs = m.stab_coef();
+  const double* u = st.u.data();
+  auto alpha = [&](int k) { return m.scale.empty() ? 1.0 : m.scale[k]; };
+  // each particle's energy density ψ_j and penalty sum Σ_k w |u_k − u_j|² (ghosts: the source's)
+  Eigen::VectorXd psi(n), sq = Eigen::VectorXd::Zero(n);
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < real; ++j) {
+    const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * j);
+    psi[j] = svk_energy(H, m.lambda, m.mu);
+    if (cs > 0) {
+      double lap[3];
+      sq[j] = laplacian_row(m, u, j, lap);
+      const Eigen::Matrix3d A = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.data() + 9 * j).inverse();
+      psi[j] += 0.5 * cs * (sq[j] - (H.array() * (H * A).array()).sum());
+    }
+  }
+  for (int g = 0; g < m.mirror.ghosts; ++g)
+    psi[real + g] = psi[m.mirror.source[g]], sq[real + g] = sq[m.mirror.source[g]];
+  // R_i: own energy, and what each neighbour's fit loses without i
+  Eigen::VectorXd R(real);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < real; ++i) {
+    double r = alpha(i) * psi[i];
+    const Eigen::Vector3d ui(u + 3 * i);
+    for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+      const int j = m.neighbor[e];
+      const Eigen::Vector4d tij = m.pair_table.col(m.pair[e]);
+      const Eigen::Vector3d t = -tij.head<3>();  // w r0_ji
+      const double w = tij[3];
+      const Eigen::Map<const Eigen::Matrix3d> Ainv(m.Ainv.data() + 9 * j);
+      const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * j);
+      const Eigen::Vector3d sA = Ainv * t;
+      const double den = w - t.dot(sA);  // (A − t tᵀ / w)⁻¹ by Sherman–Morrison
+      double lost = psi[j];
+      if (den > 1e-8 * w) {
+        const Eigen::Matrix3d Ainv1 = Ainv + sA * sA.transpose() / den;
+        const Eigen::Vector3d d = ui - Eigen::Vector3d(u + 3 * j);
+        const Eigen::Matrix3d M1 = H * Ainv.inverse() - d * t.transpose();
+        const Eigen::Matrix3d H1 = M1 * Ainv1;
+        double psi1 = svk_energy(H1, m.lambda, m.mu);
+        if (cs > 0)
+          psi1 += 0.5 * cs * (sq[j] - w * d.squaredNorm() - (H1.array() * M1.array()).sum());
+        lost = psi[j] - psi1;
+      }
+      r += alpha(j) * lost;
+    }
+    R[i] = m.volume * r;
+  }
+  return R;
+}
+
 Eigen::VectorXd hourglass_indicator(const Model& m, const State& st) {
   Eigen::VectorXd hg(m.n);
   for (int i = 0; i < m.n; ++i) {

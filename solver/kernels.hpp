@@ -67,6 +67,15 @@ TensorField cauchy_stress(const Model& model, const State& state);
 /// particle from state.H [J/m³] (the form finder's sensitivity; needs state.H current).
 Eigen::VectorXd strain_energy_density(const Model& model, const State& state);
 
+/// Removal energy R_i [J] per real particle: the elastic energy the body loses when particle i
+/// is taken out at fixed displacements, R_i = α_i V ψ_i + Σ_{j ∈ N(i)} α_j V (ψ_j − ψ_j⁽⁻ⁱ⁾), where
+/// ψ_j⁽⁻ⁱ⁾ is j's energy density (penalty included) with i dropped from its least-squares fit
+/// (a rank-one update of A_j⁻¹; a neighbour left with a singular A_j counts all of ψ_j). By the
+/// minimum of the potential energy, removing i raises the compliance by at least 2 R_i; V ψ_i
+/// alone misses what the neighbours' fits lose. Needs state.H current (after compute_stress);
+/// of a mirrored model, R_i is that of removing particle i alone from the whole body.
+Eigen::VectorXd removal_energy(const Model& model, const State& state);
+
 /// Hourglass indicator h_i = |Σ_j w (r_ij − F_i r0_ij)| / Σ_j w [m]: the residual of the local
 /// least-squares fit, zero for affine motion (output only).
 Eigen::VectorXd hourglass_indicator(const Model& model, const State& state);

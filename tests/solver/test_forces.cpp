@@ -10,17 +10,17 @@ TEST_CASE("force is the negative finite-difference gradient of the energy", "[fo
   // a cluster with full-stencil and truncated (surface) particles, plus off-lattice particles
   // from a second, shifted box, deformed finitely
   const double l0 = 0.001;
-  Eigen::Matrix3Xd X0 = solver::fill_boxes(
-      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(7, 6, 6) * l0}}, l0);
-  Eigen::Matrix3Xd X1 = solver::fill_boxes(
-      {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(3, 3, 3) * l0}}, l0);
+  Eigen::Matrix3Xd X0 =
+      solver::fill_boxes({solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(7, 6, 6) * l0}}, l0);
+  Eigen::Matrix3Xd X1 =
+      solver::fill_boxes({solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(3, 3, 3) * l0}}, l0);
   X1.colwise() += Eigen::Vector3d(7.3, 1.2, 1.1) * l0;
   Eigen::Matrix3Xd X(3, X0.cols() + X1.cols());
   X << X0, X1;
   solver::Model m =
       solver::build_model(X, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(X.cols(), 0),
                           Eigen::Matrix3Xd::Zero(3, X.cols()));
-  m.stabilisation = GENERATE(0.0, 1.5);  // the seed's model and the stabilised one
+  m.stabilisation = GENERATE(0.0, 1.5);       // the seed's model and the stabilised one
   const bool scaled = GENERATE(false, true);  // per-particle stiffness factors (multigrid levels)
   if (scaled) {
     const Eigen::Matrix3Xd r = test::random_field(m.n, 0.4, 12);
@@ -107,4 +107,46 @@ TEST_CASE("affine deformation gives the exact F at every particle", "[forces]") 
     const Eigen::Map<const Eigen::Matrix3d> H(s.H.data() + 9 * i);
     REQUIRE((H - G).cwiseAbs().maxCoeff() < 1e-12);
   }
+}
+
+TEST_CASE("the removal energy is the energy lost when a particle is taken out", "[forces]") {
+  // a block with a notch (surface, edge and corner particles), deformed finitely
+  const double l0 = 0.001;
+  Eigen::Matrix3Xd B =
+      solver::fill_boxes({solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(7, 6, 5) * l0}}, l0);
+  std::vector<int> keep;
+  for (int i = 0; i < B.cols(); ++i)
+    if (!(B(0, i) > 3 * l0 && B(2, i) > 3 * l0)) keep.push_back(i);
+  Eigen::Matrix3Xd X(3, keep.size());
+  for (size_t k = 0; k < keep.size(); ++k) X.col(k) = B.col(keep[k]);
+  const int n = static_cast<int>(X.cols());
+  const double stab = GENERATE(0.0, 3.5);
+  CAPTURE(stab);
+  auto model_of = [&](const Eigen::Matrix3Xd& Y) {
+    solver::Model m =
+        solver::build_model(Y, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(Y.cols(), 0),
+                            Eigen::Matrix3Xd::Zero(3, Y.cols()));
+    m.stabilisation = stab;
+    return m;
+  };
+  const solver::Model m = model_of(X);
+  const Eigen::Matrix3Xd u = test::random_field(n, 0.03 * l0, 21);
+  solver::State s = solver::make_state(m);
+  s.u = u;
+  const double W = solver::compute_stress(m, s).elastic_energy;
+  const Eigen::VectorXd R = solver::removal_energy(m, s);
+  double worst = 0, scale = 0;
+  int checked = 0;
+  for (int i = 0; i < n; i += 7) {
+    Eigen::Matrix3Xd Y(3, n - 1), v(3, n - 1);
+    for (int k = 0, q = 0; k < n; ++k)
+      if (k != i) Y.col(q) = X.col(k), v.col(q) = u.col(k), ++q;
+    const double W1 = test::energy(model_of(Y), v);
+    worst = std::max(worst, std::abs(R[i] - (W - W1)));
+    scale = std::max(scale, std::abs(R[i]));
+    ++checked;
+  }
+  INFO("worst |R_i − (W − W without i)| = " << worst << " of max R " << scale);
+  REQUIRE(checked > 10);
+  REQUIRE(worst < 1e-9 * scale);
 }

@@ -153,6 +153,11 @@ TEST_CASE("a mirrored model has the whole body's neighbourhoods, strains and for
         scale = std::max(scale, want.norm());
       }
       REQUIRE(hworst < 1e-12);
+      // removal energies: those of the whole body's particles
+      const Eigen::VectorXd rp = solver::removal_energy(p.part, sp);
+      const Eigen::VectorXd rw = solver::removal_energy(p.whole, sw);
+      for (int k = 0; k < nr; ++k)
+        REQUIRE(std::abs(rp[k] - rw[p.of[k]]) <= 1e-9 * rw.cwiseAbs().maxCoeff());
       REQUIRE(worst < 1e-10 * scale);
       // the tangent: the same relation on a symmetric direction, and symmetric itself
       solver::TangentScratch ts, tw;
