@@ -22,6 +22,7 @@ struct VerifyArgs {
   std::string strategy;              ///< override the cases' strategy (e.g. "newton")
   std::string model = "both";        ///< "seed", "stabilised" or "both"
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
+  bool sensitivity_study = false;    ///< run the form finder's sensitivity study instead
   bool no_elastica = false;          ///< skip the elastica rows
   bool no_beams = false;             ///< skip the figure 5 beams
   bool no_buckling = false;          ///< skip the linearised buckling rows
@@ -42,6 +43,8 @@ bool verify_buckling(const VerifyArgs& args, std::string& markdown, nlohmann::js
 int run_modes_study(const VerifyArgs& args);
 /// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
 int run_stabilisation_study(const VerifyArgs& args);
+/// `hmps verify --sensitivity-study`: the form finder's sensitivities against re-solves.
+int run_sensitivity_study(const VerifyArgs& args);
 
 /// `hmps buckle CASE --out DIR`: linearised buckling.
 struct BuckleArgs {

@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"seed", "stabilised", "both"}));
   verify->add_flag("--stabilisation-study", ve.stabilisation_study,
                    "cantilever tip deflection against the penalty coefficient c (Newton)");
+  verify->add_flag("--sensitivity-study", ve.sensitivity_study,
+                   "form-finding sensitivities against the compliance increase of removing a "
+                   "particle (re-solves)");
   verify->add_option("--out", ve.out_dir, "folder for the viscosity sweep CSV/SVG");
   verify->add_option("--cases", ve.cases_dir, "folder of the case JSONs");
   verify->add_option("--threads", ve.threads, "threads (0: all cores)");

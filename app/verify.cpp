@@ -160,6 +160,7 @@ int run_verify(const VerifyArgs& a) {
     return 2;
   }
   if (a.stabilisation_study) return run_stabilisation_study(a);
+  if (a.sensitivity_study) return run_sensitivity_study(a);
   if (a.modes) return run_modes_study(a);
   std::vector<Row> rows;
   bool all_converged = true;
