@@ -523,17 +523,23 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
   const double cs = m.stab_coef();
   const double* u = st.u.data();
   auto alpha = [&](int k) { return m.scale.empty() ? 1.0 : m.scale[k]; };
-  // each particle's energy density ψ_j and penalty sum Σ_k w |u_k − u_j|² (ghosts: the source's)
+  // each particle's energy density ψ_j, penalty sum Σ_k w |u_k − u_j|² and moment M_j = H_j A_j
+  // (ghosts: ψ and the sum of the source, M from their reflected H and A⁻¹)
   Eigen::VectorXd psi(n), sq = Eigen::VectorXd::Zero(n);
+  TensorField M(9, n);
 #pragma omp parallel for schedule(static)
-  for (int j = 0; j < real; ++j) {
+  for (int j = 0; j < n; ++j) {
     const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * j);
+    const Eigen::Matrix3d A = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.data() + 9 * j).inverse();
+    Eigen::Map<Eigen::Matrix3d>(M.data() + 9 * j) = H * A;
+    if (j >= real) continue;
     psi[j] = svk_energy(H, m.lambda, m.mu);
     if (cs > 0) {
       double lap[3];
       sq[j] = laplacian_row(m, u, j, lap);
-      const Eigen::Matrix3d A = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.data() + 9 * j).inverse();
-      psi[j] += 0.5 * cs * (sq[j] - (H.array() * (H * A).array()).sum());
+      psi[j] +=
+          0.5 * cs *
+          (sq[j] - (H.array() * Eigen::Map<const Eigen::Matrix3d>(M.data() + 9 * j).array()).sum());
     }
   }
   for (int g = 0; g < m.mirror.ghosts; ++g)
@@ -550,14 +556,14 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
       const Eigen::Vector3d t = -tij.head<3>();  // w r0_ji
       const double w = tij[3];
       const Eigen::Map<const Eigen::Matrix3d> Ainv(m.Ainv.data() + 9 * j);
-      const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * j);
       const Eigen::Vector3d sA = Ainv * t;
       const double den = w - t.dot(sA);  // (A − t tᵀ / w)⁻¹ by Sherman–Morrison
       double lost = psi[j];
       if (den > 1e-8 * w) {
         const Eigen::Matrix3d Ainv1 = Ainv + sA * sA.transpose() / den;
         const Eigen::Vector3d d = ui - Eigen::Vector3d(u + 3 * j);
-        const Eigen::Matrix3d M1 = H * Ainv.inverse() - d * t.transpose();
+        const Eigen::Matrix3d M1 =
+            Eigen::Map<const Eigen::Matrix3d>(M.data() + 9 * j) - d * t.transpose();
         const Eigen::Matrix3d H1 = M1 * Ainv1;
         double psi1 = svk_energy(H1, m.lambda, m.mu);
         if (cs > 0)
