@@ -26,15 +26,22 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
   }
   res.prebuckling = pre.u;
   TensorField S(9, m.n);
+  double peak = 0, most_compressive = 0;  // largest |principal stress|, most negative one [Pa]
   for (int i = 0; i < m.n; ++i) {
     const Eigen::Map<const Eigen::Matrix3d> H(pre.H.data() + 9 * i);
     const Eigen::Matrix3d eps = 0.5 * (H + H.transpose());
     Eigen::Matrix3d s = 2 * m.mu * eps;
     s.diagonal().array() += m.lambda * eps.trace();
     Eigen::Map<Eigen::Matrix3d>(S.col(i).data()) = s;
-    if (!res.compressed)
-      res.compressed = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(eps).eigenvalues()[0] < 0;
+    const Eigen::Vector3d ps = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(s).eigenvalues();
+    peak = std::max(peak, ps.cwiseAbs().maxCoeff());
+    most_compressive = std::min(most_compressive, ps[0]);
   }
+  // a member is in compression where a principal stress is negative beyond round-off and
+  // solver tolerance: 1e-3 of the largest principal stress (strain would not do: a bar in
+  // tension contracts laterally)
+  res.compressed = most_compressive < -o.compression_threshold * peak;
+  res.compression_ratio = peak > 0 ? -most_compressive / peak : 0;
   if (!res.compressed) {
     res.message = "no particle is in compression: nothing can buckle under this load";
     return res;

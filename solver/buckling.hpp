@@ -16,6 +16,9 @@ struct BucklingOptions {
   int lanczos_steps = 40;          ///< Lanczos steps (each one preconditioned CG solve with K0)
   double cg_tolerance = 1e-9;      ///< relative residual of the inner K0 solves [-]
   double static_tolerance = 1e-9;  ///< relative residual of the pre-buckling solve [-]
+  /// A principal stress counts as compression below −this × the largest principal stress
+  /// magnitude (round-off and solver tolerance stay above it) [-].
+  double compression_threshold = 1e-3;
   /// Called after each Lanczos step with (steps done, steps planned, CG iterations so far);
   /// for progress lines. Empty: nothing is called.
   std::function<void(int, int, long)> progress;
@@ -25,8 +28,11 @@ struct BucklingOptions {
 struct BucklingResult {
   bool ok = false;
   std::string message;
-  bool compressed = false;           ///< some particle's small-strain stress has a negative
-                                     ///< principal strain (else no eigen solve is done)
+  /// Some particle's small-strain stress has a principal stress below −compression_threshold ×
+  /// the largest principal stress magnitude (else no eigen solve is done).
+  bool compressed = false;
+  /// The most compressive principal stress over the largest principal stress magnitude [-].
+  double compression_ratio = 0;
   std::vector<double> load_factors;  ///< λ_k > 0 (critical load = λ_k × model.load), ascending
   std::vector<Eigen::Matrix3Xd> modes;  ///< φ_k (3×n), max |φ| = 1
   Eigen::Matrix3Xd prebuckling;         ///< linear solution u0 under model.load [m], 3×n

@@ -85,3 +85,40 @@ TEST_CASE("the post-buckling elastica of a clamped-free column matches Timoshenk
           Approx(2 - 2 * 1.467462 / 1.685750).epsilon(1e-3));
   REQUIRE(theory::column_elastica(0.9).first == 0.0);
 }
+
+TEST_CASE("compression is judged by principal stresses, not strains", "[buckling]") {
+  // a 12 × 3 × 3 bar on rollers at x = 0 (three more components fixed against rigid motion),
+  // pulled along +x at the far end: every lateral strain is negative (contraction), but the
+  // compressive stresses are only the local ones where the end load comes in (measured 0.13 of
+  // the peak); pushed, the whole bar is in compression
+  const double l0 = 0.001;
+  const Eigen::Matrix3Xd X =
+      fill_boxes({Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(12, 3, 3) * l0}}, l0);
+  const int n = static_cast<int>(X.cols());
+  std::vector<std::uint8_t> fixed(n, 0);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, n);
+  int corner = -1, edge = -1;
+  for (int i = 0; i < n; ++i) {
+    if (X(0, i) < l0) {
+      fixed[i] = kFixX;
+      if (X(1, i) < l0 && X(2, i) < l0) corner = i;
+      if (X(1, i) > 2 * l0 && X(2, i) < l0) edge = i;
+    }
+    if (X(0, i) > 11 * l0) load(0, i) = 100.0;
+  }
+  fixed[corner] |= kFixY | kFixZ;
+  fixed[edge] |= kFixZ;
+  Model m = build_model(X, l0, 2.1, Material{}, fixed, load);
+  m.stabilisation = kDefaultStabilisation;
+  BucklingOptions bo;
+  bo.lanczos_steps = 12;
+  const BucklingResult pulled = linear_buckling(m, bo);
+  m.load = -m.load;
+  const BucklingResult pushed = linear_buckling(m, bo);
+  INFO("compression ratio pulled " << pulled.compression_ratio << ", pushed "
+                                   << pushed.compression_ratio);
+  REQUIRE(pulled.compression_ratio < 0.25);
+  REQUIRE(pushed.compression_ratio > 0.9);
+  REQUIRE(pushed.compressed);
+  REQUIRE(pushed.ok);
+}
