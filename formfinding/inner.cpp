@@ -133,7 +133,6 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     of_site.assign(s.n, -1);
     for (int p = 0; p < model.real(); ++p) of_site[site[p]] = p;
   }
-  auto site_particle = [&](int i) { return of_site[i]; };
   const int n = model.real();  // ghosts (after the real particles) follow their sources
   r.particles = static_cast<int>(std::count(solid.begin(), solid.end(), 1));
   r.solved = n;
@@ -213,9 +212,9 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       for (int i = 0; i < s.n; ++i) {
         const int k = s.mirror_rep[i];
         if (!solid[i] || k == i) continue;
-        r.sensitivity[i] += s.case_weight[c] * sens[site_particle(k)];
-        r.von_mises[i] = std::max(r.von_mises[i], vm[site_particle(k)]);
-        Eigen::Vector3d u = st.u.col(site_particle(k));
+        r.sensitivity[i] += s.case_weight[c] * sens[of_site[k]];
+        r.von_mises[i] = std::max(r.von_mises[i], vm[of_site[k]]);
+        Eigen::Vector3d u = st.u.col(of_site[k]);
         for (int a = 0; a < 3; ++a)
           if (s.mirror_flip[i] >> a & 1) u[a] = -u[a];
         warm[c].col(i) = u;

@@ -181,33 +181,22 @@ inline void force_at(const Model& m, const double* Q, int i, double* f, double* 
 }
 
 // a mirrored model's ghosts: reflected copies of their sources' padded blocks (3×3 stress
-// columns, then the velocity block when present) in a stride-16 field
+// columns, then the velocity block when present) in State::Q's layout
 void mirror_blocks(const Model& m, double* Q, bool velocity) {
-  const int real = m.real();
-  for (int g = 0; g < m.mirror.ghosts; ++g) {
-    const std::uint8_t fl = m.mirror.flip[g];
-    const double* src = Q + kQStride * m.mirror.source[g];
-    double* dst = Q + kQStride * (real + g);
-    for (int c = 0; c < 3; ++c) {
-      const double sc = (fl >> c & 1) ? -1.0 : 1.0;
-      for (int r = 0; r < 3; ++r) dst[4 * c + r] = ((fl >> r & 1) ? -sc : sc) * src[4 * c + r];
-      dst[4 * c + 3] = 0;
-      if (velocity) dst[12 + c] = sc * src[12 + c];
-    }
-  }
+  expand_mirror_tensors(m, Q, kQStride);
+  if (!velocity) return;
+  for (int g = 0; g < m.mirror.ghosts; ++g)
+    for (int c = 0; c < 3; ++c)
+      Q[kQStride * (m.real() + g) + 12 + c] =
+          ((m.mirror.flip[g] >> c & 1) ? -1.0 : 1.0) * Q[kQStride * m.mirror.source[g] + 12 + c];
 }
 
-// the same for a 9×n field of column-major 3×3 tensors
-void mirror_tensors(const Model& m, double* T) {
-  const int real = m.real();
-  for (int g = 0; g < m.mirror.ghosts; ++g) {
-    const std::uint8_t fl = m.mirror.flip[g];
-    const double* src = T + 9 * m.mirror.source[g];
-    double* dst = T + 9 * (real + g);
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r)
-        dst[3 * c + r] = (((fl >> r) ^ (fl >> c)) & 1 ? -1.0 : 1.0) * src[3 * c + r];
-  }
+// δu with a mirrored model's ghost columns set (in the scratch), else δu itself
+const double* with_ghosts(const Model& m, const Eigen::Matrix3Xd& du, TangentScratch& sc) {
+  if (!m.mirrored()) return du.data();
+  sc.du = du;
+  expand_mirror(m, sc.du);
+  return sc.du.data();
 }
 
 // a mirrored model's equations: real rows times ω_i, ghost rows zero
@@ -273,7 +262,7 @@ StressSums compute_stress(const Model& m, State& st) {
   });
   if (m.mirrored()) {
     mirror_blocks(m, st.Q.data(), true);
-    mirror_tensors(m, st.H.data());
+    expand_mirror_tensors(m, st.H.data());
   }
   StressSums out;
   out.min_det = std::numeric_limits<double>::infinity();
@@ -395,13 +384,8 @@ void force_pass(const Model& m, const TangentScratch& sc, bool with_dg, Eigen::M
 
 void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
                      TangentScratch& sc, Eigen::Matrix3Xd& df) {
-  const double* d = du.data();
-  if (m.mirrored()) {  // the ghosts follow their sources
-    sc.du = du;
-    expand_mirror(m, sc.du);
-    d = sc.du.data();
-  }
-  sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
+  const double* d = with_ghosts(m, du, sc);  // the ghosts follow their sources
+  sc.dQ.resize(kQStride, m.n);               // every slot the force pass reads is written below
   const double cs = m.stab_coef();
   if (cs > 0) sc.dg.resize(3, m.n);
     // pass 1: δQ_i from δu
@@ -449,12 +433,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
 void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
                        TangentScratch& sc, Eigen::Matrix3Xd& df) {
   sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
-  const double* d = du.data();
-  if (m.mirrored()) {
-    sc.du = du;
-    expand_mirror(m, sc.du);
-    d = sc.du.data();
-  }
+  const double* d = with_ghosts(m, du, sc);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double dH[9], dP[9], dQ[9];
@@ -476,13 +455,19 @@ void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen
   F = Eigen::Matrix3d::Identity() + H;
 }
 
+namespace {
+// ψ of the St. Venant–Kirchhoff model from H (column-major) [J/m³]
+inline double svk_energy(const Eigen::Matrix3d& H, double lambda, double mu) {
+  const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
+  const double tr = E.trace();
+  return mu * E.squaredNorm() + 0.5 * lambda * tr * tr;
+}
+}  // namespace
+
 Eigen::VectorXd strain_energy_density(const Model& m, const State& st) {
   Eigen::VectorXd psi(m.n);
-  for (int i = 0; i < m.n; ++i) {
-    const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
-    const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
-    psi[i] = m.mu * E.squaredNorm() + 0.5 * m.lambda * E.trace() * E.trace();
-  }
+  for (int i = 0; i < m.n; ++i)
+    psi[i] = svk_energy(Eigen::Map<const Eigen::Matrix3d>(st.H.data() + 9 * i), m.lambda, m.mu);
   return psi;
 }
 
@@ -508,15 +493,6 @@ Eigen::VectorXd von_mises(const Model& m, const State& st) {
   }
   return vm;
 }
-
-namespace {
-// ψ of the St. Venant–Kirchhoff model from H (column-major) [J/m³]
-inline double svk_energy(const Eigen::Matrix3d& H, double lambda, double mu) {
-  const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
-  const double tr = E.trace();
-  return mu * E.squaredNorm() + 0.5 * lambda * tr * tr;
-}
-}  // namespace
 
 Eigen::VectorXd removal_energy(const Model& m, const State& st) {
   const int n = m.n, real = m.real();

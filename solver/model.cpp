@@ -36,6 +36,20 @@ void expand_mirror(const Model& m, Eigen::Matrix3Xd& x) {
   }
 }
 
+void expand_mirror_tensors(const Model& m, double* T, int stride) {
+  const int real = m.real(), col = stride == 9 ? 3 : 4;  // column pitch
+  for (int g = 0; g < m.mirror.ghosts; ++g) {
+    const std::uint8_t fl = m.mirror.flip[g];
+    const double* src = T + stride * m.mirror.source[g];
+    double* dst = T + stride * (real + g);
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r)
+        dst[col * c + r] = (((fl >> r) ^ (fl >> c)) & 1 ? -1.0 : 1.0) * src[col * c + r];
+      if (col == 4) dst[col * c + 3] = 0;
+    }
+  }
+}
+
 MirrorImages mirror_images(const Eigen::Matrix3Xd& X, const std::vector<MirrorPlane>& planes,
                            double radius) {
   MirrorImages mi;
@@ -292,16 +306,8 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = A.inverse();
   }
   // ghosts: their source's A⁻¹ and Σ w r0, reflected
-  for (int i = real; i < m.n; ++i) {
-    const int src = m.mirror.source[i - real];
-    const std::uint8_t fl = m.mirror.flip[i - real];
-    for (int c = 0; c < 3; ++c) {
-      const double sc = (fl >> c & 1) ? -1.0 : 1.0;
-      m.wr_sum(c, i) = sc * m.wr_sum(c, src);
-      for (int r = 0; r < 3; ++r)
-        m.Ainv(3 * c + r, i) = ((fl >> r & 1) ? -sc : sc) * m.Ainv(3 * c + r, src);
-    }
-  }
+  expand_mirror_tensors(m, m.Ainv.data());
+  expand_mirror(m, m.wr_sum);
   if (options.lifted) *options.lifted = lifted;
   if (options.reused) *options.reused = reused;
   return m;

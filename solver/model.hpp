@@ -118,6 +118,10 @@ void zero_fixed(const Model& model, Eigen::Matrix3Xd& x);
 /// Sets the ghost columns of a 3×n vector field x to the reflected columns of their sources.
 void expand_mirror(const Model& model, Eigen::Matrix3Xd& x);
 
+/// The same for a field of column-major 3×3 tensors, `stride` doubles per particle (9, or 16
+/// for the padded stress blocks of State::Q, whose pad rows are zeroed), T = R T_source R.
+void expand_mirror_tensors(const Model& model, double* T, int stride = 9);
+
 /// The mirror images that a model of real particles at X [m] needs for `planes`: every image
 /// (under the group the planes generate) of a particle closer than `radius` [m] to each plane it
 /// is reflected in, except images that coincide with an image already listed.

@@ -67,8 +67,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
          levels_.back()->m->n > o.coarsest_particles) {
     Level& F = *levels_.back();
     const Model& m = *F.m;
-    // a mirrored fine model coarsens its real particles: the coarse levels are the symmetric
-    // part of the body without images (the planes free surfaces), a preconditioner only
+    // a mirrored fine model coarsens its real particles (the coarse level's own images are
+    // added below where the planes lie on its lattice)
     const int nr = m.real();
     std::vector<Eigen::Vector3i> key(nr);
     Eigen::Vector3i lo = Eigen::Vector3i::Constant(INT_MAX), hi = -lo;
