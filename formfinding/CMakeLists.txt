@@ -1,9 +1,11 @@
 add_library(hmps_formfinding STATIC
   checkpoint.cpp
+  filter.cpp
   formfind.cpp
   inner.cpp
   report.cpp
   sites.cpp
+  steps.cpp
   update.cpp
 )
 add_library(hmps::formfinding ALIAS hmps_formfinding)

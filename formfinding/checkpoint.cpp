@@ -85,7 +85,7 @@ struct Reader {
 
 }  // namespace
 
-void save_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
+void save_checkpoint(const std::filesystem::path& file, const LoopState& c) {
   Writer w;
   w.put_bytes(kMagic, sizeof(kMagic));
   w.put_string(c.domain_file);
@@ -123,7 +123,7 @@ void save_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
   solver::write_file_atomic(file, w.buf);
 }
 
-Checkpoint load_checkpoint(const std::filesystem::path& file) {
+LoopState load_checkpoint(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw solver::InputError("checkpoint", "cannot read " + file.string());
   const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -131,7 +131,7 @@ Checkpoint load_checkpoint(const std::filesystem::path& file) {
     throw solver::InputError("checkpoint",
                              file.string() + " is not an hmps form-finding checkpoint");
   Reader r{buf, sizeof(kMagic)};
-  Checkpoint c;
+  LoopState c;
   c.domain_file = r.get_string();
   c.sites = r.get<std::int32_t>();
   c.l0 = r.get<double>();

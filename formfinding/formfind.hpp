@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "geometry/domain.hpp"
+#include "loop_state.hpp"
 #include "sites.hpp"
 
 namespace hmps::formfinding {
@@ -30,35 +31,6 @@ struct FormFindOptions {
   int stop_after = 0;
   /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.
   const std::atomic<bool>* interrupt = nullptr;
-};
-
-/// One row of history.csv.
-struct IterationRecord {
-  int iteration = 0;               ///< 0: the full design domain
-  std::vector<double> compliance;  ///< per load case [J]
-  double objective = 0;            ///< Σ weight · compliance [J]
-  double volume_fraction = 0;      ///< solid design sites / design sites [-]
-  long particles = 0;              ///< particles analysed
-  long removed = 0, added = 0;     ///< by the threshold update after this analysis
-  long cleaned = 0;                ///< removed by the cleanup rules after the update
-  long newton = 0, cg = 0;         ///< inner iterations of this analysis
-  bool linear = false;             ///< the inner analysis was linear
-  double nonlinearity = -1;        ///< |C_nl − C_lin| / C_nl when measured, else −1; inf when
-                                   ///< the check found no nonlinear equilibrium
-  std::string nonlinear_message;   ///< why the check found none (nonlinearity = inf)
-  double build_s = 0, solve_s = 0, update_s = 0, io_s = 0;  ///< wall times [s]
-  double buckling_factor = -1;  ///< λ1 of the buckling pass; −1 none, 0 no mode found
-  double buckling_s = 0;        ///< wall time of the buckling pass [s]
-};
-
-/// How a run ended.
-enum class Status {
-  converged,       ///< volume fraction reached and the objective's change below the tolerance
-  stationary,      ///< the design no longer changes (every addition removed again by the
-                   ///< cleanup rules) and the objective is steady, short of the target volume
-  max_iterations,  ///< the iteration limit
-  interrupted,     ///< Ctrl-C or FormFindOptions::stop_after; a checkpoint is left
-  failed,          ///< see the message
 };
 
 /// The result of form_find.
@@ -93,11 +65,6 @@ struct RunTotals {
   long solves = 0;  ///< inner analyses (a nonlinearity check is a second one)
 };
 RunTotals run_totals(const std::vector<IterationRecord>& history);
-
-/// The stationary stop's test on the records of the earlier iterations: over the last 5
-/// updates nothing was removed, the cleanup took back exactly what was added, and the analysed
-/// form kept `particles` particles (so the design cannot move toward the target any more).
-bool is_stationary(const std::vector<IterationRecord>& history, long particles);
 
 /// Name of a Status as written in summaries.
 const char* status_name(Status s);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "filter.hpp"
 #include "solver/neighbors.hpp"
 
 namespace hmps::formfinding {
@@ -21,9 +22,12 @@ struct KeyEq {
   bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
 };
 
-// CSR from a neighbour list (the site itself is added when `self`)
-void to_csr(const solver::NeighborLists& nl, int n, bool self, std::vector<int>& offset,
-            std::vector<int>& index) {
+}  // namespace
+
+void sites_within(const Eigen::Matrix3Xd& x, double radius, bool self, std::vector<int>& offset,
+                  std::vector<int>& index) {
+  const solver::NeighborLists nl = solver::find_neighbors(x, radius);
+  const int n = static_cast<int>(x.cols());
   offset.assign(n + 1, 0);
   index.clear();
   index.reserve(nl.index.size() + (self ? n : 0));
@@ -38,8 +42,6 @@ void to_csr(const solver::NeighborLists& nl, int n, bool self, std::vector<int>&
   }
   offset[n] = static_cast<int>(index.size());
 }
-
-}  // namespace
 
 Sites make_sites(const geometry::Domain& d, const geometry::ParticleSet& ps, double re_factor,
                  double filter_radius) {
@@ -94,21 +96,13 @@ Sites make_sites(const geometry::Domain& d, const geometry::ParticleSet& ps, dou
 
   // neighbourhoods of the inner analysis and of the filter
   {
-    const solver::NeighborLists nl = solver::find_neighbors(s.x, s.re * (1 - 1e-9));
-    to_csr(nl, s.n, false, s.near_offset, s.near_index);
+    sites_within(s.x, s.re * (1 - 1e-9), false, s.near_offset, s.near_index);
     s.near_delta.resize(s.near_index.size());
     for (int i = 0; i < s.n; ++i)
       for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
         s.near_delta[e] = s.ijk[s.near_index[e]] - s.ijk[i];
   }
-  {
-    const solver::NeighborLists nl = solver::find_neighbors(s.x, filter_radius);
-    to_csr(nl, s.n, true, s.filter_offset, s.filter_index);
-    s.filter_weight.resize(s.filter_index.size());
-    for (int i = 0; i < s.n; ++i)
-      for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
-        s.filter_weight[e] = filter_radius - (s.x.col(s.filter_index[e]) - s.x.col(i)).norm();
-  }
+  build_filter(s, filter_radius);
 
   // the lattice index of a site's mirror image across plane p: k' = 2 at/l0 − 1 − k
   auto mirrored = [&](const geometry::SymmetryPlane& p, int k) {
@@ -167,27 +161,6 @@ Sites make_sites(const geometry::Domain& d, const geometry::ParticleSet& ps, dou
   for (int i = 0; i < s.n; ++i) orbit_frozen[s.orbit[i]] |= s.frozen[i];
   for (int i = 0; i < s.n; ++i) s.frozen[i] = orbit_frozen[s.orbit[i]];
   return s;
-}
-
-Eigen::VectorXd filter_sensitivity(const Sites& s, const Eigen::VectorXd& a) {
-  Eigen::VectorXd out(s.n);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < s.n; ++i) {
-    double num = 0, den = 0;
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) {
-      num += s.filter_weight[e] * a[s.filter_index[e]];
-      den += s.filter_weight[e];
-    }
-    out[i] = num / den;
-  }
-  return out;
-}
-
-void symmetrize(const Sites& s, Eigen::VectorXd& a) {
-  std::vector<double> sum(s.n, 0.0);
-  std::vector<int> count(s.n, 0);
-  for (int i = 0; i < s.n; ++i) sum[s.orbit[i]] += a[i], ++count[s.orbit[i]];
-  for (int i = 0; i < s.n; ++i) a[i] = sum[s.orbit[i]] / count[s.orbit[i]];
 }
 
 double moment_ratio(const Sites& s, const std::vector<std::uint8_t>& solid, int i) {

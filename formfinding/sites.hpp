@@ -51,13 +51,10 @@ struct Sites {
 Sites make_sites(const geometry::Domain& domain, const geometry::ParticleSet& particles,
                  double re_factor, double filter_radius);
 
-/// Filtered sensitivity: out_k = Σ_j w_kj a_j / Σ_j w_kj over the filter neighbourhood, with
-/// a_j = 0 on void sites (a mesh-independent smoothing; it also spreads sensitivity to void
-/// sites next to the surface, which makes additions possible).
-Eigen::VectorXd filter_sensitivity(const Sites& sites, const Eigen::VectorXd& a);
-
-/// Replaces each value by the mean over its mirror orbit (exact symmetry of the update).
-void symmetrize(const Sites& sites, Eigen::VectorXd& a);
+/// The sites within `radius` [m] of each of the points `x` (3×n) as CSR, ascending, the point
+/// itself included when `self`.
+void sites_within(const Eigen::Matrix3Xd& x, double radius, bool self, std::vector<int>& offset,
+                  std::vector<int>& index);
 
 /// Smallest over largest eigenvalue of the moment matrix Σ w r0 r0ᵀ of site i's solid
 /// neighbours (0 when it has none; 1 for a complete stencil).

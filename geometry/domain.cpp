@@ -296,6 +296,7 @@ Domain load_domain(const std::filesystem::path& file) {
       throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");
     r.finish();
   }
+  if (d.form_finding.filter_radius == 0) d.form_finding.filter_radius = 3 * d.l0;
   root.finish();
   return d;
 }

@@ -1,6 +1,12 @@
 add_executable(hmps_tests
   main.cpp
+  formfinding/test_filter.cpp
   formfinding/test_formfind.cpp
+  formfinding/test_inner.cpp
+  formfinding/test_sites.cpp
+  formfinding/test_steps.cpp
+  formfinding/test_update.cpp
+  io/test_schema_defaults.cpp
   geometry/test_schema.cpp
   geometry/test_surface.cpp
   geometry/test_voxelize.cpp
@@ -17,6 +23,7 @@ add_executable(hmps_tests
   solver/test_picture.cpp
   solver/test_seed_cases.cpp
   solver/test_stress.cpp
+  solver/test_tangent.cpp
 )
 target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -24,8 +31,13 @@ target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SO
                                               HMPS_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 target_link_libraries(hmps_tests PRIVATE hmps::solver hmps::geometry hmps::formfinding Catch2::Catch2)
 include(Catch)
-catch_discover_tests(hmps_tests)
+# The runner (main.cpp) fails a test case without assertions and a filter that matches no test
+# case, so a ctest entry cannot pass empty. Labels: `ctest -L quick` runs the fast subset (about
+# a minute), `-L slow` the physics runs tagged [slow].
+catch_discover_tests(hmps_tests TEST_SPEC "~[slow]" PROPERTIES LABELS quick)
+catch_discover_tests(hmps_tests TEST_SPEC "[slow]" PROPERTIES LABELS slow)
 
 add_test(NAME cli_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:hmps>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(cli_bad_input PROPERTIES LABELS quick)

@@ -32,7 +32,7 @@ TEST_CASE("a block gives one closed outward shell of genus 0 near the particle v
   REQUIRE(std::abs(r.volume - vp) / (r.area * l0) < geometry::SurfaceOptions{}.offset_tolerance);
 }
 
-TEST_CASE("a frame has genus 1; two blocks are two shells", "[surface]") {
+TEST_CASE("a frame has genus 1 and two blocks are two shells", "[surface]") {
   const double l0 = 0.01;
   // a square ring: outer 0.2 x 0.2, hole 0.1 x 0.1, thickness 0.05
   std::vector<solver::Box> ring{

@@ -31,7 +31,7 @@ TEST_CASE("a clamped-free column buckles near Euler's load, in two equal modes",
 }
 
 TEST_CASE("the buckling indicator concentrates in a slender column, not in its stocky base",
-          "[buckling]") {
+          "[buckling][slow]") {
   // a 0.06 m cube clamped at its base carrying a 0.02 × 0.02 × 0.3 m column, loaded on top
   const double l0 = 0.004;
   const Eigen::Matrix3Xd X =

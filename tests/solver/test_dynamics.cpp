@@ -64,7 +64,7 @@ std::pair<double, double> energy_band(const solver::Model& m, double alpha, long
 
 }  // namespace
 
-TEST_CASE("undamped energy stays bounded over a long run", "[dynamics]") {
+TEST_CASE("undamped energy stays bounded over a long run", "[dynamics][slow]") {
   solver::Model m = test::box_model(6, 5, 5);
   m.stabilisation = GENERATE(0.0, solver::kDefaultStabilisation);
   const solver::Spectrum sp = solver::estimate_spectrum(m);

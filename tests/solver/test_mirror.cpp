@@ -209,7 +209,7 @@ TEST_CASE("a mirrored model's force is the gradient of its energy", "[mirror]") 
   REQUIRE(worst < 1e-6 * scale);
 }
 
-TEST_CASE("the symmetric part reaches the whole body's equilibrium and compliance", "[mirror]") {
+TEST_CASE("the symmetric part reaches the whole body's equilibrium and compliance", "[mirror][slow]") {
   for (const Geometry& g : geometries()) {
     for (bool linear : {true, false}) {
       CAPTURE(g.name, linear);

@@ -90,7 +90,7 @@ TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the C
 }
 
 TEST_CASE("a plate too thin to coarsen in thickness is semi-coarsened in its plane",
-          "[multigrid]") {
+          "[multigrid][slow]") {
   // two particles thick: the 2× coarser lattice would be one layer (singular moment matrices)
   const Model m = clamped_box(36, 20, 2);
   Multigrid probe(m, block_jacobi_inverse(m));
@@ -128,7 +128,7 @@ TEST_CASE("without a coarse level the cycle falls back to a Chebyshev smoother",
   REQUIRE(sa.cg_iterations < sb.cg_iterations);  // a polynomial of degree 8 per iteration
 }
 
-TEST_CASE("multigrid follows a large-deformation load path", "[multigrid]") {
+TEST_CASE("multigrid follows a large-deformation load path", "[multigrid][slow]") {
   // a slender cantilever to a tip rotation of tens of degrees, against block Jacobi
   Model m = clamped_box(60, 4, 6);
   const double EI = 210e9 * (4e-3 * std::pow(6e-3, 3) / 12);

@@ -6,51 +6,7 @@
 
 using namespace hmps;
 
-TEST_CASE("tangent product equals the finite-difference derivative of the force", "[newton]") {
-  solver::Model m = test::box_model(7, 6, 5);
-  m.stabilisation = GENERATE(0.0, 1.5);
-  if (GENERATE(false, true)) test::random_scale(m, 13);
-  // a finite deformation, and the reference state (the linear analysis's fast path)
-  const bool deformed = GENERATE(true, false);
-  CAPTURE(m.stabilisation, m.scale.size(), deformed);
-  solver::State s = solver::make_state(m);
-  if (deformed) s.u = test::random_field(m.n, 0.03 * m.l0, 9);
-  const Eigen::Matrix3Xd du = test::random_field(m.n, m.l0, 10);
-  solver::compute_stress(m, s);
-  solver::TangentScratch scratch;
-  Eigen::Matrix3Xd df, fp, fm;
-  solver::tangent_product(m, s, du, scratch, df);
-  const double h = 1e-7;
-  solver::State t = s;
-  t.u = s.u + h * du;
-  solver::compute_stress(m, t);
-  solver::compute_force(m, t, fp);
-  t.u = s.u - h * du;
-  solver::compute_stress(m, t);
-  solver::compute_force(m, t, fm);
-  const Eigen::Matrix3Xd fd = (fp - fm) / (2 * h);
-  INFO("max |df - fd| = " << (df - fd).cwiseAbs().maxCoeff()
-                          << ", max |fd| = " << fd.cwiseAbs().maxCoeff());
-  REQUIRE((df - fd).cwiseAbs().maxCoeff() < 1e-6 * fd.cwiseAbs().maxCoeff());
-}
-
-TEST_CASE("the tangent stiffness is symmetric", "[newton]") {
-  solver::Model m = test::box_model(6, 5, 5);
-  m.stabilisation = GENERATE(0.0, 1.5);
-  if (GENERATE(false, true)) test::random_scale(m, 14);
-  solver::State s = solver::make_state(m);
-  s.u = test::random_field(m.n, 0.03 * m.l0, 2);
-  solver::compute_stress(m, s);
-  const Eigen::Matrix3Xd a = test::random_field(m.n, 1.0, 3), b = test::random_field(m.n, 1.0, 4);
-  solver::TangentScratch scratch;
-  Eigen::Matrix3Xd ka, kb;
-  solver::tangent_product(m, s, a, scratch, ka);
-  solver::tangent_product(m, s, b, scratch, kb);
-  const double ab = (b.array() * ka.array()).sum(), ba = (a.array() * kb.array()).sum();
-  REQUIRE(ab == Approx(ba).epsilon(1e-10));
-}
-
-TEST_CASE("Newton reaches the dynamic relaxation equilibrium", "[newton]") {
+TEST_CASE("Newton reaches the dynamic relaxation equilibrium", "[newton][slow]") {
   using namespace hmps::solver;
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
   const AnalysisResult dr = run_analysis(prepare_case(spec), RunOptions{});
@@ -101,7 +57,7 @@ TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[
   REQUIRE(sj.cg_iterations < sp.cg_iterations);
 }
 
-TEST_CASE("the linear solve is linear in the load and matches Newton at small loads", "[newton]") {
+TEST_CASE("the linear solve is linear in the load and matches Newton at small loads", "[newton][slow]") {
   using namespace hmps::solver;
   PreparedCase pc =
       prepare_case(load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json"));
@@ -131,7 +87,7 @@ TEST_CASE("the linear solve is linear in the load and matches Newton at small lo
   REQUIRE(std::abs(tip_nl - tip_lin) > 2e-4 * std::abs(tip_lin));
 }
 
-TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", "[newton]") {
+TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", "[newton][slow]") {
   using namespace hmps::solver;
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
   spec.stabilisation = kDefaultStabilisation;

@@ -28,7 +28,7 @@ Outcome run_case(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("axial bar (table 1, l0 = 0.002): elongation and stress", "[seed]") {
+TEST_CASE("axial bar (table 1, l0 = 0.002): elongation and stress", "[seed][slow]") {
   const Outcome dr = run_case("axial_relaxation_l0_0.002.json");
   REQUIRE(dr.stop == Stop::converged);
   const double L = 0.038, P = 5000, A = 1e-4;
@@ -50,7 +50,7 @@ TEST_CASE("axial bar (table 1, l0 = 0.002): elongation and stress", "[seed]") {
 }
 
 TEST_CASE("cantilever (table 3, L = 0.04): tip deflection converges toward Timoshenko",
-          "[seed]") {
+          "[seed][slow]") {
   for (const char* L_str : {"0.04"}) {
     const double L = std::stod(L_str);
     const std::string base = std::string("cantilever_L") + L_str + "_l0_";
@@ -69,7 +69,7 @@ TEST_CASE("cantilever (table 3, L = 0.04): tip deflection converges toward Timos
   }
 }
 
-TEST_CASE("regression: the L = 0.08, l0 = 0.004 cantilever's discrete equilibrium", "[seed]") {
+TEST_CASE("regression: the L = 0.08, l0 = 0.004 cantilever's discrete equilibrium", "[seed][slow]") {
   const Outcome o = run_case("cantilever_L0.08_l0_0.004.json");
   REQUIRE(o.stop == Stop::converged);
   // reference from this model (hmps analyze, tolerance 1e-6, three viscosities agreeing to

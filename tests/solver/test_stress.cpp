@@ -18,7 +18,7 @@ AnalysisCase cantilever() {
 }
 }  // namespace
 
-TEST_CASE("the same run twice gives identical results", "[stress]") {
+TEST_CASE("the same run twice gives identical results", "[stress][slow]") {
   for (Strategy s : {Strategy::newton, Strategy::relaxation}) {
     AnalysisCase spec = cantilever();
     spec.solver.strategy = s;
@@ -31,7 +31,7 @@ TEST_CASE("the same run twice gives identical results", "[stress]") {
 }
 
 TEST_CASE("a lattice perturbed by ±10 % l0 still converges, to nearly the same tip deflection",
-          "[stress]") {
+          "[stress][slow]") {
   const PreparedCase regular = prepare_case(cantilever());
   const Model& m0 = regular.cm.model;
   std::mt19937 rng(17);
@@ -63,7 +63,7 @@ TEST_CASE("a lattice perturbed by ±10 % l0 still converges, to nearly the same 
   REQUIRE(wa == Approx(wb).epsilon(0.05));
 }
 
-TEST_CASE("an imperfect column: lateral deflection grows as 1 / (1 - P/Pcr)", "[stress]") {
+TEST_CASE("an imperfect column: lateral deflection grows as 1 / (1 - P/Pcr)", "[stress][slow]") {
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/column_clamped_free_l0_0.004.json");
   CaseModel cm = build_case_model(spec);
   BucklingOptions bo;
@@ -123,7 +123,7 @@ TEST_CASE("loads past the limit stop the load path with a message naming the loa
 }
 
 TEST_CASE("time-step sweep: every run above the stability limit is caught, none converges",
-          "[stress]") {
+          "[stress][slow]") {
   const PreparedCase pc = prepare_case(cantilever());  // stabilised, default viscosity
   const Model& m = pc.cm.model;
   const double c = p_wave_speed(m.material);

@@ -1,0 +1,34 @@
+#include "filter.hpp"
+
+namespace hmps::formfinding {
+
+void build_filter(Sites& s, double radius) {
+  sites_within(s.x, radius, true, s.filter_offset, s.filter_index);
+  s.filter_weight.resize(s.filter_index.size());
+  for (int i = 0; i < s.n; ++i)
+    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
+      s.filter_weight[e] = radius - (s.x.col(s.filter_index[e]) - s.x.col(i)).norm();
+}
+
+Eigen::VectorXd filter_sensitivity(const Sites& s, const Eigen::VectorXd& a) {
+  Eigen::VectorXd out(s.n);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < s.n; ++i) {
+    double num = 0, den = 0;
+    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) {
+      num += s.filter_weight[e] * a[s.filter_index[e]];
+      den += s.filter_weight[e];
+    }
+    out[i] = num / den;
+  }
+  return out;
+}
+
+void symmetrize(const Sites& s, Eigen::VectorXd& a) {
+  std::vector<double> sum(s.n, 0.0);
+  std::vector<int> count(s.n, 0);
+  for (int i = 0; i < s.n; ++i) sum[s.orbit[i]] += a[i], ++count[s.orbit[i]];
+  for (int i = 0; i < s.n; ++i) a[i] = sum[s.orbit[i]] / count[s.orbit[i]];
+}
+
+}  // namespace hmps::formfinding

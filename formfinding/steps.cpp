@@ -1,0 +1,327 @@
+#include "steps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "checkpoint.hpp"
+#include "filter.hpp"
+#include "solver/json_reader.hpp"
+#include "solver/output.hpp"
+#include "update.hpp"
+
+namespace hmps::formfinding {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+InnerOptions inner_options(const Run& run, bool linear) {
+  InnerOptions io;
+  io.linear = linear;
+  io.tolerance = run.settings.inner_tolerance;
+  io.stabilisation = run.settings.stabilisation;
+  io.mirror = run.options.mirror;
+  io.removal_energy = run.settings.removal_energy;
+  return io;
+}
+
+std::string history_csv(const std::vector<IterationRecord>& h, const geometry::Domain& d) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "iteration,objective";
+  for (const auto& lc : d.load_cases) os << ",compliance_" << lc.name;
+  os << ",volume_fraction,particles,removed,added,cleaned,newton,cg,linear,nonlinearity,"
+        "build_s,solve_s,update_s,io_s,buckling_factor,buckling_s\n";
+  for (const IterationRecord& r : h) {
+    os << r.iteration << "," << r.objective;
+    for (double c : r.compliance) os << "," << c;
+    os << "," << r.volume_fraction << "," << r.particles << "," << r.removed << "," << r.added
+       << "," << r.cleaned << "," << r.newton << "," << r.cg << "," << (r.linear ? 1 : 0) << ","
+       << r.nonlinearity << "," << r.build_s << "," << r.solve_s << "," << r.update_s << ","
+       << r.io_s << "," << r.buckling_factor << "," << r.buckling_s << "\n";
+  }
+  return os.str();
+}
+
+std::string history_svg(const std::vector<IterationRecord>& h) {
+  solver::PlotSeries obj{"objective / full domain's", {}, {}}, vol{"volume fraction", {}, {}};
+  const double c0 = h.empty() ? 1 : h.front().objective;
+  for (const IterationRecord& r : h) {
+    obj.x.push_back(r.iteration), obj.y.push_back(r.objective / c0);
+    vol.x.push_back(r.iteration), vol.y.push_back(r.volume_fraction);
+  }
+  solver::PlotOptions po;
+  po.title = "form finding";
+  po.xlabel = "iteration";
+  po.ylabel = "ratio [-]";
+  return solver::svg_line_plot({obj, vol}, po);
+}
+
+}  // namespace
+
+Run make_run(const geometry::Domain& domain, const Sites& sites, const FormFindOptions& options,
+             std::chrono::steady_clock::time_point start) {
+  Run run{domain, domain.form_finding, sites, options, 0, 0, start};
+  run.target_final = std::max(
+      1L, std::lround(run.settings.target_volume_fraction * double(sites.design_sites)));
+  int orbit_max = 1;
+  std::vector<int> size(sites.n, 0);
+  for (int i = 0; i < sites.n; ++i) orbit_max = std::max(orbit_max, ++size[sites.orbit[i]]);
+  run.volume_slack = std::max<long>(orbit_max, std::lround(0.005 * double(sites.design_sites)));
+  return run;
+}
+
+LoopState initial_state(const Run& run) {
+  const Sites& s = run.sites;
+  LoopState c;
+  c.domain_file = fs::absolute(run.domain.file).lexically_normal().string();
+  c.sites = s.n;
+  c.l0 = s.l0;
+  c.linear = run.settings.analysis != geometry::InnerAnalysis::nonlinear;
+  c.target = solid_design(s, std::vector<std::uint8_t>(s.n, 1));
+  c.solid.assign(s.n, 1);
+  c.warm_valid.assign(s.n, 1);
+  c.pinned = s.frozen;
+  c.warm.assign(run.domain.load_cases.size(), Eigen::Matrix3Xd::Zero(3, s.n));
+  return c;
+}
+
+LoopState resumed_state(const Run& run) {
+  LoopState r = load_checkpoint(run.options.out_dir / "checkpoint.bin");
+  if (r.sites != run.sites.n || r.l0 != run.sites.l0 ||
+      r.warm.size() != run.domain.load_cases.size())
+    throw solver::InputError("checkpoint", "the checkpoint in " + run.options.out_dir.string() +
+                                               " belongs to another domain or spacing");
+  return r;
+}
+
+InnerResult analyse_form(const Run& run, LoopState& state, IterationRecord& rec,
+                         InnerCache* cache) {
+  InnerResult ir = analyse(run.sites, state.solid, run.domain.material,
+                           inner_options(run, state.linear), state.warm, &state.warm_valid, cache);
+  rec.newton = ir.newton;
+  rec.cg = ir.cg;
+  rec.build_s = ir.build_s;
+  rec.solve_s = ir.solve_s;
+  return ir;
+}
+
+bool nonlinearity_check_due(const geometry::FormFindingSettings& settings, const LoopState& state,
+                            int k) {
+  return settings.analysis == geometry::InnerAnalysis::automatic && state.linear &&
+         k % settings.nonlinearity_interval == 0;
+}
+
+void check_nonlinearity(const Run& run, LoopState& state, IterationRecord& rec, InnerResult& ir,
+                        InnerCache* cache) {
+  // the nonlinear equilibrium from the linear solution; the check's work counts in this iteration
+  std::vector<Eigen::Matrix3Xd> wn = state.warm;
+  InnerResult irn = analyse(run.sites, state.solid, run.domain.material,
+                            inner_options(run, false), wn, nullptr, cache);
+  rec.newton += irn.newton;
+  rec.cg += irn.cg;
+  rec.build_s += irn.build_s;
+  rec.solve_s += irn.solve_s;
+  if (!irn.ok) {
+    // no nonlinear equilibrium (a limit point below the full load, or Newton stalled): the
+    // linear analysis goes on, the record says so (history: inf; summary: the message)
+    rec.nonlinearity = INFINITY;
+    rec.nonlinear_message = irn.message;
+    if (run.options.progress)
+      std::fprintf(stderr,
+                   "formfind: it %3d  nonlinear check found no equilibrium (%s); the inner "
+                   "analysis stays linear\n",
+                   rec.iteration, irn.message.c_str());
+    return;
+  }
+  rec.nonlinearity = std::abs(irn.objective - ir.objective) / std::abs(irn.objective);
+  if (rec.nonlinearity > run.settings.nonlinearity_tolerance) {
+    state.linear = false;
+    state.warm = std::move(wn);
+    ir = std::move(irn);
+  }
+}
+
+void buckling_step(const Run& run, LoopState& state, IterationRecord& rec, InnerResult& ir) {
+  const geometry::FormFindingSettings& ff = run.settings;
+  const Sites& s = run.sites;
+  // λ1 and the indicator of the current form (load case 0)
+  if (ff.buckling > 0 && rec.iteration % ff.buckling_interval == 0) {
+    const BucklingPass bp = buckling_pass(s, state.solid, run.domain.material, ff.stabilisation);
+    rec.buckling_factor = bp.ok ? bp.load_factor : (bp.compressed ? 0.0 : -1.0);
+    rec.buckling_s = bp.seconds;
+    if (bp.ok) state.buckling_indicator = bp.indicator;
+  }
+  // avoid: buckling-prone particles count as if they stored more energy
+  if (ff.buckling == 2 && state.buckling_indicator.size() == s.n)
+    for (int i = 0; i < s.n; ++i)
+      if (state.solid[i])
+        ir.sensitivity[i] += ff.buckling_weight * 0.5 * ir.objective * state.buckling_indicator[i];
+}
+
+Eigen::VectorXd process_sensitivities(const Run& run, const LoopState& state,
+                                      const Eigen::VectorXd& sensitivity) {
+  Eigen::VectorXd alpha = filter_sensitivity(run.sites, sensitivity);
+  if (run.settings.history_average && state.alpha_prev.size() == run.sites.n)
+    alpha = 0.5 * (alpha + state.alpha_prev);
+  symmetrize(run.sites, alpha);
+  return alpha;
+}
+
+double objective_change(const std::vector<IterationRecord>& h, double current) {
+  const size_t n = h.size() + 1;
+  if (n < 10) return INFINITY;
+  auto at = [&](size_t i) { return i + 1 == n ? current : h[i].objective; };
+  double a = 0, b = 0;
+  for (size_t i = 0; i < 5; ++i) a += at(n - 1 - i), b += at(n - 6 - i);
+  return std::abs(a - b) / a;
+}
+
+bool is_stationary(const std::vector<IterationRecord>& history, long particles) {
+  if (history.size() < 5) return false;
+  for (size_t h = history.size() - 5; h < history.size(); ++h)
+    if (history[h].removed != 0 || history[h].added != history[h].cleaned ||
+        history[h].particles != particles)
+      return false;
+  return true;
+}
+
+StopDecision decide_stop(const StopRule& rule, const std::vector<IterationRecord>& history,
+                         const IterationRecord& current, long design) {
+  StopDecision d;
+  d.change = objective_change(history, current.objective);
+  const bool steady = d.change < rule.tolerance;
+  if (std::abs(design - rule.target_final) <= rule.volume_slack && steady)
+    d.stop = true, d.status = Status::converged;
+  else if (is_stationary(history, current.particles) && steady)
+    d.stop = true, d.status = Status::stationary;
+  else if (current.iteration >= rule.max_iterations)
+    d.stop = true, d.status = Status::max_iterations;
+  return d;
+}
+
+long next_volume_target(long current, long target_final, double evolution_rate) {
+  const double vk = double(current);
+  return current > target_final ? std::max(target_final, std::lround(vk * (1 - evolution_rate)))
+                                : std::min(target_final, std::lround(vk * (1 + evolution_rate)));
+}
+
+std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
+                          IterationRecord& rec) {
+  state.warm_valid = state.solid;
+  UpdateOptions uo;
+  uo.target_design = state.target;
+  uo.max_addition_ratio = run.settings.max_addition_ratio;
+  const UpdateCounts uc = beso_update(run.sites, alpha, uo, state.pinned, state.solid);
+  CleanupOptions co;
+  co.min_moment_ratio = run.settings.min_moment_ratio;
+  co.min_member_size = run.settings.min_member_size;
+  const CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid);
+  rec.removed = uc.removed;
+  rec.added = uc.added;
+  rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored;  // net
+  return cc.problem;
+}
+
+bool frame_due(const Run& run, int k, bool final) {
+  const int every = run.settings.frame_interval;
+  return run.write() && ((every > 0 && k % every == 0) || final);
+}
+
+void write_frame(const Run& run, LoopState& state, int k, const InnerResult& ir,
+                 const Eigen::VectorXd& alpha, bool final) {
+  const Sites& s = run.sites;
+  // the analysed form: before this iteration's update, or the final one
+  const std::vector<std::uint8_t>& shown = final ? state.solid : state.warm_valid;
+  std::vector<int> site;
+  for (int i = 0; i < s.n; ++i)
+    if (shown[i]) site.push_back(i);
+  const int n = static_cast<int>(site.size());
+  Eigen::Matrix3Xd x(3, n), u(3, n);
+  Eigen::VectorXd sens(n), psi(n), vm(n), role(n), buck(n);
+  for (int p = 0; p < n; ++p) {
+    const int i = site[p];
+    x.col(p) = s.x.col(i) + ir.displacement.col(i);  // deformed, as analysis frames
+    u.col(p) = ir.displacement.col(i);
+    sens[p] = alpha[i];
+    psi[p] = ir.sensitivity[i] / std::pow(s.l0, 3);
+    vm[p] = ir.von_mises[i];
+    role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
+    buck[p] = state.buckling_indicator.size() == s.n ? state.buckling_indicator[i] : 0.0;
+  }
+  const std::string vtu = solver::vtu_points(x, {{"displacement", 3, u.data()},
+                                                 {"sensitivity", 1, sens.data()},
+                                                 {"energy_density", 1, psi.data()},
+                                                 {"von_mises", 1, vm.data()},
+                                                 {"frozen", 1, role.data()},
+                                                 {"buckling_indicator", 1, buck.data()}});
+  char name[32];
+  std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
+  solver::write_file_atomic(run.options.out_dir / name, vtu);
+  state.frames.push_back(k);
+  std::vector<std::pair<double, std::string>> list;
+  for (int f : state.frames) {
+    std::snprintf(name, sizeof(name), "frame_%04d.vtu", f);
+    list.emplace_back(double(f), name);
+  }
+  solver::write_file_atomic(run.options.out_dir / "form.pvd", solver::pvd_collection(list));
+}
+
+void write_history(const Run& run, const LoopState& state) {
+  solver::write_file_atomic(run.options.out_dir / "history.csv",
+                            history_csv(state.history, run.domain));
+  solver::write_file_atomic(run.options.out_dir / "history.svg", history_svg(state.history));
+}
+
+void report_progress(const Run& run, const LoopState& state, const IterationRecord& rec,
+                     int iterations) {
+  const geometry::FormFindingSettings& ff = run.settings;
+  const double per = since(run.start) / iterations;
+  const double vf = double(solid_design(run.sites, state.solid)) / double(run.sites.design_sites);
+  const double left_vol =
+      vf > ff.target_volume_fraction + 1e-12
+          ? std::log(ff.target_volume_fraction / vf) / std::log(1 - ff.evolution_rate)
+          : 0;
+  const double eta =
+      per * (std::ceil(left_vol) + std::max(0.0, 10.0 - double(state.history.size())));
+  std::fprintf(stderr,
+               "formfind: it %3d  C/C0 %.4f  vf %.4f  -%ld +%ld (cleanup %ld)  %s %ld Newton"
+               " %ld CG  %.2f s/it  ETA >= %.0f s\n",
+               rec.iteration, rec.objective / state.solid_objective, vf, rec.removed, rec.added,
+               rec.cleaned, rec.linear ? "linear" : "nonlinear", rec.newton, rec.cg, per, eta);
+}
+
+std::string stop_message(const Run& run, const StopDecision& d, long design) {
+  const geometry::FormFindingSettings& ff = run.settings;
+  switch (d.status) {
+    case Status::converged:
+      return "converged: volume fraction reached and objective change " +
+             std::to_string(d.change) + " < " + std::to_string(ff.convergence_tolerance);
+    case Status::stationary:
+      return "stationary: the cleanup rules remove every addition (min_member_size, "
+             "min_moment_ratio); volume fraction " +
+             std::to_string(double(design) / double(run.sites.design_sites)) +
+             " against the target " + std::to_string(ff.target_volume_fraction) +
+             ", objective change " + std::to_string(d.change);
+    default:
+      return "iteration limit " + std::to_string(ff.max_iterations) + " reached";
+  }
+}
+
+double thinning_baseline(const Run& run, const LoopState& state, long particles) {
+  const Sites& s = run.sites;
+  InnerOptions io = inner_options(run, state.linear);
+  io.stiffness_scale = double(particles) / double(s.n);
+  io.removal_energy = true;
+  std::vector<Eigen::Matrix3Xd> w(run.domain.load_cases.size(), Eigen::Matrix3Xd::Zero(3, s.n));
+  const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), run.domain.material, io, w);
+  return b.ok ? b.objective : NAN;
+}
+
+}  // namespace hmps::formfinding

@@ -1,0 +1,159 @@
+// Form finding: the inner analysis: symmetric part and incremental model.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "fixtures.hpp"
+#include "formfinding/inner.hpp"
+
+using namespace hmps;
+using namespace hmps::formfinding;
+using namespace hmps::test;
+
+TEST_CASE("the inner analysis of the symmetric part equals the whole form's", "[formfinding]") {
+  // planes between site layers (8 sites across) and through one (7 sites across)
+  for (const bool odd : {false, true}) {
+    CAPTURE(odd);
+    json dj = cantilever(16, 0.5);
+    if (odd) {
+      dj["bodies"][0]["box"]["max"][1] = 0.875;
+      dj["supports"][0]["region"]["box"]["max"][1] = 0.875;
+      dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.875;
+    }
+    dj["symmetry"] = {{{"axis", "y"}, {"at", odd ? 0.4375 : 0.5}}};
+    const geometry::Domain d = write_domain(dj, odd ? "mirror_odd" : "mirror_even");
+    const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+    REQUIRE(s.symmetric_loads);
+    // the full domain and a perforated symmetric form (every third x layer thinned)
+    std::vector<std::uint8_t> holes(s.n, 1), full(s.n, 1);
+    for (int i = 0; i < s.n; ++i) {
+      const Eigen::Vector3i k = s.ijk[s.mirror_rep[i]];  // symmetric by construction
+      if (k[0] % 3 == 1 && k[0] > 1 && k[2] >= 2 && k[2] <= 5 && k[1] <= 1) holes[i] = 0;
+    }
+    for (int i = 0; i < s.n; ++i) REQUIRE(holes[i] == holes[s.mirror_rep[i]]);
+    for (const auto* solid : {&full, &holes}) {
+      for (const bool linear : {true, false}) {
+        InnerOptions io;
+        io.linear = linear;
+        io.tolerance = 1e-10;
+        io.stabilisation = 3.5;
+        std::vector<Eigen::Matrix3Xd> w1(1, Eigen::Matrix3Xd::Zero(3, s.n)), w2 = w1;
+        io.mirror = true;
+        const InnerResult part = analyse(s, *solid, d.material, io, w1);
+        io.mirror = false;
+        const InnerResult whole = analyse(s, *solid, d.material, io, w2);
+        REQUIRE(part.ok);
+        REQUIRE(whole.ok);
+        REQUIRE(part.mirrored);
+        REQUIRE_FALSE(whole.mirrored);
+        REQUIRE(part.solved < 0.6 * whole.solved);
+        REQUIRE(part.particles == whole.particles);
+        REQUIRE(part.compliance[0] == Approx(whole.compliance[0]).epsilon(1e-8));
+        const double smax = whole.sensitivity.cwiseAbs().maxCoeff();
+        REQUIRE((part.sensitivity - whole.sensitivity).cwiseAbs().maxCoeff() < 1e-6 * smax);
+        const double umax = whole.displacement.cwiseAbs().maxCoeff();
+        REQUIRE((part.displacement - whole.displacement).cwiseAbs().maxCoeff() < 1e-6 * umax);
+      }
+    }
+  }
+  // an asymmetric load: the whole form is solved
+  json dj = cantilever(16, 0.5);
+  dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+  dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
+  const geometry::Domain d = write_domain(dj, "mirror_asym");
+  const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+  REQUIRE_FALSE(s.symmetric_loads);
+  std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
+  const InnerResult r = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, {}, w);
+  REQUIRE(r.ok);
+  REQUIRE_FALSE(r.mirrored);
+}
+
+TEST_CASE("the incremental model update gives the same analysis as a fresh build",
+          "[formfinding]") {
+  for (const bool symmetric : {false, true}) {
+    CAPTURE(symmetric);
+    json dj = cantilever(16, 0.5);
+    if (symmetric) dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+    const geometry::Domain d = write_domain(dj, symmetric ? "incr_sym" : "incr");
+    const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+    InnerOptions io;
+    io.stabilisation = 3.5;
+    std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
+    InnerCache cache;
+    std::vector<std::uint8_t> a(s.n, 1);
+    REQUIRE(analyse(s, a, d.material, io, w, nullptr, &cache).ok);
+    REQUIRE(cache.valid);
+    // a second form: a symmetric pocket removed from the top surface
+    std::vector<std::uint8_t> b = a;
+    for (int i = 0; i < s.n; ++i) {
+      const Eigen::Vector3i k = s.ijk[s.mirror_rep[i]];
+      if (k[0] >= 6 && k[0] <= 8 && k[2] >= 6 && k[1] <= 2) b[i] = 0;
+    }
+    std::vector<Eigen::Matrix3Xd> w1 = w, w2 = w;
+    const InnerResult inc = analyse(s, b, d.material, io, w1, nullptr, &cache);
+    const InnerResult fresh = analyse(s, b, d.material, io, w2, nullptr, nullptr);
+    REQUIRE(inc.ok);
+    REQUIRE(fresh.ok);
+    REQUIRE(inc.mirrored == symmetric);
+    // most rows are kept, those near the pocket are rebuilt, and the analyses are identical
+    INFO("reused " << inc.reused_rows << " of " << inc.solved);
+    REQUIRE(inc.reused_rows > inc.solved / 2);
+    REQUIRE(inc.reused_rows < inc.solved);
+    REQUIRE(fresh.reused_rows == 0);
+    REQUIRE(inc.compliance[0] == fresh.compliance[0]);
+    REQUIRE(inc.cg == fresh.cg);
+    REQUIRE(inc.sensitivity == fresh.sensitivity);
+    REQUIRE(inc.displacement == fresh.displacement);
+    // the same form again: every row is kept
+    std::vector<Eigen::Matrix3Xd> w3 = w;
+    const InnerResult again = analyse(s, b, d.material, io, w3, nullptr, &cache);
+    REQUIRE(again.reused_rows == again.solved);
+  }
+}
+
+TEST_CASE("the removal energy bounds the re-solved compliance increase of removing a particle",
+          "[formfinding]") {
+  // by the minimum of the potential energy, taking particle i out raises the compliance by at
+  // least twice the energy R_i it removes at fixed displacements (a small hmps verify
+  // --sensitivity-study: the full coarse cantilever domain, linear, re-solved without each of a
+  // few random movable particles)
+  const geometry::Domain d = write_domain(cantilever(12, 0.5), "removal");
+  const Sites s = sites_of(d);
+  const std::vector<std::uint8_t> solid(s.n, 1);
+  InnerOptions io;
+  io.linear = true;
+  io.tolerance = 1e-10;
+  io.stabilisation = d.form_finding.stabilisation;
+  std::vector<Eigen::Matrix3Xd> w0(s.loads.size(), Eigen::Matrix3Xd::Zero(3, s.n));
+  const InnerResult base = analyse(s, solid, d.material, io, w0);
+  REQUIRE(base.ok);
+  std::vector<int> cand;
+  for (int i = 0; i < s.n; ++i)
+    if (!s.frozen[i]) cand.push_back(i);
+  std::mt19937 rng(3);
+  std::shuffle(cand.begin(), cand.end(), rng);
+  int samples = 0;
+  double worst = INFINITY, best = 0;
+  for (int i : cand) {
+    if (samples == 12) break;
+    const double R2 = 2 * base.sensitivity[i];
+    if (R2 < 1e-6 * base.objective) continue;  // nearly unloaded: ratios of round-off
+    std::vector<std::uint8_t> t = solid;
+    t[i] = 0;
+    std::vector<Eigen::Matrix3Xd> wt = w0;
+    const InnerResult r = analyse(s, t, d.material, io, wt);
+    REQUIRE(r.ok);
+    const double delta = r.objective - base.objective;
+    CAPTURE(i, delta, R2);
+    REQUIRE(delta >= R2 - 1e-9 * base.objective);
+    worst = std::min(worst, delta / R2), best = std::max(best, delta / R2);
+    ++samples;
+  }
+  INFO("delta C / 2R in [" << worst << ", " << best << "]");
+  REQUIRE(samples == 12);
+  // and it is close: in the full domain a removal costs less than twice its removal energy
+  // (hmps verify --sensitivity-study: 1.12 to 1.57 on the 32 x 16 x 16 demo domain)
+  REQUIRE(best < 2);
+}

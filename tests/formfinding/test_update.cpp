@@ -1,0 +1,75 @@
+// Form finding: the BESO update and the cleanup rules.
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "fixtures.hpp"
+#include "formfinding/update.hpp"
+
+using namespace hmps;
+using namespace hmps::formfinding;
+using namespace hmps::test;
+
+TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]") {
+  const geometry::Domain d = write_domain(cantilever(16, 0.5), "update");
+  const Sites s = sites_of(d);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0, 1);
+  Eigen::VectorXd alpha(s.n);
+  for (int i = 0; i < s.n; ++i) alpha[i] = uni(rng);
+  std::vector<std::uint8_t> solid(s.n, 1), pinned = s.frozen;
+  // removal only (all solid): exactly the target, the lowest-ranked movable sites go
+  UpdateOptions uo;
+  uo.target_design = 700;
+  uo.max_addition_ratio = 0.01;
+  UpdateCounts uc = beso_update(s, alpha, uo, pinned, solid);
+  REQUIRE(solid_design(s, solid) == 700);
+  REQUIRE(uc.added == 0);
+  REQUIRE(uc.removed == s.design_sites - 700);
+  double worst_kept = 1, best_gone = 0;
+  for (int i = 0; i < s.n; ++i) {
+    if (pinned[i]) continue;
+    if (solid[i])
+      worst_kept = std::min(worst_kept, alpha[i]);
+    else
+      best_gone = std::max(best_gone, alpha[i]);
+  }
+  REQUIRE(best_gone < worst_kept);
+  // new random sensitivities: additions are capped at 1 % of the design sites
+  for (int i = 0; i < s.n; ++i) alpha[i] = uni(rng);
+  uc = beso_update(s, alpha, uo, pinned, solid);
+  REQUIRE(uc.added <= static_cast<long>(0.01 * double(s.design_sites)));
+  REQUIRE(uc.added > 0);
+  REQUIRE(solid_design(s, solid) == 700);
+  for (int i = 0; i < s.n; ++i)
+    if (pinned[i]) REQUIRE(solid[i]);
+}
+
+TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable",
+          "[formfinding]") {
+  const geometry::Domain d = write_domain(cantilever(16, 0.5), "cleanup");
+  const Sites s = sites_of(d);
+  std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
+  int island = -1;
+  for (int i = 0; i < s.n; ++i) {
+    const Eigen::Vector3i k = s.ijk[i];
+    if (s.frozen[i]) solid[i] = 1;                          // the wall and the loaded edge
+    if (k[0] == 1 && k[2] >= 2) solid[i] = 1;               // a one-particle sheet on the wall
+    if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) solid[i] = 1;  // a 2 × 2 beam to the loaded edge
+    if ((k.array() >= Eigen::Array3i(8, 5, 5)).all() &&
+        (k.array() <= Eigen::Array3i(9, 6, 6)).all())
+      solid[i] = 1, island = i;  // a free-floating 2 × 2 × 2 cube
+  }
+  CleanupOptions co;
+  const CleanupCounts cc = cleanup(s, co, pinned, solid);
+  REQUIRE(cc.problem.empty());
+  REQUIRE(solid[island] == 0);
+  REQUIRE(cc.islands >= 1);
+  REQUIRE(connected(s, solid));
+  // every solid site has a well-conditioned moment matrix; the 2 × 2 beam survives
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i]) REQUIRE(moment_ratio(s, solid, i) >= co.min_moment_ratio);
+  for (int i = 0; i < s.n; ++i) {
+    const Eigen::Vector3i k = s.ijk[i];
+    if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) REQUIRE(solid[i]);
+  }
+}
