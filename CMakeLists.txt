@@ -24,9 +24,13 @@ if(HMPS_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
+# one folder = one library = one namespace; each includes only the folders above it here
 add_subdirectory(solver)
+add_subdirectory(io)
 add_subdirectory(geometry)
+add_subdirectory(analysis)
 add_subdirectory(formfinding)
+add_subdirectory(studies)
 add_subdirectory(bench)
 add_subdirectory(app)
 

@@ -1,4 +1,5 @@
-add_executable(hmps main.cpp analyze.cpp beams.cpp buckle.cpp buckling_study.cpp elastica.cpp formfind.cpp mesh.cpp modes_study.cpp picture.cpp sensitivity_study.cpp stabilisation_study.cpp verify.cpp voxelize.cpp)
+# The hmps command line: parsing and printing only; the work is in the libraries.
+add_executable(hmps main.cpp analyze.cpp buckle.cpp formfind.cpp mesh.cpp picture.cpp voxelize.cpp)
 target_include_directories(hmps PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(hmps PRIVATE HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
-target_link_libraries(hmps PRIVATE hmps::solver hmps::geometry hmps::formfinding hmps_bench CLI11::CLI11)
+target_link_libraries(hmps PRIVATE hmps::studies hmps::bench hmps::formfinding hmps::geometry
+                                   hmps::analysis CLI11::CLI11)

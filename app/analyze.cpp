@@ -4,30 +4,16 @@
 #include <filesystem>
 #include <fstream>
 
+#include "analysis/analysis.hpp"
 #include "app/commands.hpp"
-#include "solver/analysis.hpp"
+#include "io/output.hpp"
 
 namespace hmps::app {
 
-std::string prepare_output_dir(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) return "cannot create output folder " + dir;
-  const fs::path probe = fs::path(dir) / (".hmps-write-test" + std::to_string(getpid()));
-  {
-    std::ofstream out(probe);
-    if (!out || !(out << "x") || !out.flush()) {
-      fs::remove(probe, ec);
-      return "output folder " + dir + " is not writable";
-    }
-  }
-  fs::remove(probe, ec);
-  return "";
-}
-
 int run_analyze(const AnalyzeArgs& a) {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   PreparedCase pc;
   try {
     pc = prepare_case(load_case(a.case_file));
@@ -36,7 +22,7 @@ int run_analyze(const AnalyzeArgs& a) {
     return 2;
   }
   const bool existed = std::filesystem::exists(a.out_dir);
-  if (const std::string err = prepare_output_dir(a.out_dir); !err.empty()) {
+  if (const std::string err = io::prepare_output_dir(a.out_dir); !err.empty()) {
     std::fprintf(stderr, "hmps analyze: %s\n", err.c_str());
     return 2;
   }

@@ -8,19 +8,21 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "analysis/analysis.hpp"
 #include "app/commands.hpp"
-#include "solver/analysis.hpp"
+#include "io/output.hpp"
+#include "io/picture.hpp"
 #include "solver/buckling.hpp"
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
-#include "solver/output.hpp"
-#include "solver/picture.hpp"
 #include "solver/theory.hpp"
 
 namespace hmps::app {
 
 int run_buckle(const BuckleArgs& a) {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   PreparedCase pc;
   try {
     AnalysisCase spec = load_case(a.case_file);
@@ -30,7 +32,7 @@ int run_buckle(const BuckleArgs& a) {
     std::fprintf(stderr, "hmps buckle: %s: %s\n", a.case_file.c_str(), e.what());
     return 2;
   }
-  if (const std::string err = prepare_output_dir(a.out_dir); !err.empty()) {
+  if (const std::string err = io::prepare_output_dir(a.out_dir); !err.empty()) {
     std::fprintf(stderr, "hmps buckle: %s\n", err.c_str());
     return 2;
   }
@@ -87,60 +89,27 @@ int run_buckle(const BuckleArgs& a) {
   }
   // nonlinear check: the structure with an imperfection load along mode 1, followed in load
   if (br.ok && a.path > 0) {
-    Model mi = m;
-    const Eigen::Matrix3Xd& phi = br.modes[0];
-    mi.load += a.imperfection * m.load.norm() / phi.norm() * phi;
     const double l1 = br.load_factors[0];
-    // amplitude of mode 1 in u: the displacement along φ where |φ| is largest (|φ_i| ≥ 0.99,
-    // e.g. a column's top layer), averaged there [m]
-    std::vector<int> peak;
-    for (int i = 0; i < m.n; ++i)
-      if (phi.col(i).norm() >= 0.99) peak.push_back(i);
-    auto amplitude = [&](const State& st) {
-      double s = 0;
-      for (int i : peak) s += st.u.col(i).dot(phi.col(i)) / phi.col(i).squaredNorm();
-      return s / static_cast<double>(peak.size());
+    ImperfectPathOptions po;
+    po.to = a.path;
+    po.imperfection = a.imperfection;
+    po.progress = [&](double lf, double amplitude) {
+      std::fprintf(stderr, "hmps buckle: path at %.4f x lambda1, mode-1 amplitude %.4g m\n",
+                   lf / l1, amplitude);
     };
-    // lateral deflection of the same particles: the part of u normal to the load direction [m]
-    const Eigen::Vector3d dir = m.load.rowwise().sum().normalized();
-    auto lateral = [&](const State& st) {
-      double s = 0;
-      for (int i : peak) s += (st.u.col(i) - st.u.col(i).dot(dir) * dir).norm();
-      return s / static_cast<double>(peak.size());
-    };
-    std::vector<double> lam{0}, amp{0}, lat{0};
-    State st = make_state(mi);
-    PathOptions po;
-    po.initial_step = 0.05;
-    po.newton.tolerance = 1e-8;
-    po.newton.max_cg = 5000;  // near the critical load a failing increment is cut back quickly
-    po.newton.max_newton = 15;
-    const auto t1 = std::chrono::steady_clock::now();
-    const StaticResult r =
-        solve_newton_path(mi, st, 0, a.path * l1, po, nullptr, [&](double lf, const State& x) {
-          lam.push_back(lf);
-          amp.push_back(amplitude(x));
-          lat.push_back(lateral(x));
-          std::fprintf(stderr,
-                       "hmps buckle: path at %.4f x lambda1, "
-                       "mode-1 amplitude %.4g m\n",
-                       lf / l1, amp.back());
-        });
-    const double path_wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    ImperfectPath path = imperfect_path(m, br, po);
+    const std::vector<double>&lam = path.load_factor, &amp = path.amplitude, &lat = path.lateral;
+    const StaticResult& r = path.result;
+    State& st = path.state;
     // the last equilibrium of the path, deformed, with its von Mises stress (VTU and PNG)
-    compute_stress(mi, st);
-    const Eigen::VectorXd vm = von_mises(mi, st);
-    const Eigen::Matrix3Xd xf = mi.X + st.u;
+    compute_stress(m, st);
+    const Eigen::VectorXd vm = von_mises(m, st);
+    const Eigen::Matrix3Xd xf = m.X + st.u;
     write_file_atomic(
         fs::path(a.out_dir) / "path_final.vtu",
         vtu_points(xf, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
     write_file_atomic(fs::path(a.out_dir) / "path_final_von_mises.png",
-                      encode_png(particle_picture(xf, vm, mi.l0)));
-    // Southwell: δ / λ against δ is a line of slope 1 / λ_cr for the points below 0.95 λ1 and
-    // above 0.3 λ1 (least squares)
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int cnt = 0;
+                      encode_png(particle_picture(xf, vm, m.l0)));
     std::ostringstream csv;
     csv << "load_factor,load_over_lambda1,mode1_amplitude_m,lateral_m";
     if (a.elastica_length > 0) csv << ",elastica_lateral_m";
@@ -153,18 +122,8 @@ int run_buckle(const BuckleArgs& a) {
         csv << "," << el.back();
       }
       csv << "\n";
-      if (lam[k] > 0.3 * l1 && lam[k] < 0.95 * l1) {
-        const double x = amp[k], y = amp[k] / lam[k];
-        sx += x, sy += y, sxx += x * x, sxy += x * y, ++cnt;
-      }
     }
-    const double slope = cnt >= 2 ? (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx) : NAN;
-    // the load where the amplitude first exceeds 10 × its small-load slope times the load
-    // (the linear-response amplification 1/(1 − λ/λ_cr) = 10 sits at 0.9 λ_cr)
-    double takeoff = NAN;
-    const double slope0 = lam.size() > 1 ? amp[1] / lam[1] * (1 - lam[1] / l1) : NAN;
-    for (size_t k = 1; k < lam.size() && std::isnan(takeoff); ++k)
-      if (std::abs(amp[k]) > 10 * std::abs(slope0) * lam[k]) takeoff = lam[k];
+    const double southwell = path.southwell, takeoff = path.takeoff;
     write_file_atomic(fs::path(a.out_dir) / "path.csv", csv.str());
     std::vector<double> ratio;
     for (double l : lam) ratio.push_back(l / l1);
@@ -182,18 +141,18 @@ int run_buckle(const BuckleArgs& a) {
         {"stop", stop_name(r.stop)},
         {"message", r.message},
         {"southwell_load_factor",
-         std::isfinite(slope) ? nlohmann::json(1 / slope) : nlohmann::json()},
+         std::isfinite(southwell) ? nlohmann::json(southwell) : nlohmann::json()},
         {"takeoff_load_factor", std::isnan(takeoff) ? nlohmann::json() : nlohmann::json(takeoff)},
         {"final_amplitude_m", amp.back()},
         {"final_lateral_m", lat.back()},
         {"final_elastica_lateral_m", el.empty() ? nlohmann::json() : nlohmann::json(el.back())},
         {"increments", lam.size() - 1},
-        {"wall_s", path_wall}};
+        {"wall_s", path.seconds}};
     std::printf(
         "%s: imperfect path to %.4g x lambda1: reached %.4g (%s); Southwell %.5g (%.4g x "
         "lambda1); amplification 10 at %.4g x lambda1; final amplitude %.4g m, lateral "
         "deflection %.4g m\n",
-        pc.spec.name.c_str(), a.path, lam.back() / l1, stop_name(r.stop), 1 / slope, 1 / slope / l1,
+        pc.spec.name.c_str(), a.path, lam.back() / l1, stop_name(r.stop), southwell, southwell / l1,
         takeoff / l1, amp.back(), lat.back());
     if (!el.empty()) {
       std::printf("| P / lambda1 | lateral / L hmps | elastica |\n|---|---|---|\n");

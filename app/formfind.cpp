@@ -11,7 +11,8 @@
 #include "app/commands.hpp"
 #include "formfinding/checkpoint.hpp"
 #include "formfinding/report.hpp"
-#include "solver/json_reader.hpp"
+#include "formfinding/settings.hpp"
+#include "io/json.hpp"
 
 namespace hmps::app {
 
@@ -34,7 +35,7 @@ int run_formfind(const FormFindArgs& a) {
     o.resume = true;
     try {
       domain_file = load_checkpoint(o.out_dir / "checkpoint.bin").domain_file;
-    } catch (const solver::InputError& e) {
+    } catch (const io::InputError& e) {
       std::fprintf(stderr, "hmps formfind: %s\n", e.what());
       return 2;
     }
@@ -45,10 +46,10 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: give DOMAIN --out DIR, or --resume DIR\n");
     return 2;
   }
-  geometry::Domain d;
+  io::Domain d;
   try {
-    d = geometry::load_domain(domain_file);
-  } catch (const solver::InputError& e) {
+    d = io::load_domain(domain_file);
+  } catch (const io::InputError& e) {
     std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
     return 2;
   }
@@ -66,8 +67,8 @@ int run_formfind(const FormFindArgs& a) {
   std::signal(SIGINT, on_sigint);
   FormFindResult r;
   try {
-    r = form_find(d, o);
-  } catch (const solver::InputError& e) {
+    r = form_find(d, read_settings(d), o);
+  } catch (const io::InputError& e) {
     std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -7,7 +7,7 @@
 
 #include "app/commands.hpp"
 #include "geometry/surface.hpp"
-#include "solver/output.hpp"
+#include "io/output.hpp"
 
 namespace hmps::app {
 
@@ -46,9 +46,9 @@ double infer_spacing(const Eigen::Matrix3Xd& x) {
 
 int run_mesh(const MeshArgs& a) {
   using namespace hmps::geometry;
-  solver::VtuPoints vp;
+  io::VtuPoints vp;
   try {
-    vp = solver::read_vtu_points(particle_file(a.result), "displacement");
+    vp = io::read_vtu_points(particle_file(a.result), "displacement");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmps mesh: %s\n", e.what());
     return 2;

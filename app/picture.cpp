@@ -1,19 +1,19 @@
 // `hmps picture FRAME.vtu --out PICTURE.png [--field von_mises]`: a headless picture of a
 // particle field from any VTU that hmps writes (analysis frames, form-finding frames, modes).
-#include "solver/picture.hpp"
+#include "io/picture.hpp"
 
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.hpp"
-#include "solver/output.hpp"
+#include "io/output.hpp"
 
 namespace hmps::app {
 
 int run_picture(const PictureArgs& a) {
-  solver::VtuPoints v;
+  io::VtuPoints v;
   try {
-    v = solver::read_vtu_points(a.vtu_file, a.field);
+    v = io::read_vtu_points(a.vtu_file, a.field);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmps picture: %s: %s\n", a.vtu_file.c_str(), e.what());
     return 2;
@@ -37,18 +37,18 @@ int run_picture(const PictureArgs& a) {
         size = std::min(size, c[i] - c[i - 1]);
   }
   if (!std::isfinite(size)) size = 1;
-  solver::PictureOptions po;
+  io::PictureOptions po;
   po.width = a.width;
   const std::string err =
-      prepare_output_dir(std::filesystem::path(a.out_file).parent_path().empty()
-                             ? "."
-                             : std::filesystem::path(a.out_file).parent_path().string());
+      io::prepare_output_dir(std::filesystem::path(a.out_file).parent_path().empty()
+                                 ? "."
+                                 : std::filesystem::path(a.out_file).parent_path().string());
   if (!err.empty()) {
     std::fprintf(stderr, "hmps picture: %s\n", err.c_str());
     return 2;
   }
-  solver::write_file_atomic(
-      a.out_file, solver::encode_png(solver::particle_picture(v.points, value, size, po)));
+  io::write_file_atomic(a.out_file,
+                        io::encode_png(io::particle_picture(v.points, value, size, po)));
   std::fprintf(stderr, "hmps picture: %s (%s from %.4g to %.4g) -> %s\n", a.field.c_str(),
                v.array.rows() == 1 ? "value" : "magnitude", value.minCoeff(), value.maxCoeff(),
                a.out_file.c_str());

@@ -6,24 +6,26 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
-#include "solver/json_reader.hpp"
-#include "solver/output.hpp"
+#include "formfinding/settings.hpp"
+#include "io/json.hpp"
+#include "io/output.hpp"
 
 namespace hmps::app {
 
 int run_voxelize(const VoxelizeArgs& a) {
   using namespace hmps::geometry;
-  Domain d;
+  io::Domain d;
   ParticleSet ps;
   VoxelizeStats st;
   try {
-    d = load_domain(a.domain_file);
+    d = io::load_domain(a.domain_file);
+    formfinding::read_settings(d);  // validates the form_finding object too
     ps = voxelize(d, &st);
-  } catch (const solver::InputError& e) {
+  } catch (const io::InputError& e) {
     std::fprintf(stderr, "hmps voxelize: %s: %s\n", a.domain_file.c_str(), e.what());
     return 2;
   }
-  if (const std::string err = prepare_output_dir(a.out_dir); !err.empty()) {
+  if (const std::string err = io::prepare_output_dir(a.out_dir); !err.empty()) {
     std::fprintf(stderr, "hmps voxelize: %s\n", err.c_str());
     return 2;
   }
@@ -35,13 +37,13 @@ int run_voxelize(const VoxelizeArgs& a) {
     loaded[i] = 0;
     for (const auto& f : ps.loads) loaded[i] += f.col(i).squaredNorm() > 0 ? 1 : 0;
   }
-  std::vector<solver::VtuField> fields{
+  std::vector<io::VtuField> fields{
       {"role", 1, role.data()}, {"fixed", 1, fixed.data()}, {"loaded_cases", 1, loaded.data()}};
   std::vector<std::string> names;
   for (size_t k = 0; k < ps.loads.size(); ++k) names.push_back("load_" + d.load_cases[k].name);
   for (size_t k = 0; k < ps.loads.size(); ++k) fields.push_back({names[k], 3, ps.loads[k].data()});
-  solver::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
-                            solver::vtu_points(ps.x, fields));
+  io::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
+                        io::vtu_points(ps.x, fields));
   nlohmann::json s;
   s["domain"] = d.name;
   s["file"] = a.domain_file;
@@ -57,7 +59,7 @@ int run_voxelize(const VoxelizeArgs& a) {
   s["grid_bytes"] = st.grid_bytes;
   s["particle_bytes"] = double(n) * (3 * 8 + 3 * 4 + 2 + 24 * ps.loads.size());
   s["seconds"] = st.seconds;
-  solver::write_file_atomic(std::filesystem::path(a.out_dir) / "summary.json", s.dump(2) + "\n");
+  io::write_file_atomic(std::filesystem::path(a.out_dir) / "summary.json", s.dump(2) + "\n");
   std::printf("%s: %d particles (%ld design, %ld non-design), volume %.6g m^3, %.3f s\n",
               d.name.c_str(), n, st.design, st.non_design, st.volume, st.seconds);
   std::printf("  results in %s (particles.vtu, summary.json)\n", a.out_dir.c_str());

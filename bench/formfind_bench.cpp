@@ -12,14 +12,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/commands.hpp"
+#include "bench/bench.hpp"
 #include "formfinding/formfind.hpp"
 #include "formfinding/report.hpp"
-#include "geometry/domain.hpp"
-#include "solver/output.hpp"
-#include "solver/picture.hpp"
+#include "formfinding/settings.hpp"
+#include "io/domain_format.hpp"
+#include "io/output.hpp"
+#include "io/picture.hpp"
 
-namespace hmps::app {
+namespace hmps::bench {
 
 namespace {
 
@@ -30,15 +31,15 @@ using namespace hmps::formfinding;
 void write_form_picture(const FormFindResult& r, double l0, int axis, const fs::path& file) {
   const Eigen::Matrix3Xd& p = r.particles;
   Eigen::VectorXd depth = p.row(axis).transpose();
-  solver::PictureOptions po;
+  io::PictureOptions po;
   po.view_axis = axis;
   po.width = 900;
-  solver::write_file_atomic(file, solver::encode_png(solver::particle_picture(p, depth, l0, po)));
+  io::write_file_atomic(file, io::encode_png(io::particle_picture(p, depth, l0, po)));
 }
 
 }  // namespace
 
-int run_bench_formfind(const BenchArgs& a) {
+int run_formfind(const BenchOptions& a) {
   // (domain file, spacing override [m] (0: the file's), whole form solved?): the demo domain
   // again at half the spacing (64 particles along x; the same filter radius, support slab and
   // load strip in metres, which hold whole layers at both spacings), for mesh independence;
@@ -82,20 +83,20 @@ int run_bench_formfind(const BenchArgs& a) {
     if (spacing > 0) std::snprintf(tag, sizeof tag, "_l0_%.4g", spacing);
     const std::string name = stem + tag + (run.whole ? "_whole" : "");
     std::fprintf(stderr, "bench formfind: %s\n", name.c_str());
-    geometry::Domain d;
+    io::Domain d;
     FormFindResult r;
     ReportResult rep;
     FormFindOptions o;
     o.out_dir = out / name;
     o.mirror = !run.whole;
     try {
-      d = geometry::load_domain(file);
+      d = io::load_domain(file);
       if (spacing > 0) {
         d.l0 = spacing;
         d.name = name;
       }
       if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
-      r = form_find(d, o);
+      r = form_find(d, read_settings(d), o);
       rep = write_report(d, r, o.out_dir);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bench formfind: %s: %s\n", name.c_str(), e.what());
@@ -118,7 +119,7 @@ int run_bench_formfind(const BenchArgs& a) {
                   "%.1f / %.1f / %.1f / %.1f | %s |\n",
                   name.c_str(), r.history.front().particles, r.solved_particles,
                   r.history.size() - 1, status_name(r.status), last.volume_fraction,
-                  d.form_finding.target_volume_fraction, r.final_objective / r.solid_objective,
+                  r.settings.target_volume_fraction, r.final_objective / r.solid_objective,
                   r.final_objective / r.baseline_objective, reanalysis, t.cg, r.wall_s, t.solve_s,
                   t.build_s, t.update_s, t.io_s, rep.ok ? "closed, checked" : rep.message.c_str());
     md << line;
@@ -129,7 +130,7 @@ int run_bench_formfind(const BenchArgs& a) {
                     {"iterations", r.history.size() - 1},
                     {"status", status_name(r.status)},
                     {"volume_fraction", last.volume_fraction},
-                    {"target_volume_fraction", d.form_finding.target_volume_fraction},
+                    {"target_volume_fraction", r.settings.target_volume_fraction},
                     {"compliance_over_solid", r.final_objective / r.solid_objective},
                     {"compliance_over_thinning", r.final_objective / r.baseline_objective},
                     {"reanalysis_relative_difference", reanalysis},
@@ -146,9 +147,9 @@ int run_bench_formfind(const BenchArgs& a) {
       write_form_picture(r, d.l0, axis, out / (name + (axis == 1 ? "_side.png" : "_plan.png")));
   }
   std::printf("%s", md.str().c_str());
-  solver::write_file_atomic(out / "formfind.md", md.str());
-  if (!a.json_file.empty()) solver::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  io::write_file_atomic(out / "formfind.md", md.str());
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
   return failures == 0 ? 0 : 1;
 }
 
-}  // namespace hmps::app
+}  // namespace hmps::bench

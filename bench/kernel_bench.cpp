@@ -10,16 +10,17 @@
 #include <thread>
 #include <vector>
 
-#include "app/commands.hpp"
+#include "bench/bench.hpp"
+#include "io/output.hpp"
 #include "solver/kernels.hpp"
 #include "solver/lattice.hpp"
-#include "solver/output.hpp"
 
-namespace hmps::app {
+namespace hmps::bench {
 
 namespace {
 
 using namespace hmps::solver;
+using namespace hmps::io;
 
 Model cube_model(int side, double l0) {
   const Box b{Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(side * l0)};
@@ -33,7 +34,7 @@ Model cube_model(int side, double l0) {
 
 }  // namespace
 
-int run_bench_kernel(const BenchArgs& a) {
+int run_kernel(const BenchOptions& a) {
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("hmps bench kernel: %u hardware threads, OpenMP max %d\n", cores,
               omp_get_num_procs());
@@ -87,4 +88,4 @@ int run_bench_kernel(const BenchArgs& a) {
   return 0;
 }
 
-}  // namespace hmps::app
+}  // namespace hmps::bench

@@ -10,16 +10,20 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/commands.hpp"
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
+#include "bench/bench.hpp"
+#include "io/output.hpp"
+#include "solver/block_jacobi.hpp"
+#include "solver/cg.hpp"
 #include "solver/newton.hpp"
-#include "solver/output.hpp"
 
-namespace hmps::app {
+namespace hmps::bench {
 
 namespace {
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 using Clock = std::chrono::steady_clock;
 
 struct Row {
@@ -62,7 +66,7 @@ Row run(const PreparedCase& pc, Preconditioner p, int repeats) {
 
 }  // namespace
 
-int run_bench_multigrid(const BenchArgs& a) {
+int run_multigrid(const BenchOptions& a) {
   const int threads = omp_get_num_procs();
   omp_set_num_threads(threads);
   std::vector<double> spacings = {0.004, 0.002, 0.001};
@@ -114,4 +118,4 @@ int run_bench_multigrid(const BenchArgs& a) {
   return 0;
 }
 
-}  // namespace hmps::app
+}  // namespace hmps::bench

@@ -13,12 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/commands.hpp"
+#include "bench/bench.hpp"
 #include "formfinding/formfind.hpp"
-#include "geometry/domain.hpp"
-#include "solver/output.hpp"
+#include "formfinding/settings.hpp"
+#include "io/domain_format.hpp"
+#include "io/output.hpp"
 
-namespace hmps::app {
+namespace hmps::bench {
 
 namespace {
 
@@ -52,7 +53,7 @@ nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
 
 }  // namespace
 
-int run_bench_speed(const BenchArgs& a) {
+int run_speed(const BenchOptions& a) {
   std::vector<Run> runs = {{32, false}, {64, false}, {64, false, true}, {64, true}};
   if (a.full) runs.push_back({128, false}), runs.push_back({128, false, true});
   const fs::path out = a.out_dir.empty() ? "results/bench/speed" : a.out_dir;
@@ -82,16 +83,16 @@ int run_bench_speed(const BenchArgs& a) {
     const nlohmann::json dj = domain_at(base, run);
     const std::string name = dj["name"];
     const fs::path file = out / (name + ".json");
-    solver::write_file_atomic(file, dj.dump(1) + "\n");
+    io::write_file_atomic(file, dj.dump(1) + "\n");
     std::fprintf(stderr, "bench speed: %s\n", name.c_str());
     FormFindResult r;
     FormFindOptions o;
     o.out_dir = out / name;
     o.progress = true;
     try {
-      const geometry::Domain d = geometry::load_domain(file);
+      const io::Domain d = io::load_domain(file);
       if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
-      r = form_find(d, o);
+      r = form_find(d, read_settings(d), o);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bench speed: %s: %s\n", name.c_str(), e.what());
       ++failures;
@@ -133,9 +134,9 @@ int run_bench_speed(const BenchArgs& a) {
                     {"compliance_over_thinning", r.final_objective / r.baseline_objective}});
   }
   std::printf("%s", md.str().c_str());
-  solver::write_file_atomic(out / "speed.md", md.str());
-  if (!a.json_file.empty()) solver::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  io::write_file_atomic(out / "speed.md", md.str());
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
   return failures == 0 ? 0 : 1;
 }
 
-}  // namespace hmps::app
+}  // namespace hmps::bench

@@ -9,18 +9,20 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/commands.hpp"
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
+#include "bench/bench.hpp"
+#include "io/output.hpp"
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
-#include "solver/output.hpp"
 #include "solver/theory.hpp"
 
-namespace hmps::app {
+namespace hmps::bench {
 
 namespace {
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 using Clock = std::chrono::steady_clock;
 const double kLevels[4] = {1e-2, 1e-3, 1e-4, 1e-6};
 
@@ -41,7 +43,7 @@ Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& re
   Curve c;
   c.strategy = strategy_name(s);
   const Model& m = pc.cm.model;
-  StaticOptions so;
+  DynamicOptions so;
   so.strategy = s;
   so.dt = pc.dt;
   so.nu = pc.nu;
@@ -67,7 +69,7 @@ Curve run_dynamic(const PreparedCase& pc, Strategy s, const Eigen::Matrix3Xd& re
     }
     return std::isnan(c.reach[3]) && !c.timed_out;
   };
-  solve_static(m, st, so, obs);
+  solve_dynamic(m, st, so, obs);
   return c;
 }
 
@@ -112,7 +114,7 @@ std::string cell(double t) {
 
 }  // namespace
 
-int run_bench_static(const BenchArgs& a) {
+int run_static(const BenchOptions& a) {
   const int threads = omp_get_num_procs();
   omp_set_num_threads(threads);
   std::vector<std::string> files = {"cantilever_L0.08_l0_0.004", "cantilever_L0.08_l0_0.002",
@@ -200,4 +202,4 @@ int run_bench_static(const BenchArgs& a) {
   return 0;
 }
 
-}  // namespace hmps::app
+}  // namespace hmps::bench

@@ -10,13 +10,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "app/commands.hpp"
+#include "bench/bench.hpp"
 #include "geometry/voxelize.hpp"
-#include "solver/output.hpp"
+#include "io/output.hpp"
 
-namespace hmps::app {
+namespace hmps::bench {
 
-int run_bench_voxelize(const BenchArgs& a) {
+int run_voxelize(const BenchOptions& a) {
   using namespace hmps::geometry;
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("hmps-bench-" + std::to_string(getpid()));
@@ -48,7 +48,7 @@ int run_bench_voxelize(const BenchArgs& a) {
                                   {"bodies", bodies}};
       const fs::path f = dir / "domain.json";
       std::ofstream(f) << doc.dump();
-      const Domain d = load_domain(f);
+      const io::Domain d = io::load_domain(f);
       std::vector<double> times;
       VoxelizeStats st;
       long n = 0;
@@ -78,9 +78,9 @@ int run_bench_voxelize(const BenchArgs& a) {
   if (!a.json_file.empty()) {
     fs::path p(a.json_file);
     if (p.has_parent_path()) fs::create_directories(p.parent_path());
-    solver::write_file_atomic(p, rows.dump(2) + "\n");
+    io::write_file_atomic(p, rows.dump(2) + "\n");
   }
   return 0;
 }
 
-}  // namespace hmps::app
+}  // namespace hmps::bench

@@ -5,8 +5,8 @@
 #include <iterator>
 #include <type_traits>
 
-#include "solver/json_reader.hpp"
-#include "solver/output.hpp"
+#include "io/json.hpp"
+#include "io/output.hpp"
 
 namespace hmps::formfinding {
 
@@ -44,7 +44,7 @@ struct Reader {
   const std::string& buf;
   size_t pos = 0;
   void need(size_t n) {
-    if (pos + n > buf.size()) throw solver::InputError("checkpoint", "truncated checkpoint file");
+    if (pos + n > buf.size()) throw io::InputError("checkpoint", "truncated checkpoint file");
   }
   template <class T>
   T get() {
@@ -120,16 +120,15 @@ void save_checkpoint(const std::filesystem::path& file, const LoopState& c) {
     w.put_string(r.nonlinear_message);
   }
   w.put_vector(c.frames);
-  solver::write_file_atomic(file, w.buf);
+  io::write_file_atomic(file, w.buf);
 }
 
 LoopState load_checkpoint(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw solver::InputError("checkpoint", "cannot read " + file.string());
+  if (!in) throw io::InputError("checkpoint", "cannot read " + file.string());
   const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (buf.size() < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
-    throw solver::InputError("checkpoint",
-                             file.string() + " is not an hmps form-finding checkpoint");
+    throw io::InputError("checkpoint", file.string() + " is not an hmps form-finding checkpoint");
   Reader r{buf, sizeof(kMagic)};
   LoopState c;
   c.domain_file = r.get_string();
@@ -166,12 +165,11 @@ LoopState load_checkpoint(const std::filesystem::path& file) {
     c.history.push_back(h);
   }
   c.frames = r.get_vector<int>();
-  if (r.pos != buf.size())
-    throw solver::InputError("checkpoint", "trailing bytes in " + file.string());
+  if (r.pos != buf.size()) throw io::InputError("checkpoint", "trailing bytes in " + file.string());
   if (static_cast<int>(c.solid.size()) != c.sites ||
       static_cast<int>(c.warm_valid.size()) != c.sites ||
       static_cast<int>(c.pinned.size()) != c.sites)
-    throw solver::InputError("checkpoint", "inconsistent site counts in " + file.string());
+    throw io::InputError("checkpoint", "inconsistent site counts in " + file.string());
   return c;
 }
 

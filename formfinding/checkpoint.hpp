@@ -15,7 +15,7 @@ namespace hmps::formfinding {
 /// Writes the loop state atomically.
 void save_checkpoint(const std::filesystem::path& file, const LoopState& state);
 
-/// Reads a checkpoint; throws solver::InputError (path "checkpoint") when it is missing or
+/// Reads a checkpoint; throws io::InputError (path "checkpoint") when it is missing or
 /// malformed.
 LoopState load_checkpoint(const std::filesystem::path& file);
 

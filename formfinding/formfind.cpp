@@ -4,7 +4,7 @@
 
 #include "checkpoint.hpp"
 #include "geometry/voxelize.hpp"
-#include "solver/json_reader.hpp"
+#include "io/json.hpp"
 #include "steps.hpp"
 #include "update.hpp"
 
@@ -73,18 +73,17 @@ void finish_result(const Run& run, const LoopState& state, FormFindResult& res) 
 
 }  // namespace
 
-FormFindResult form_find(const geometry::Domain& d, const FormFindOptions& o) {
+FormFindResult form_find(const io::Domain& d, const Settings& settings, const FormFindOptions& o) {
   const auto t_start = Clock::now();
-  if (d.load_cases.empty())
-    throw solver::InputError("/load_cases", "form finding needs a load case");
-  if (d.supports.empty()) throw solver::InputError("/supports", "form finding needs a support");
+  if (d.load_cases.empty()) throw io::InputError("/load_cases", "form finding needs a load case");
+  if (d.supports.empty()) throw io::InputError("/supports", "form finding needs a support");
   const geometry::ParticleSet ps = geometry::voxelize(d);
   FormFindResult res;
-  res.sites = std::make_shared<const Sites>(
-      make_sites(d, ps, o.re_factor, d.form_finding.filter_radius));
+  res.sites = std::make_shared<const Sites>(make_sites(d, settings, ps, o.re_factor));
+  res.settings = settings;
   const Sites& s = *res.sites;
-  if (s.design_sites == 0) throw solver::InputError("/bodies", "the domain has no design particle");
-  const Run run = make_run(d, s, o, t_start);
+  if (s.design_sites == 0) throw io::InputError("/bodies", "the domain has no design particle");
+  const Run run = make_run(d, settings, s, o, t_start);
   if (run.write()) fs::create_directories(o.out_dir);
   LoopState st = o.resume ? resumed_state(run) : initial_state(run);
   const StopRule rule{run.target_final, run.volume_slack, run.settings.convergence_tolerance,

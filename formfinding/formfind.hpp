@@ -9,13 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "geometry/domain.hpp"
+#include "io/domain_format.hpp"
 #include "loop_state.hpp"
+#include "settings.hpp"
 #include "sites.hpp"
 
 namespace hmps::formfinding {
 
-/// Settings of a run that are not part of the domain (those are geometry::FormFindingSettings).
+/// Settings of a run that are not part of the domain (those are Settings).
 struct FormFindOptions {
   std::filesystem::path out_dir;  ///< output folder; empty: write nothing
   bool resume = false;            ///< continue from out_dir/checkpoint.bin
@@ -45,17 +46,19 @@ struct FormFindResult {
   double final_objective = 0;       ///< objective of the final form [J]
   double wall_s = 0;                ///< wall time of this call [s]
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
+  Settings settings;                   ///< the settings of the run
   bool linear = true;                  ///< the last inner analysis was linear
   bool mirrored = false;               ///< the last inner analysis solved only the symmetric part
   long solved_particles = 0;           ///< particles of that analysis's model (its real particles)
   double final_buckling_factor = -1;   ///< λ1 of the final form (buckling report/avoid), −1: off
 };
 
-/// Runs the form finding of `domain` (settings in domain.form_finding). Writes into out_dir
+/// Runs the form finding of `domain` with `settings` (read_settings(domain)). Writes into out_dir
 /// (when set): checkpoint.bin every iteration, history.csv, history.svg, frames and
 /// form.pvd, and at the end summary.json (form.stl and the re-analysis are the caller's,
-/// see report.hpp). Throws solver::InputError for an unusable domain or checkpoint.
-FormFindResult form_find(const geometry::Domain& domain, const FormFindOptions& options);
+/// see report.hpp). Throws io::InputError for an unusable domain or checkpoint.
+FormFindResult form_find(const io::Domain& domain, const Settings& settings,
+                         const FormFindOptions& options);
 
 /// Sums over a run's history (summary.json's time split, the benches' tables).
 struct RunTotals {

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <map>
 
+#include "analysis/analysis.hpp"
 #include "geometry/surface.hpp"
-#include "solver/analysis.hpp"
-#include "solver/output.hpp"
+#include "io/output.hpp"
 
 namespace hmps::formfinding {
 
@@ -45,7 +45,7 @@ json fix_names(std::uint8_t f) {
 
 }  // namespace
 
-json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int c) {
+json form_analysis_json(const io::Domain& d, const FormFindResult& r, int c) {
   const Sites& s = *r.sites;
   std::vector<int> solid;
   for (int i = 0; i < s.n; ++i)
@@ -59,7 +59,7 @@ json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int 
                      {"density", d.material.density}};
   doc["lattice"] = {{"l0", s.l0},
                     {"re_factor", s.re / s.l0},
-                    {"stabilisation", d.form_finding.stabilisation},
+                    {"stabilisation", r.settings.stabilisation},
                     {"boxes", run_boxes(s, solid)}};
   // constraints: one entry per fixed-bit pattern
   std::map<int, std::vector<int>> by_fix;
@@ -90,7 +90,7 @@ json form_analysis_json(const geometry::Domain& d, const FormFindResult& r, int 
   return doc;
 }
 
-ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, const fs::path& out) {
+ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs::path& out) {
   ReportResult rr;
   json& sm = rr.summary;
   sm["name"] = d.name;
@@ -106,7 +106,7 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, co
     sm["sites"] = s->n;
     sm["design_sites"] = s->design_sites;
   }
-  sm["target_volume_fraction"] = d.form_finding.target_volume_fraction;
+  sm["target_volume_fraction"] = r.settings.target_volume_fraction;
   if (!r.history.empty()) {
     const RunTotals t = run_totals(r.history);
     json nl = json::array();
@@ -129,7 +129,7 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, co
                         r.status == Status::max_iterations;
   if (!finished) {
     rr.message = r.message;
-    solver::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
+    io::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
     return rr;
   }
   sm["particles"] = r.particles.cols();
@@ -160,14 +160,14 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, co
   json re = json::array();
   for (int c = 0; c < static_cast<int>(d.load_cases.size()); ++c) {
     const std::string file = "form_" + d.load_cases[c].name + ".json";
-    solver::write_file_atomic(out / file, form_analysis_json(d, r, c).dump(1) + "\n");
+    io::write_file_atomic(out / file, form_analysis_json(d, r, c).dump(1) + "\n");
     json row = {{"load_case", d.load_cases[c].name},
                 {"file", file},
                 {"optimiser_compliance", r.history.back().compliance[c]}};
     try {
-      const solver::PreparedCase pc = solver::prepare_case(solver::load_case(out / file));
-      const solver::AnalysisResult ar = solver::run_analysis(pc, solver::RunOptions{});
-      row["stop"] = solver::stop_name(ar.solve.stop);
+      const analysis::PreparedCase pc = analysis::prepare_case(io::load_case(out / file));
+      const analysis::AnalysisResult ar = analysis::run_analysis(pc, analysis::RunOptions{});
+      row["stop"] = analysis::stop_name(ar.solve.stop);
       row["reanalysed_compliance"] = ar.solve.last.external_work;
       row["relative_difference"] = ar.solve.last.external_work / r.history.back().compliance[c] - 1;
       if (ar.solve.stop != solver::Stop::converged) {
@@ -182,7 +182,7 @@ ReportResult write_report(const geometry::Domain& d, const FormFindResult& r, co
     re.push_back(row);
   }
   sm["reanalysis"] = re;
-  solver::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
+  io::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
   return rr;
 }
 

@@ -13,8 +13,7 @@ namespace hmps::formfinding {
 /// The analysis JSON (docs/analysis-format.md) of the final form under load case `c`: the
 /// particles as lattice boxes (runs along z), the supports and the per-particle loads grouped by
 /// equal force, strategy newton.
-nlohmann::json form_analysis_json(const geometry::Domain& domain, const FormFindResult& result,
-                                  int c);
+nlohmann::json form_analysis_json(const io::Domain& domain, const FormFindResult& result, int c);
 
 /// Outcome of write_report.
 struct ReportResult {
@@ -27,7 +26,7 @@ struct ReportResult {
 /// mesh passes its checks), form_<case>.json per load case, re-analyses each of them with the
 /// analysis solver (`hmps analyze`'s path) and writes summary.json last (atomically). For a
 /// failed run only summary.json.
-ReportResult write_report(const geometry::Domain& domain, const FormFindResult& result,
+ReportResult write_report(const io::Domain& domain, const FormFindResult& result,
                           const std::filesystem::path& out_dir);
 
 }  // namespace hmps::formfinding

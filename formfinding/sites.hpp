@@ -6,8 +6,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "geometry/domain.hpp"
 #include "geometry/voxelize.hpp"
+#include "io/domain_format.hpp"
+#include "settings.hpp"
 #include "solver/model.hpp"
 
 namespace hmps::formfinding {
@@ -47,9 +48,10 @@ struct Sites {
 };
 
 /// Builds the site set of a voxelised domain: neighbourhoods, filter weights for radius
-/// `filter_radius` [m], mirror orbits of the domain's symmetry planes, frozen and keep-out flags.
-Sites make_sites(const geometry::Domain& domain, const geometry::ParticleSet& particles,
-                 double re_factor, double filter_radius);
+/// settings.filter_radius [m], keep-out flags of settings.keep_out, mirror orbits of the domain's
+/// symmetry planes, frozen and keep-out flags.
+Sites make_sites(const io::Domain& domain, const Settings& settings,
+                 const geometry::ParticleSet& particles, double re_factor);
 
 /// The sites within `radius` [m] of each of the points `x` (3×n) as CSR, ascending, the point
 /// itself included when `self`.

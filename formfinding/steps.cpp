@@ -7,8 +7,8 @@
 
 #include "checkpoint.hpp"
 #include "filter.hpp"
-#include "solver/json_reader.hpp"
-#include "solver/output.hpp"
+#include "io/json.hpp"
+#include "io/output.hpp"
 #include "update.hpp"
 
 namespace hmps::formfinding {
@@ -31,7 +31,7 @@ InnerOptions inner_options(const Run& run, bool linear) {
   return io;
 }
 
-std::string history_csv(const std::vector<IterationRecord>& h, const geometry::Domain& d) {
+std::string history_csv(const std::vector<IterationRecord>& h, const io::Domain& d) {
   std::ostringstream os;
   os.precision(10);
   os << "iteration,objective";
@@ -50,26 +50,26 @@ std::string history_csv(const std::vector<IterationRecord>& h, const geometry::D
 }
 
 std::string history_svg(const std::vector<IterationRecord>& h) {
-  solver::PlotSeries obj{"objective / full domain's", {}, {}}, vol{"volume fraction", {}, {}};
+  io::PlotSeries obj{"objective / full domain's", {}, {}}, vol{"volume fraction", {}, {}};
   const double c0 = h.empty() ? 1 : h.front().objective;
   for (const IterationRecord& r : h) {
     obj.x.push_back(r.iteration), obj.y.push_back(r.objective / c0);
     vol.x.push_back(r.iteration), vol.y.push_back(r.volume_fraction);
   }
-  solver::PlotOptions po;
+  io::PlotOptions po;
   po.title = "form finding";
   po.xlabel = "iteration";
   po.ylabel = "ratio [-]";
-  return solver::svg_line_plot({obj, vol}, po);
+  return io::svg_line_plot({obj, vol}, po);
 }
 
 }  // namespace
 
-Run make_run(const geometry::Domain& domain, const Sites& sites, const FormFindOptions& options,
-             std::chrono::steady_clock::time_point start) {
-  Run run{domain, domain.form_finding, sites, options, 0, 0, start};
-  run.target_final = std::max(
-      1L, std::lround(run.settings.target_volume_fraction * double(sites.design_sites)));
+Run make_run(const io::Domain& domain, const Settings& settings, const Sites& sites,
+             const FormFindOptions& options, std::chrono::steady_clock::time_point start) {
+  Run run{domain, settings, sites, options, 0, 0, start};
+  run.target_final =
+      std::max(1L, std::lround(run.settings.target_volume_fraction * double(sites.design_sites)));
   int orbit_max = 1;
   std::vector<int> size(sites.n, 0);
   for (int i = 0; i < sites.n; ++i) orbit_max = std::max(orbit_max, ++size[sites.orbit[i]]);
@@ -83,7 +83,7 @@ LoopState initial_state(const Run& run) {
   c.domain_file = fs::absolute(run.domain.file).lexically_normal().string();
   c.sites = s.n;
   c.l0 = s.l0;
-  c.linear = run.settings.analysis != geometry::InnerAnalysis::nonlinear;
+  c.linear = run.settings.analysis != InnerAnalysis::nonlinear;
   c.target = solid_design(s, std::vector<std::uint8_t>(s.n, 1));
   c.solid.assign(s.n, 1);
   c.warm_valid.assign(s.n, 1);
@@ -96,8 +96,8 @@ LoopState resumed_state(const Run& run) {
   LoopState r = load_checkpoint(run.options.out_dir / "checkpoint.bin");
   if (r.sites != run.sites.n || r.l0 != run.sites.l0 ||
       r.warm.size() != run.domain.load_cases.size())
-    throw solver::InputError("checkpoint", "the checkpoint in " + run.options.out_dir.string() +
-                                               " belongs to another domain or spacing");
+    throw io::InputError("checkpoint", "the checkpoint in " + run.options.out_dir.string() +
+                                           " belongs to another domain or spacing");
   return r;
 }
 
@@ -112,9 +112,8 @@ InnerResult analyse_form(const Run& run, LoopState& state, IterationRecord& rec,
   return ir;
 }
 
-bool nonlinearity_check_due(const geometry::FormFindingSettings& settings, const LoopState& state,
-                            int k) {
-  return settings.analysis == geometry::InnerAnalysis::automatic && state.linear &&
+bool nonlinearity_check_due(const Settings& settings, const LoopState& state, int k) {
+  return settings.analysis == InnerAnalysis::automatic && state.linear &&
          k % settings.nonlinearity_interval == 0;
 }
 
@@ -122,8 +121,8 @@ void check_nonlinearity(const Run& run, LoopState& state, IterationRecord& rec, 
                         InnerCache* cache) {
   // the nonlinear equilibrium from the linear solution; the check's work counts in this iteration
   std::vector<Eigen::Matrix3Xd> wn = state.warm;
-  InnerResult irn = analyse(run.sites, state.solid, run.domain.material,
-                            inner_options(run, false), wn, nullptr, cache);
+  InnerResult irn = analyse(run.sites, state.solid, run.domain.material, inner_options(run, false),
+                            wn, nullptr, cache);
   rec.newton += irn.newton;
   rec.cg += irn.cg;
   rec.build_s += irn.build_s;
@@ -149,7 +148,7 @@ void check_nonlinearity(const Run& run, LoopState& state, IterationRecord& rec, 
 }
 
 void buckling_step(const Run& run, LoopState& state, IterationRecord& rec, InnerResult& ir) {
-  const geometry::FormFindingSettings& ff = run.settings;
+  const Settings& ff = run.settings;
   const Sites& s = run.sites;
   // λ1 and the indicator of the current form (load case 0)
   if (ff.buckling > 0 && rec.iteration % ff.buckling_interval == 0) {
@@ -255,33 +254,33 @@ void write_frame(const Run& run, LoopState& state, int k, const InnerResult& ir,
     role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
     buck[p] = state.buckling_indicator.size() == s.n ? state.buckling_indicator[i] : 0.0;
   }
-  const std::string vtu = solver::vtu_points(x, {{"displacement", 3, u.data()},
-                                                 {"sensitivity", 1, sens.data()},
-                                                 {"energy_density", 1, psi.data()},
-                                                 {"von_mises", 1, vm.data()},
-                                                 {"frozen", 1, role.data()},
-                                                 {"buckling_indicator", 1, buck.data()}});
+  const std::string vtu = io::vtu_points(x, {{"displacement", 3, u.data()},
+                                             {"sensitivity", 1, sens.data()},
+                                             {"energy_density", 1, psi.data()},
+                                             {"von_mises", 1, vm.data()},
+                                             {"frozen", 1, role.data()},
+                                             {"buckling_indicator", 1, buck.data()}});
   char name[32];
   std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
-  solver::write_file_atomic(run.options.out_dir / name, vtu);
+  io::write_file_atomic(run.options.out_dir / name, vtu);
   state.frames.push_back(k);
   std::vector<std::pair<double, std::string>> list;
   for (int f : state.frames) {
     std::snprintf(name, sizeof(name), "frame_%04d.vtu", f);
     list.emplace_back(double(f), name);
   }
-  solver::write_file_atomic(run.options.out_dir / "form.pvd", solver::pvd_collection(list));
+  io::write_file_atomic(run.options.out_dir / "form.pvd", io::pvd_collection(list));
 }
 
 void write_history(const Run& run, const LoopState& state) {
-  solver::write_file_atomic(run.options.out_dir / "history.csv",
-                            history_csv(state.history, run.domain));
-  solver::write_file_atomic(run.options.out_dir / "history.svg", history_svg(state.history));
+  io::write_file_atomic(run.options.out_dir / "history.csv",
+                        history_csv(state.history, run.domain));
+  io::write_file_atomic(run.options.out_dir / "history.svg", history_svg(state.history));
 }
 
 void report_progress(const Run& run, const LoopState& state, const IterationRecord& rec,
                      int iterations) {
-  const geometry::FormFindingSettings& ff = run.settings;
+  const Settings& ff = run.settings;
   const double per = since(run.start) / iterations;
   const double vf = double(solid_design(run.sites, state.solid)) / double(run.sites.design_sites);
   const double left_vol =
@@ -298,11 +297,11 @@ void report_progress(const Run& run, const LoopState& state, const IterationReco
 }
 
 std::string stop_message(const Run& run, const StopDecision& d, long design) {
-  const geometry::FormFindingSettings& ff = run.settings;
+  const Settings& ff = run.settings;
   switch (d.status) {
     case Status::converged:
-      return "converged: volume fraction reached and objective change " +
-             std::to_string(d.change) + " < " + std::to_string(ff.convergence_tolerance);
+      return "converged: volume fraction reached and objective change " + std::to_string(d.change) +
+             " < " + std::to_string(ff.convergence_tolerance);
     case Status::stationary:
       return "stationary: the cleanup rules remove every addition (min_member_size, "
              "min_moment_ratio); volume fraction " +

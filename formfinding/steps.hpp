@@ -16,8 +16,8 @@ namespace hmps::formfinding {
 
 /// What stays fixed during a run (the steps read it, never change it).
 struct Run {
-  const geometry::Domain& domain;
-  const geometry::FormFindingSettings& settings;  ///< domain.form_finding
+  const io::Domain& domain;
+  const formfinding::Settings& settings;  ///< domain.form_finding
   const Sites& sites;
   const FormFindOptions& options;
   long target_final = 0;  ///< solid design sites of the final form
@@ -30,25 +30,23 @@ struct Run {
 /// test, the larger of the largest mirror orbit and half a percent of the design sites (the
 /// cleanup after an update may take a few more than the target; the next update adds them
 /// back).
-Run make_run(const geometry::Domain& domain, const Sites& sites, const FormFindOptions& options,
-             std::chrono::steady_clock::time_point start);
+Run make_run(const io::Domain& domain, const Settings& settings, const Sites& sites,
+             const FormFindOptions& options, std::chrono::steady_clock::time_point start);
 
 /// The state before iteration 0: everything solid, the target the full design, zero warm starts.
 LoopState initial_state(const Run& run);
 
-/// The state of `run`'s checkpoint; throws solver::InputError when it belongs to another domain,
+/// The state of `run`'s checkpoint; throws io::InputError when it belongs to another domain,
 /// spacing or number of load cases.
 LoopState resumed_state(const Run& run);
 
 /// Inner analysis of the current form (linear or nonlinear as the state says), warm-started and
 /// with the incremental model `cache` (may be null); records its work in `rec`.
-InnerResult analyse_form(const Run& run, LoopState& state, IterationRecord& rec,
-                         InnerCache* cache);
+InnerResult analyse_form(const Run& run, LoopState& state, IterationRecord& rec, InnerCache* cache);
 
 /// Whether iteration k measures the nonlinearity (automatic analysis, still linear, every
 /// nonlinearity_interval iterations).
-bool nonlinearity_check_due(const geometry::FormFindingSettings& settings, const LoopState& state,
-                            int k);
+bool nonlinearity_check_due(const Settings& settings, const LoopState& state, int k);
 
 /// The nonlinear equilibrium from the linear solution `ir`: records |C_nl − C_lin| / C_nl (inf
 /// when there is none: the analysis stays linear), and when it exceeds the tolerance switches
@@ -67,10 +65,10 @@ Eigen::VectorXd process_sensitivities(const Run& run, const LoopState& state,
 
 /// The rules of the stop decision.
 struct StopRule {
-  long target_final = 0;             ///< solid design sites wanted at the end
-  long volume_slack = 0;             ///< the volume counts as reached within this many sites
-  double tolerance = 1e-3;           ///< on the objective's change over 2 × 5 iterations [-]
-  int max_iterations = 100;          ///< the iteration limit
+  long target_final = 0;     ///< solid design sites wanted at the end
+  long volume_slack = 0;     ///< the volume counts as reached within this many sites
+  double tolerance = 1e-3;   ///< on the objective's change over 2 × 5 iterations [-]
+  int max_iterations = 100;  ///< the iteration limit
 };
 
 /// What the stop decision found.

@@ -3,7 +3,6 @@ find_package(OpenVDB REQUIRED)
 find_package(CGAL REQUIRED)
 
 add_library(hmps_geometry STATIC
-  domain.cpp
   mesh_check.cpp
   stl.cpp
   surface_export.cpp
@@ -11,4 +10,4 @@ add_library(hmps_geometry STATIC
 )
 add_library(hmps::geometry ALIAS hmps_geometry)
 target_include_directories(hmps_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(hmps_geometry PUBLIC hmps::solver PRIVATE OpenVDB::openvdb CGAL::CGAL)
+target_link_libraries(hmps_geometry PUBLIC hmps::io PRIVATE OpenVDB::openvdb CGAL::CGAL)

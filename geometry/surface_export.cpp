@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "solver/output.hpp"
+#include "io/output.hpp"
 #include "surface.hpp"
 
 namespace hmps::geometry {
@@ -25,7 +25,7 @@ SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportO
   for (auto& v : mesh.vertices) v *= o.scale;
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
   if (o.ascii) {
-    solver::write_file_atomic(file, stl_ascii(mesh));
+    io::write_file_atomic(file, stl_ascii(mesh));
   } else {
     const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp");
     write_stl_binary(tmp.string(), mesh);

@@ -12,13 +12,13 @@
 #include <cmath>
 #include <mutex>
 
-#include "solver/json_reader.hpp"
+#include "io/json.hpp"
 #include "stl.hpp"
 #include "surface.hpp"
 
 namespace hmps::geometry {
 
-using solver::InputError;
+using io::InputError;
 
 namespace {
 
@@ -42,17 +42,17 @@ Mask::Ptr interior(const openvdb::FloatGrid& ls) {
   return m;
 }
 
-Mask::Ptr body_mask(const Body& b, double l0, double& bytes) {
+Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes) {
   Mask::Ptr m = Mask::create(false);
   const Eigen::Vector3d shift = Eigen::Vector3d::Constant(0.5 * l0);
   switch (b.shape) {
-    case Shape::box: {
+    case io::Shape::box: {
       const openvdb::CoordBBox box = index_box(b.lo, b.hi, l0);
       if (!box.empty()) m->tree().fill(box, true, true);
       m->tree().voxelizeActiveTiles();
       break;
     }
-    case Shape::sphere: {
+    case io::Shape::sphere: {
       const Eigen::Vector3d c = b.center - shift;
       auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
           static_cast<float>(b.radius), openvdb::Vec3f(c[0], c[1], c[2]), static_cast<float>(l0),
@@ -61,7 +61,7 @@ Mask::Ptr body_mask(const Body& b, double l0, double& bytes) {
       m = interior(*ls);
       break;
     }
-    case Shape::cylinder: {
+    case io::Shape::cylinder: {
       // exact signed distance of a capped cylinder, sampled at the centres of its bounding box
       const Eigen::Vector3d axis = (b.p1 - b.p0).normalized();
       const double len = (b.p1 - b.p0).norm();
@@ -76,14 +76,16 @@ Mask::Ptr body_mask(const Body& b, double l0, double& bytes) {
       for (int i = box.min().x(); i <= box.max().x(); ++i)
         for (int j = box.min().y(); j <= box.max().y(); ++j)
           for (int k = box.min().z(); k <= box.max().z(); ++k) {
-            const Eigen::Vector3d p = (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * l0;
+            const Eigen::Vector3d p =
+                (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * l0;
             const double t = (p - b.p0).dot(axis);
             const double radial = ((p - b.p0) - t * axis).norm();
-            if (radial < b.radius && t > 0 && t < len) acc.setValueOn(openvdb::Coord(i, j, k), true);
+            if (radial < b.radius && t > 0 && t < len)
+              acc.setValueOn(openvdb::Coord(i, j, k), true);
           }
       break;
     }
-    case Shape::stl: {
+    case io::Shape::stl: {
       TriangleMesh mesh;
       try {
         mesh = read_stl(b.stl.string());
@@ -114,7 +116,7 @@ Mask::Ptr body_mask(const Body& b, double l0, double& bytes) {
 
 }  // namespace
 
-ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
+ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats) {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
   const auto t0 = std::chrono::steady_clock::now();
@@ -123,11 +125,13 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
 
   // per role: union of the added bodies minus the subtracted ones, in order
   Mask::Ptr roles[3] = {Mask::create(false), Mask::create(false), Mask::create(false)};
-  for (const Body& b : d.bodies) {
+  for (const io::Body& b : d.bodies) {
     Mask::Ptr m = body_mask(b, l0, bytes);
     Mask& target = *roles[static_cast<int>(b.role)];
-    if (b.op == Op::add) target.tree().topologyUnion(m->tree());
-    else target.tree().topologyDifference(m->tree());
+    if (b.op == io::Op::add)
+      target.tree().topologyUnion(m->tree());
+    else
+      target.tree().topologyDifference(m->tree());
   }
   Mask::Ptr design = roles[0], nondesign = roles[1], voids = roles[2];
   design->tree().topologyDifference(voids->tree());
@@ -166,7 +170,7 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
   }
 
   // symmetry planes: every particle needs a mirror image of the same role
-  for (const SymmetryPlane& sp : d.symmetry) {
+  for (const io::SymmetryPlane& sp : d.symmetry) {
     std::vector<std::pair<Eigen::Vector3i, std::uint8_t>> keys(n);
     for (int i = 0; i < n; ++i) keys[i] = {ps.ijk[i], ps.role[i]};
     auto less = [](const std::pair<Eigen::Vector3i, std::uint8_t>& a,
@@ -189,17 +193,17 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
   }
 
   // supports and loads by region
-  auto select = [&](const SelectBox& s) {
+  auto select = [&](const io::SelectBox& s) {
     std::vector<int> sel;
     const double tol = 1e-9 * l0;
     switch (s.kind) {
-      case SelectBox::Kind::box:
+      case io::SelectBox::Kind::box:
         for (int i = 0; i < n; ++i)
           if ((ps.x.col(i).array() > s.lo.array() - tol).all() &&
               (ps.x.col(i).array() < s.hi.array() + tol).all())
             sel.push_back(i);
         break;
-      case SelectBox::Kind::point: {
+      case io::SelectBox::Kind::point: {
         int best = -1;
         double bd = l0 * l0 * (1 + 1e-9);
         for (int i = 0; i < n; ++i) {
@@ -209,11 +213,11 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
         if (best >= 0) sel.push_back(best);
         break;
       }
-      case SelectBox::Kind::plane:
+      case io::SelectBox::Kind::plane:
         for (int i = 0; i < n; ++i)
           if (std::abs(ps.x(s.axis, i) - s.at) <= 0.5 * l0 + tol) sel.push_back(i);
         break;
-      case SelectBox::Kind::face: {
+      case io::SelectBox::Kind::face: {
         // the first layer of centres inside the face, within the face's rectangle
         const double plane = s.side < 0 ? s.lo[s.axis] + 0.5 * l0 : s.hi[s.axis] - 0.5 * l0;
         for (int i = 0; i < n; ++i) {
@@ -227,14 +231,14 @@ ParticleSet voxelize(const Domain& d, VoxelizeStats* stats) {
     }
     return sel;
   };
-  for (const Support& s : d.supports) {
+  for (const io::Support& s : d.supports) {
     const std::vector<int> sel = select(s.region);
     if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
     for (int i : sel) ps.fixed[i] |= s.fix;
   }
-  for (const LoadCase& lc : d.load_cases) {
+  for (const io::LoadCase& lc : d.load_cases) {
     Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, n);
-    for (const Load& l : lc.loads) {
+    for (const io::Load& l : lc.loads) {
       const std::vector<int> sel = select(l.region);
       if (sel.empty()) throw InputError(l.path + "/region", "selects no particle");
       for (int i : sel) f.col(i) += l.force / double(sel.size());

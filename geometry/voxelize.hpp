@@ -6,17 +6,17 @@
 #include <cstdint>
 #include <vector>
 
-#include "domain.hpp"
+#include "io/domain_format.hpp"
 
 namespace hmps::geometry {
 
 /// Particles of a voxelised domain, ordered by lattice index (i, j, k) with k fastest.
 struct ParticleSet {
-  double l0 = 0;                    ///< spacing [m]
-  Eigen::Matrix3Xd x;               ///< centres (ijk + ½) l0 [m], 3×n
-  std::vector<Eigen::Vector3i> ijk; ///< lattice indices
-  std::vector<std::uint8_t> role;   ///< 0 design, 1 non-design
-  std::vector<std::uint8_t> fixed;  ///< support bits (1 x, 2 y, 4 z)
+  double l0 = 0;                     ///< spacing [m]
+  Eigen::Matrix3Xd x;                ///< centres (ijk + ½) l0 [m], 3×n
+  std::vector<Eigen::Vector3i> ijk;  ///< lattice indices
+  std::vector<std::uint8_t> role;    ///< 0 design, 1 non-design
+  std::vector<std::uint8_t> fixed;   ///< support bits (1 x, 2 y, 4 z)
   /// Per load case, the external force per particle [N], 3×n (self-weight included).
   std::vector<Eigen::Matrix3Xd> loads;
   int size() const { return static_cast<int>(x.cols()); }
@@ -24,18 +24,18 @@ struct ParticleSet {
 
 /// Counts and costs of a voxelisation.
 struct VoxelizeStats {
-  long design = 0, non_design = 0;    ///< particles per role
-  long void_voxels = 0;               ///< voxels inside void bodies (never solid)
+  long design = 0, non_design = 0;  ///< particles per role
+  long void_voxels = 0;             ///< voxels inside void bodies (never solid)
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  ///< bounding box [m]
-  double volume = 0;                  ///< particle volume n l0³ [m³]
-  double grid_bytes = 0;              ///< peak memory of the OpenVDB masks [bytes]
-  double seconds = 0;                 ///< wall time [s]
+  double volume = 0;      ///< particle volume n l0³ [m³]
+  double grid_bytes = 0;  ///< peak memory of the OpenVDB masks [bytes]
+  double seconds = 0;     ///< wall time [s]
 };
 
 /// Voxelises the bodies (union/subtract per role; solid = non-design ∪ (design − void)), then
-/// applies supports and loads. Throws solver::InputError (with the JSON path) for an STL that is
+/// applies supports and loads. Throws io::InputError (with the JSON path) for an STL that is
 /// not closed, an empty particle set, a support or load region that selects no particle, or a
 /// symmetry plane about which the particle set (with its roles) is not symmetric.
-ParticleSet voxelize(const Domain& domain, VoxelizeStats* stats = nullptr);
+ParticleSet voxelize(const io::Domain& domain, VoxelizeStats* stats = nullptr);
 
 }  // namespace hmps::geometry

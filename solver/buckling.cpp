@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "kernels.hpp"
@@ -90,6 +91,70 @@ BucklingResult linear_buckling(const Model& m, const BucklingOptions& o) {
   }
   res.ok = true;
   return res;
+}
+
+double southwell_load_factor(const std::vector<double>& lam, const std::vector<double>& amp,
+                             double l1) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int cnt = 0;
+  for (size_t k = 0; k < lam.size(); ++k)
+    if (lam[k] > 0.3 * l1 && lam[k] < 0.95 * l1) {
+      const double x = amp[k], y = amp[k] / lam[k];
+      sx += x, sy += y, sxx += x * x, sxy += x * y, ++cnt;
+    }
+  const double slope = cnt >= 2 ? (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx) : NAN;
+  return 1 / slope;
+}
+
+double takeoff_load_factor(const std::vector<double>& lam, const std::vector<double>& amp,
+                           double l1) {
+  const double slope0 = lam.size() > 1 ? amp[1] / lam[1] * (1 - lam[1] / l1) : NAN;
+  for (size_t k = 1; k < lam.size(); ++k)
+    if (std::abs(amp[k]) > 10 * std::abs(slope0) * lam[k]) return lam[k];
+  return NAN;
+}
+
+ImperfectPath imperfect_path(const Model& m, const BucklingResult& br,
+                             const ImperfectPathOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Model mi = m;
+  const Eigen::Matrix3Xd& phi = br.modes[0];
+  mi.load += o.imperfection * m.load.norm() / phi.norm() * phi;
+  const double l1 = br.load_factors[0];
+  // the particles where mode 1 peaks, and the load direction
+  std::vector<int> peak;
+  for (int i = 0; i < m.n; ++i)
+    if (phi.col(i).norm() >= 0.99) peak.push_back(i);
+  auto amplitude = [&](const State& st) {
+    double s = 0;
+    for (int i : peak) s += st.u.col(i).dot(phi.col(i)) / phi.col(i).squaredNorm();
+    return s / static_cast<double>(peak.size());
+  };
+  const Eigen::Vector3d dir = m.load.rowwise().sum().normalized();
+  auto lateral = [&](const State& st) {
+    double s = 0;
+    for (int i : peak) s += (st.u.col(i) - st.u.col(i).dot(dir) * dir).norm();
+    return s / static_cast<double>(peak.size());
+  };
+  ImperfectPath p;
+  p.load_factor = {0}, p.amplitude = {0}, p.lateral = {0};
+  p.state = make_state(mi);
+  PathOptions po;
+  po.initial_step = 0.05;
+  po.newton.tolerance = 1e-8;
+  po.newton.max_cg = 5000;  // near the critical load a failing increment is cut back quickly
+  po.newton.max_newton = 15;
+  p.result =
+      solve_newton_path(mi, p.state, 0, o.to * l1, po, nullptr, [&](double lf, const State& x) {
+        p.load_factor.push_back(lf);
+        p.amplitude.push_back(amplitude(x));
+        p.lateral.push_back(lateral(x));
+        if (o.progress) o.progress(lf, p.amplitude.back());
+      });
+  p.southwell = southwell_load_factor(p.load_factor, p.amplitude, l1);
+  p.takeoff = takeoff_load_factor(p.load_factor, p.amplitude, l1);
+  p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return p;
 }
 
 }  // namespace hmps::solver

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "model.hpp"
+#include "state.hpp"
+#include "strategy.hpp"
 
 namespace hmps::solver {
 
@@ -50,5 +52,45 @@ struct BucklingResult {
 /// negative μ (compression). ok = false when no particle is in compression (the eigen solve is
 /// then skipped) or no mode buckles under the load (all μ ≥ 0).
 BucklingResult linear_buckling(const Model& model, const BucklingOptions& options);
+
+/// Settings of the imperfect-path check of a buckling result.
+struct ImperfectPathOptions {
+  double to = 1.5;             ///< the path ends at this multiple of λ1 [-]
+  double imperfection = 1e-3;  ///< imperfection load along mode 1, as a share of |f_ext| [-]
+  /// Called after every converged increment with its load factor and mode-1 amplitude [m].
+  std::function<void(double load_factor, double amplitude)> progress;
+};
+
+/// The geometrically nonlinear load path of the structure with an imperfection load along mode 1.
+struct ImperfectPath {
+  std::vector<double> load_factor;  ///< per converged increment, 0 first [-]
+  /// mode-1 amplitude: the displacement along φ1 where |φ1| ≥ 0.99 (e.g. a column's top
+  /// layer), averaged there [m]
+  std::vector<double> amplitude;
+  std::vector<double> lateral;  ///< the same particles' displacement normal to the load [m]
+  StaticResult result;          ///< how the path solve ended
+  State state;                  ///< the last equilibrium
+  /// Southwell estimate of λ_cr: δ/λ against δ is a line of slope 1/λ_cr (least squares over
+  /// the increments between 0.3 λ1 and 0.95 λ1); NaN with fewer than two of them.
+  double southwell = 0;
+  /// The first load factor where the amplitude exceeds 10 × the small-load response (the
+  /// linear amplification 1/(1 − λ/λ_cr) = 10 sits at 0.9 λ_cr); NaN when never.
+  double takeoff = 0;
+  double seconds = 0;  ///< wall time [s]
+};
+
+/// Follows the imperfect structure of a successful buckling result to options.to × λ1 (Newton
+/// path, 5 % first increments) and fits the Southwell line.
+ImperfectPath imperfect_path(const Model& model, const BucklingResult& buckling,
+                             const ImperfectPathOptions& options);
+
+/// The Southwell estimate of λ_cr from a path (see ImperfectPath::southwell), λ1 the linearised
+/// load factor.
+double southwell_load_factor(const std::vector<double>& load_factor,
+                             const std::vector<double>& amplitude, double lambda1);
+
+/// The take-off load factor of a path (see ImperfectPath::takeoff).
+double takeoff_load_factor(const std::vector<double>& load_factor,
+                           const std::vector<double>& amplitude, double lambda1);
 
 }  // namespace hmps::solver

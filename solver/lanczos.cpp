@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cg.hpp"
 #include "kernels.hpp"
-#include "newton.hpp"
 
 namespace hmps::solver {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "newton.hpp"
+#include "block_jacobi.hpp"
 
 namespace hmps::solver {
 

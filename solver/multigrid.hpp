@@ -17,7 +17,7 @@ struct MultigridOptions {
   double smoothing_range = 8;
   int coarsest_particles = 250;  ///< a level this small (or smaller) is factorised densely
   /// TangentCG uses block Jacobi instead below this many particles, where the hierarchy's set-up
-  /// costs more than it saves. Linear solves to 1e-5 (stop 11): solid cantilevers, block Jacobi
+  /// costs more than it saves. Linear solves to 1e-5: solid cantilevers, block Jacobi
   /// 0.02 s against 0.06 s at 1,100 particles, a tie at 4,400, multigrid 1.3× faster at 8,400;
   /// perforated forms (the 32 × 16 × 16 cantilever run), a tie at 1,085, multigrid 2.7× faster
   /// at 1,995 (0.07 against 0.19 s) and at 3,651 (0.08 against 0.22 s).

@@ -4,16 +4,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "cg.hpp"
 #include "kernels.hpp"
-#include "multigrid.hpp"
 
 namespace hmps::solver {
 
 namespace {
-
-double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
-  return (a.array() * b.array()).sum();
-}
 
 // residual V f(u) + f_ext on the free components; returns its norm and the stress-pass sums
 double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums, double scale) {
@@ -26,129 +22,6 @@ double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums
 }
 
 }  // namespace
-
-Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& m) {
-  Eigen::Matrix<double, 9, Eigen::Dynamic> D =
-      Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, m.n);
-  auto alpha = [&](int k) { return m.scale.empty() ? 1.0 : m.scale[k]; };
-  double ak = 1;
-  auto add = [&](int i, const Eigen::Vector3d& c) {
-    Eigen::Map<Eigen::Matrix3d> B(D.col(i).data());
-    B += ak * m.volume *
-         (m.mu * c.squaredNorm() * Eigen::Matrix3d::Identity() +
-          (m.lambda + m.mu) * c * c.transpose());
-  };
-  for (int k = 0; k < m.n; ++k) {
-    ak = alpha(k);
-    const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
-    for (int e = m.offset[k]; e < m.offset[k + 1]; ++e)
-      add(m.neighbor[e], Ak * m.pair_table.col(m.pair[e]).head<3>());
-    add(k, -(Ak * m.wr_sum.col(k)));
-  }
-  // the penalty's diagonal: V c_s [Σ_j w (α_k + α_j) − α_k gᵀ A_k⁻¹ g − Σ_j α_j w² r0ᵀ A_j⁻¹ r0] I,
-  // g = Σ_j w r0
-  if (const double cs = m.stab_coef(); cs > 0)
-    for (int k = 0; k < m.n; ++k) {
-      const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
-      double sum = 0;
-      for (int e = m.offset[k]; e < m.offset[k + 1]; ++e) {
-        const Eigen::Vector4d t = m.pair_table.col(m.pair[e]);
-        const Eigen::Vector3d wr = t.head<3>();
-        const int j = m.neighbor[e];
-        const Eigen::Map<const Eigen::Matrix3d> Aj(m.Ainv.col(j).data());
-        sum += (alpha(k) + alpha(j)) * t[3] - alpha(j) * wr.dot(Aj * wr);
-      }
-      const Eigen::Vector3d g = m.wr_sum.col(k);
-      Eigen::Map<Eigen::Matrix3d>(D.col(k).data()).diagonal().array() +=
-          m.volume * cs * (sum - alpha(k) * g.dot(Ak * g));
-    }
-  // a mirrored model's rows are weighted (kernels: weight_rows); ghosts are fixed
-  if (m.mirrored())
-    for (int i = 0; i < m.real(); ++i) D.col(i) *= m.mirror.weight[i];
-  return D;
-}
-
-std::vector<Eigen::Matrix3d> block_jacobi_inverse(const Model& m) {
-  const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
-  std::vector<Eigen::Matrix3d> inv(m.n);
-  for (int i = 0; i < m.n; ++i) {
-    Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
-    for (int c = 0; c < 3; ++c)
-      if (m.fixed[i] >> c & 1) {
-        B.row(c).setZero();
-        B.col(c).setZero();
-        B(c, c) = 1;
-      }
-    inv[i] = B.inverse();
-  }
-  return inv;
-}
-
-TangentCG::~TangentCG() = default;
-
-TangentCG::TangentCG(const Model& m, Preconditioner pc, const MultigridOptions& mo)
-    : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
-  if (pc == Preconditioner::none) return;
-  minv_ = block_jacobi_inverse(m);
-  if (pc == Preconditioner::multigrid && m.n >= mo.min_particles &&
-      m.stabilisation >= mo.min_stabilisation)
-    mg_ = std::make_unique<Multigrid>(m, minv_, mo);
-}
-
-Preconditioner TangentCG::kind() const {
-  return mg_             ? Preconditioner::multigrid
-         : minv_.empty() ? Preconditioner::none
-                         : Preconditioner::block_jacobi;
-}
-
-void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
-  if (mg_) {
-    mg_->apply(r, z);
-    return;
-  }
-  if (minv_.empty()) {
-    z = r;
-    return;
-  }
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m_.n; ++i) z.col(i) = minv_[i] * r.col(i);
-  zero_fixed(m_, z);
-}
-
-void TangentCG::apply(const State& st, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out) {
-  tangent_product(m_, st, v, scratch_, out);
-  out *= -m_.volume;
-  zero_fixed(m_, out);
-}
-
-long TangentCG::solve(const State& st, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
-                      long max_it) {
-  x.setZero(3, m_.n);
-  if (mg_) mg_->update(st);
-  r_ = b;
-  zero_fixed(m_, r_);
-  precondition(r_, z_);
-  p_ = z_;
-  double rz = dot(r_, z_);
-  const double r0 = r_.norm();
-  long k = 0;
-  for (; k < max_it && r_.norm() > tol * r0; ++k) {
-    apply(st, p_, q_);
-    const double pq = dot(p_, q_);
-    if (!(pq > 0)) {
-      curvature = pq;
-      return -1;
-    }
-    const double a = rz / pq;
-    x += a * p_;
-    r_ -= a * q_;
-    precondition(r_, z_);
-    const double rz1 = dot(r_, z_);
-    p_ = z_ + (rz1 / rz) * p_;
-    rz = rz1;
-  }
-  return k;
-}
 
 StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats) {
   StaticResult res;

@@ -5,9 +5,8 @@
 #include <memory>
 #include <vector>
 
-#include "kernels.hpp"
 #include "multigrid.hpp"
-#include "static_solve.hpp"
+#include "strategy.hpp"
 
 namespace hmps::solver {
 
@@ -32,48 +31,11 @@ struct NewtonStats {
   long cg_iterations = 0;     ///< conjugate-gradient iterations in all
 };
 
-/// The 3×3 diagonal blocks of the small-strain stiffness K = −V ∂f/∂u at the reference state,
-/// exactly: K_ii = V Σ_k [μ |c_ki|² I + (λ + μ) c_ki c_kiᵀ], with c_ki = A_k⁻¹ w0 r0_ki for
-/// the neighbours i of k and c_kk = −A_k⁻¹ Σ_j w0 r0_kj. Column-major, 9×n.
-Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& model);
-
-/// Inverse 3×3 diagonal blocks of the reference stiffness, with the rows and columns of fixed
-/// components replaced by the identity (the block-Jacobi preconditioner).
-std::vector<Eigen::Matrix3d> block_jacobi_inverse(const Model& model);
-
-/// Preconditioned conjugate gradients on the tangent stiffness K = −V ∂f/∂u (free components),
-/// matrix-free through tangent_product. Allocates its work vectors once.
-class TangentCG {
- public:
-  /// Builds the preconditioner (for multigrid its level hierarchy) for `model`.
-  TangentCG(const Model& model, Preconditioner preconditioner,
-            const MultigridOptions& multigrid = {});
-  ~TangentCG();
-  /// K v at the stresses of `state` (state.H current), fixed components zeroed [N/m].
-  void apply(const State& state, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out);
-  /// Solves K x = b from x = 0 until |r| ≤ tol |b| or max_it iterations; returns the iterations.
-  /// Returns −1 when p·Kp ≤ 0 for a search direction p (K not positive definite); then
-  /// `curvature` holds that p·Kp.
-  long solve(const State& state, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
-             long max_it);
-  double curvature = 0;  ///< p·Kp of the last failed solve
-  /// The preconditioner in use (multigrid falls back to block Jacobi on small models).
-  Preconditioner kind() const;
-
- private:
-  void precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z);
-  const Model& m_;
-  std::vector<Eigen::Matrix3d> minv_;
-  std::unique_ptr<Multigrid> mg_;
-  TangentScratch scratch_;
-  Eigen::Matrix3Xd r_, z_, p_, q_;
-};
-
-/// Solves V f(u) + f_ext = 0 (or, with options.linear, f_ext − K0 u = 0) on the free components by Newton's method: each step solves
-/// K du = r (K = −V ∂f/∂u from tangent_product, symmetric) by conjugate gradients with a
-/// forcing tolerance that aims at the final tolerance, then backtracks on |r|. The same discrete
-/// equilibrium as the dynamic strategies. Stop::diverged when K is not positive definite along
-/// a search direction (a stability loss) or no step reduces the residual.
+/// Solves V f(u) + f_ext = 0 (or, with options.linear, f_ext − K0 u = 0) on the free components by
+/// Newton's method: each step solves K du = r (K = −V ∂f/∂u from tangent_product, symmetric) by
+/// conjugate gradients with a forcing tolerance that aims at the final tolerance, then backtracks
+/// on |r|. The same discrete equilibrium as the dynamic strategies. Stop::diverged when K is not
+/// positive definite along a search direction (a stability loss) or no step reduces the residual.
 StaticResult solve_newton(const Model& model, State& state, const NewtonOptions& options,
                           NewtonStats* stats = nullptr);
 

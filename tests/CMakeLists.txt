@@ -6,13 +6,14 @@ add_executable(hmps_tests
   formfinding/test_sites.cpp
   formfinding/test_steps.cpp
   formfinding/test_update.cpp
-  io/test_schema_defaults.cpp
-  geometry/test_schema.cpp
   geometry/test_surface.cpp
   geometry/test_voxelize.cpp
+  io/test_case_format.cpp
+  io/test_picture.cpp
+  io/test_schema.cpp
+  io/test_schema_defaults.cpp
   solver/test_beams.cpp
   solver/test_buckling.cpp
-  solver/test_case_input.cpp
   solver/test_dynamics.cpp
   solver/test_forces.cpp
   solver/test_mirror.cpp
@@ -20,16 +21,16 @@ add_executable(hmps_tests
   solver/test_multigrid.cpp
   solver/test_neighbors.cpp
   solver/test_newton.cpp
-  solver/test_picture.cpp
+  solver/test_robustness.cpp
   solver/test_seed_cases.cpp
-  solver/test_stress.cpp
   solver/test_tangent.cpp
 )
 target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                               HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
                                               HMPS_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-target_link_libraries(hmps_tests PRIVATE hmps::solver hmps::geometry hmps::formfinding Catch2::Catch2)
+target_link_libraries(hmps_tests PRIVATE hmps::formfinding hmps::analysis hmps::geometry hmps::io
+                                         hmps::solver Catch2::Catch2)
 include(Catch)
 # The runner (main.cpp) fails a test case without assertions and a filter that matches no test
 # case, so a ctest entry cannot pass empty. Labels: `ctest -L quick` runs the fast subset (about
@@ -41,3 +42,6 @@ add_test(NAME cli_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:hmps>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(cli_bad_input PROPERTIES LABELS quick)
+
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/layering.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS quick)

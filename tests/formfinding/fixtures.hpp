@@ -48,10 +48,10 @@ inline json cantilever(int n, double vf, json extra = json::object()) {
           {"form_finding", ff}};
 }
 
-inline geometry::Domain write_domain(const json& d, const std::string& name) {
+inline io::Domain write_domain(const json& d, const std::string& name) {
   const fs::path f = temp_dir() / (name + ".json");
   std::ofstream(f) << d.dump(2);
-  return geometry::load_domain(f);
+  return io::load_domain(f);
 }
 
 // every solid site is face-connected to a supported one
@@ -68,8 +68,8 @@ inline bool connected(const Sites& s, const std::vector<std::uint8_t>& solid) {
   return true;
 }
 
-inline Sites sites_of(const geometry::Domain& d) {
-  return formfinding::make_sites(d, geometry::voxelize(d), 2.1, d.form_finding.filter_radius);
+inline Sites sites_of(const io::Domain& d) {
+  return formfinding::make_sites(d, formfinding::read_settings(d), geometry::voxelize(d), 2.1);
 }
 
 }  // namespace hmps::test

@@ -13,7 +13,7 @@ TEST_CASE("the filter preserves constants and symmetrize makes mirror images equ
           "[formfinding]") {
   json dj = cantilever(16, 0.5);
   dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
-  const geometry::Domain d = write_domain(dj, "filter");
+  const io::Domain d = write_domain(dj, "filter");
   const Sites s = sites_of(d);
   const Eigen::VectorXd one = Eigen::VectorXd::Ones(s.n);
   REQUIRE((filter_sensitivity(s, one) - one).cwiseAbs().maxCoeff() < 1e-14);

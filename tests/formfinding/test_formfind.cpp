@@ -11,10 +11,10 @@ using namespace hmps::test;
 
 TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses",
           "[formfinding]") {
-  const geometry::Domain d = write_domain(cantilever(16, 0.5), "coarse");
+  const io::Domain d = write_domain(cantilever(16, 0.5), "coarse");
   FormFindOptions o;
   o.out_dir = temp_dir() / "coarse";
-  const FormFindResult r = form_find(d, o);
+  const FormFindResult r = form_find(d, read_settings(d), o);
   REQUIRE(r.status == Status::converged);
   const Sites& s = *r.sites;
   // the cleanup after the last update may take a few sites more than the target
@@ -37,9 +37,9 @@ TEST_CASE("the form beats uniform thinning of the same mass", "[formfinding][slo
   // 32 × 16 × 16 sites (measured 0.86 with the default stabilisation, 0.89 with the seed model);
   // at 16 × 8 × 8 the members are one or two particles thick and the form is not stiffer than
   // uniform thinning (1.07, seed model 1.24)
-  const geometry::Domain d = write_domain(cantilever(32, 0.5), "baseline");
+  const io::Domain d = write_domain(cantilever(32, 0.5), "baseline");
   FormFindOptions o;
-  const FormFindResult r = form_find(d, o);
+  const FormFindResult r = form_find(d, read_settings(d), o);
   REQUIRE(r.status == Status::converged);
   INFO("form / full domain " << r.final_objective / r.solid_objective
                              << ", form / uniform thinning "
@@ -53,27 +53,27 @@ TEST_CASE("symmetry planes give exactly symmetric forms, even under an asymmetri
   dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
   // the load on one half of the edge only
   dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
-  const geometry::Domain d = write_domain(dj, "symmetric");
-  const FormFindResult r = form_find(d, FormFindOptions{});
+  const io::Domain d = write_domain(dj, "symmetric");
+  const FormFindResult r = form_find(d, read_settings(d), FormFindOptions{});
   REQUIRE(r.status == Status::converged);
   const Sites& s = *r.sites;
   for (int i = 0; i < s.n; ++i) REQUIRE(r.solid[i] == r.solid[s.orbit[i]]);
 }
 
 TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[formfinding]") {
-  const geometry::Domain d = write_domain(cantilever(16, 0.5, {{"analysis", "auto"}}), "resume");
+  const io::Domain d = write_domain(cantilever(16, 0.5, {{"analysis", "auto"}}), "resume");
   FormFindOptions whole;
   whole.out_dir = temp_dir() / "whole";
-  const FormFindResult a = form_find(d, whole);
+  const FormFindResult a = form_find(d, read_settings(d), whole);
   FormFindOptions part = whole;
   part.out_dir = temp_dir() / "part";
   part.stop_after = 7;
-  const FormFindResult first = form_find(d, part);
+  const FormFindResult first = form_find(d, read_settings(d), part);
   REQUIRE(first.status == Status::interrupted);
   REQUIRE(first.history.size() == 7);
   part.stop_after = 0;
   part.resume = true;
-  const FormFindResult b = form_find(d, part);
+  const FormFindResult b = form_find(d, read_settings(d), part);
   REQUIRE(b.status == a.status);
   REQUIRE(b.solid == a.solid);
   REQUIRE(b.history.size() == a.history.size());
@@ -83,9 +83,9 @@ TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[for
 
 TEST_CASE("the buckling pass reports λ1 every interval and steers the form under avoid",
           "[formfinding][slow]") {
-  const geometry::Domain rep =
+  const io::Domain rep =
       write_domain(cantilever(16, 0.5, {{"buckling", "report"}, {"buckling_interval", 4}}), "b1");
-  const FormFindResult a = form_find(rep, FormFindOptions{});
+  const FormFindResult a = form_find(rep, read_settings(rep), FormFindOptions{});
   REQUIRE(a.status == Status::converged);
   for (const IterationRecord& h : a.history)
     REQUIRE((h.iteration % 4 == 0 ? h.buckling_factor > 0 : h.buckling_factor == -1));
@@ -93,12 +93,13 @@ TEST_CASE("the buckling pass reports λ1 every interval and steers the form unde
   REQUIRE(a.final_buckling_factor > 0);
   REQUIRE(a.final_buckling_factor < a.history.front().buckling_factor);
   // report leaves the form as without the pass; avoid changes it
+  const io::Domain plain_domain = write_domain(cantilever(16, 0.5), "b0");
   const FormFindResult plain =
-      form_find(write_domain(cantilever(16, 0.5), "b0"), FormFindOptions{});
+      form_find(plain_domain, read_settings(plain_domain), FormFindOptions{});
   REQUIRE(plain.solid == a.solid);
-  const FormFindResult b = form_find(
-      write_domain(cantilever(16, 0.5, {{"buckling", "avoid"}, {"buckling_interval", 4}}), "b2"),
-      FormFindOptions{});
+  const io::Domain avoid =
+      write_domain(cantilever(16, 0.5, {{"buckling", "avoid"}, {"buckling_interval", 4}}), "b2");
+  const FormFindResult b = form_find(avoid, read_settings(avoid), FormFindOptions{});
   REQUIRE(b.status == Status::converged);
   REQUIRE(b.solid != a.solid);
 }

@@ -1,6 +1,6 @@
 // Form finding: the inner analysis: symmetric part and incremental model.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 
@@ -22,8 +22,8 @@ TEST_CASE("the inner analysis of the symmetric part equals the whole form's", "[
       dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.875;
     }
     dj["symmetry"] = {{{"axis", "y"}, {"at", odd ? 0.4375 : 0.5}}};
-    const geometry::Domain d = write_domain(dj, odd ? "mirror_odd" : "mirror_even");
-    const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+    const io::Domain d = write_domain(dj, odd ? "mirror_odd" : "mirror_even");
+    const Sites s = make_sites(d, read_settings(d), geometry::voxelize(d), 2.1);
     REQUIRE(s.symmetric_loads);
     // the full domain and a perforated symmetric form (every third x layer thinned)
     std::vector<std::uint8_t> holes(s.n, 1), full(s.n, 1);
@@ -61,8 +61,8 @@ TEST_CASE("the inner analysis of the symmetric part equals the whole form's", "[
   json dj = cantilever(16, 0.5);
   dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
   dj["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
-  const geometry::Domain d = write_domain(dj, "mirror_asym");
-  const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+  const io::Domain d = write_domain(dj, "mirror_asym");
+  const Sites s = make_sites(d, read_settings(d), geometry::voxelize(d), 2.1);
   REQUIRE_FALSE(s.symmetric_loads);
   std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
   const InnerResult r = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, {}, w);
@@ -76,8 +76,8 @@ TEST_CASE("the incremental model update gives the same analysis as a fresh build
     CAPTURE(symmetric);
     json dj = cantilever(16, 0.5);
     if (symmetric) dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
-    const geometry::Domain d = write_domain(dj, symmetric ? "incr_sym" : "incr");
-    const Sites s = make_sites(d, geometry::voxelize(d), 2.1, 3 * d.l0);
+    const io::Domain d = write_domain(dj, symmetric ? "incr_sym" : "incr");
+    const Sites s = make_sites(d, read_settings(d), geometry::voxelize(d), 2.1);
     InnerOptions io;
     io.stabilisation = 3.5;
     std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
@@ -119,13 +119,13 @@ TEST_CASE("the removal energy bounds the re-solved compliance increase of removi
   // least twice the energy R_i it removes at fixed displacements (a small hmps verify
   // --sensitivity-study: the full coarse cantilever domain, linear, re-solved without each of a
   // few random movable particles)
-  const geometry::Domain d = write_domain(cantilever(12, 0.5), "removal");
+  const io::Domain d = write_domain(cantilever(12, 0.5), "removal");
   const Sites s = sites_of(d);
   const std::vector<std::uint8_t> solid(s.n, 1);
   InnerOptions io;
   io.linear = true;
   io.tolerance = 1e-10;
-  io.stabilisation = d.form_finding.stabilisation;
+  io.stabilisation = read_settings(d).stabilisation;
   std::vector<Eigen::Matrix3Xd> w0(s.loads.size(), Eigen::Matrix3Xd::Zero(3, s.n));
   const InnerResult base = analyse(s, solid, d.material, io, w0);
   REQUIRE(base.ok);

@@ -4,7 +4,6 @@
 
 #include "fixtures.hpp"
 
-
 using namespace hmps;
 using namespace hmps::formfinding;
 using namespace hmps::test;
@@ -13,7 +12,7 @@ TEST_CASE("self-weight loads every particle with rho g l0^3 and freezes none of 
           "[formfinding]") {
   json plain = cantilever(8, 0.5), heavy = cantilever(8, 0.5);
   heavy["load_cases"][0]["self_weight"] = true;
-  const geometry::Domain dp = write_domain(plain, "sw_plain"), dh = write_domain(heavy, "sw_heavy");
+  const io::Domain dp = write_domain(plain, "sw_plain"), dh = write_domain(heavy, "sw_heavy");
   const geometry::ParticleSet pp = geometry::voxelize(dp), ph = geometry::voxelize(dh);
   REQUIRE(pp.size() == ph.size());
   const double per = 7850 * 9.81 * std::pow(dh.l0, 3);
@@ -24,8 +23,8 @@ TEST_CASE("self-weight loads every particle with rho g l0^3 and freezes none of 
   REQUIRE(total_heavy.z() == Approx(-1e6 - per * ph.size()).epsilon(1e-12));
   REQUIRE(total_heavy.x() == Approx(0).margin(1e-9));
   // frozen sites (supported or explicitly loaded) are the same with and without gravity
-  const Sites sp = make_sites(dp, pp, 2.1, dp.form_finding.filter_radius);
-  const Sites sh = make_sites(dh, ph, 2.1, dh.form_finding.filter_radius);
+  const Sites sp = make_sites(dp, read_settings(dp), pp, 2.1);
+  const Sites sh = make_sites(dh, read_settings(dh), ph, 2.1);
   REQUIRE(sp.frozen == sh.frozen);
   REQUIRE(std::count(sh.frozen.begin(), sh.frozen.end(), 1) < sh.n / 4);
 }

@@ -10,7 +10,7 @@ using namespace hmps::formfinding;
 using namespace hmps::test;
 
 TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]") {
-  const geometry::Domain d = write_domain(cantilever(16, 0.5), "update");
+  const io::Domain d = write_domain(cantilever(16, 0.5), "update");
   const Sites s = sites_of(d);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uni(0, 1);
@@ -46,7 +46,7 @@ TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]"
 
 TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable",
           "[formfinding]") {
-  const geometry::Domain d = write_domain(cantilever(16, 0.5), "cleanup");
+  const io::Domain d = write_domain(cantilever(16, 0.5), "cleanup");
   const Sites s = sites_of(d);
   std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
   int island = -1;

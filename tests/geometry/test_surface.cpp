@@ -35,20 +35,19 @@ TEST_CASE("a block gives one closed outward shell of genus 0 near the particle v
 TEST_CASE("a frame has genus 1 and two blocks are two shells", "[surface]") {
   const double l0 = 0.01;
   // a square ring: outer 0.2 x 0.2, hole 0.1 x 0.1, thickness 0.05
-  std::vector<solver::Box> ring{
-      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.2, 0.05, 0.05)},
-      {Eigen::Vector3d(0, 0.15, 0), Eigen::Vector3d(0.2, 0.2, 0.05)},
-      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.2, 0.05)},
-      {Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.2, 0.2, 0.05)}};
+  std::vector<solver::Box> ring{{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.2, 0.05, 0.05)},
+                                {Eigen::Vector3d(0, 0.15, 0), Eigen::Vector3d(0.2, 0.2, 0.05)},
+                                {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.2, 0.05)},
+                                {Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.2, 0.2, 0.05)}};
   const geometry::MeshReport r = mesh_of(solver::fill_boxes(ring, l0), l0);
   REQUIRE(r.ok());
   REQUIRE(r.shells == 1);
   REQUIRE(r.genus == 1);
-  const geometry::MeshReport two = mesh_of(
-      solver::fill_boxes({{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.05, 0.05)},
-                          {Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.15, 0.05, 0.05)}},
-                         l0),
-      l0);
+  const geometry::MeshReport two =
+      mesh_of(solver::fill_boxes({{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.05, 0.05)},
+                                  {Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.15, 0.05, 0.05)}},
+                                 l0),
+              l0);
   REQUIRE(two.ok());
   REQUIRE(two.shells == 2);
   REQUIRE(two.genus == 0);
@@ -66,9 +65,8 @@ TEST_CASE("every bundled design domain voxelises and meshes with all checks pass
     if (e.path().extension() != ".json") continue;
     ++count;
     geometry::VoxelizeStats st;
-    const geometry::ParticleSet ps = geometry::voxelize(geometry::load_domain(e.path()), &st);
-    geometry::TriangleMesh m =
-        geometry::extract_surface(ps.x, ps.l0, geometry::SurfaceOptions{});
+    const geometry::ParticleSet ps = geometry::voxelize(io::load_domain(e.path()), &st);
+    geometry::TriangleMesh m = geometry::extract_surface(ps.x, ps.l0, geometry::SurfaceOptions{});
     const geometry::MeshReport r = geometry::check_and_orient(m);
     INFO(e.path().filename() << ": " << ps.size() << " particles, mesh volume " << r.volume
                              << " vs " << st.volume);
@@ -95,7 +93,8 @@ TEST_CASE("isotropic remeshing keeps a closed, outward, self-intersection-free s
   REQUIRE(r.shells == 1);
   REQUIRE(m.triangles.size() > before);  // edges halved: more triangles
   const double vp = x.cols() * l0 * l0 * l0;
-  INFO("volume " << r.volume << " vs " << vp << ", mean offset " << std::abs(r.volume - vp) / (r.area * l0) << " l0");
+  INFO("volume " << r.volume << " vs " << vp << ", mean offset "
+                 << std::abs(r.volume - vp) / (r.area * l0) << " l0");
   REQUIRE(std::abs(r.volume - vp) / (r.area * l0) < geometry::SurfaceOptions{}.offset_tolerance);
 }
 
@@ -109,7 +108,7 @@ TEST_CASE("a strut two particles thick keeps its section in the mesh", "[surface
   const double vp = x.cols() * l0 * l0 * l0;
   INFO("volume " << r.volume << " vs " << vp);
   // the bevels of the isosurface at half-voxel meshing resolution remove 6.7 % of a 2 x 2 section
-  // (42 % at resolution 1 from OpenVDB's topologyToLevelSet, before this was changed)
+  // (meshing at resolution 1 with OpenVDB's topologyToLevelSet removes 42 %)
   REQUIRE(r.volume / vp > 0.92);
   REQUIRE(std::abs(r.volume - vp) / (r.area * l0) < geometry::SurfaceOptions{}.offset_tolerance);
 }

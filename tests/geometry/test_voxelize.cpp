@@ -1,14 +1,15 @@
 // Voxelisation of design domains: exact counts, volumes against analytic values, STL input.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "geometry/stl.hpp"
 #include "geometry/voxelize.hpp"
-#include "solver/json_reader.hpp"
+#include "io/json.hpp"
 
 using namespace hmps::geometry;
 using nlohmann::json;
@@ -35,13 +36,13 @@ json domain(double l0, json bodies) {
 ParticleSet run(const json& d, const std::string& name, VoxelizeStats* st = nullptr) {
   const fs::path f = temp_dir() / (name + ".json");
   std::ofstream(f) << d.dump(2);
-  return voxelize(load_domain(f), st);
+  return voxelize(hmps::io::load_domain(f), st);
 }
 
 std::string error_of(const json& d, const std::string& name) {
   try {
     run(d, name);
-  } catch (const hmps::solver::InputError& e) {
+  } catch (const hmps::io::InputError& e) {
     return e.what();
   }
   return "";
@@ -49,8 +50,10 @@ std::string error_of(const json& d, const std::string& name) {
 
 TriangleMesh cube_mesh(double a) {
   TriangleMesh m;
-  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(a * (i & 1), a * (i >> 1 & 1), a * (i >> 2 & 1));
-  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back(a * (i & 1), a * (i >> 1 & 1), a * (i >> 2 & 1));
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                       {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : q) {
     m.triangles.push_back({f[0], f[1], f[2]});
     m.triangles.push_back({f[0], f[2], f[3]});
@@ -64,7 +67,8 @@ TriangleMesh torus_mesh(double R, double r, int nu, int nv, const Eigen::Vector3
     for (int j = 0; j < nv; ++j) {
       const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
       m.vertices.push_back(c + Eigen::Vector3d((R + r * std::cos(v)) * std::cos(u),
-                                               (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)));
+                                               (R + r * std::cos(v)) * std::sin(u),
+                                               r * std::sin(v)));
     }
   auto id = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
   for (int i = 0; i < nu; ++i)
@@ -82,15 +86,15 @@ TEST_CASE("a box gives the exact particle count", "[geometry]") {
       run(domain(0.01, {{{"box", {{"min", {0, 0, 0}}, {"max", {0.1, 0.05, 0.03}}}}}}), "box");
   REQUIRE(ps.size() == 10 * 5 * 3);
   // an unaligned box: centres strictly inside
-  const ParticleSet q =
-      run(domain(0.01, {{{"box", {{"min", {0.003, 0, 0}}, {"max", {0.052, 0.01, 0.01}}}}}}), "box2");
+  const ParticleSet q = run(
+      domain(0.01, {{{"box", {{"min", {0.003, 0, 0}}, {"max", {0.052, 0.01, 0.01}}}}}}), "box2");
   REQUIRE(q.size() == 5);  // centres 0.005 .. 0.045
 }
 
 TEST_CASE("sphere and cylinder volumes within 1 % at diameter 20 l0", "[geometry]") {
   const double l0 = 0.01, r = 0.1;
-  const ParticleSet s = run(
-      domain(l0, {{{"sphere", {{"center", {0.013, -0.02, 0.5}}, {"radius", r}}}}}), "sphere");
+  const ParticleSet s =
+      run(domain(l0, {{{"sphere", {{"center", {0.013, -0.02, 0.5}}, {"radius", r}}}}}), "sphere");
   const double vs = s.size() * l0 * l0 * l0, es = 4.0 / 3 * M_PI * r * r * r;
   INFO("sphere " << vs << " vs " << es);
   REQUIRE(std::abs(vs / es - 1) < 0.01);
@@ -99,10 +103,10 @@ TEST_CASE("sphere and cylinder volumes within 1 % at diameter 20 l0", "[geometry
     const ParticleSet c = run(
         domain(l0, {{{"cylinder", {{"p0", {0.001, 0.002, 0.003}}, {"p1", axis}, {"radius", r}}}}}),
         "cylinder");
-    const double len = (Eigen::Vector3d(axis[0].get<double>(), axis[1].get<double>(),
-                                         axis[2].get<double>()) -
-                        Eigen::Vector3d(0.001, 0.002, 0.003))
-                           .norm();
+    const double len =
+        (Eigen::Vector3d(axis[0].get<double>(), axis[1].get<double>(), axis[2].get<double>()) -
+         Eigen::Vector3d(0.001, 0.002, 0.003))
+            .norm();
     const double vc = c.size() * l0 * l0 * l0, ec = M_PI * r * r * len;
     INFO("cylinder to " << axis.dump() << ": " << vc << " vs " << ec);
     REQUIRE(std::abs(vc / ec - 1) < 0.01);
@@ -135,14 +139,16 @@ TEST_CASE("an STL that is not closed is rejected with its path", "[geometry]") {
 
 TEST_CASE("roles: void is never solid, non-design always", "[geometry]") {
   const double l0 = 0.01;
-  json bodies = {
-      {{"name", "block"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.4, 0.1, 0.2}}}}},
-      {{"name", "passage"}, {"role", "void"},
-       {"cylinder", {{"p0", {0.2, -0.1, 0}}, {"p1", {0.2, 0.2, 0}}, {"radius", 0.1}}}},
-      {{"name", "deck"}, {"role", "non-design"},
-       {"box", {{"min", {0, 0, 0.15}}, {"max", {0.4, 0.1, 0.2}}}}},
-      {{"name", "hole"}, {"op", "subtract"},
-       {"box", {{"min", {0, 0, 0}}, {"max", {0.05, 0.1, 0.05}}}}}};
+  json bodies = {{{"name", "block"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.4, 0.1, 0.2}}}}},
+                 {{"name", "passage"},
+                  {"role", "void"},
+                  {"cylinder", {{"p0", {0.2, -0.1, 0}}, {"p1", {0.2, 0.2, 0}}, {"radius", 0.1}}}},
+                 {{"name", "deck"},
+                  {"role", "non-design"},
+                  {"box", {{"min", {0, 0, 0.15}}, {"max", {0.4, 0.1, 0.2}}}}},
+                 {{"name", "hole"},
+                  {"op", "subtract"},
+                  {"box", {{"min", {0, 0, 0}}, {"max", {0.05, 0.1, 0.05}}}}}};
   VoxelizeStats st;
   const ParticleSet ps = run(domain(l0, bodies), "roles", &st);
   REQUIRE(st.non_design == 40 * 10 * 5);
@@ -150,17 +156,18 @@ TEST_CASE("roles: void is never solid, non-design always", "[geometry]") {
     const Eigen::Vector3d x = ps.x.col(i);
     const double radial = std::hypot(x[0] - 0.2, x[2]);
     if (ps.role[i] == 0) {
-      REQUIRE(radial >= 0.1 - 1e-12);                        // not in the passage
-      REQUIRE_FALSE((x[0] < 0.05 && x[2] < 0.05));           // not in the subtracted hole
+      REQUIRE(radial >= 0.1 - 1e-12);               // not in the passage
+      REQUIRE_FALSE((x[0] < 0.05 && x[2] < 0.05));  // not in the subtracted hole
     }
-    if (x[2] > 0.15) REQUIRE(ps.role[i] == 1);               // the deck stays
+    if (x[2] > 0.15) REQUIRE(ps.role[i] == 1);  // the deck stays
   }
   REQUIRE(st.design > 0);
 }
 
 TEST_CASE("voxelisation is exactly reproducible and unit-independent", "[geometry]") {
-  json d = domain(0.01, {{{"sphere", {{"center", {0, 0, 0}}, {"radius", 0.08}}}},
-                         {{"cylinder", {{"p0", {0, 0, 0}}, {"p1", {0.2, 0.1, 0}}, {"radius", 0.03}}}}});
+  json d =
+      domain(0.01, {{{"sphere", {{"center", {0, 0, 0}}, {"radius", 0.08}}}},
+                    {{"cylinder", {{"p0", {0, 0, 0}}, {"p1", {0.2, 0.1, 0}}, {"radius", 0.03}}}}});
   const ParticleSet a = run(d, "rep1"), b = run(d, "rep2");
   REQUIRE(a.size() == b.size());
   REQUIRE((a.x - b.x).cwiseAbs().maxCoeff() == 0.0);
@@ -176,12 +183,14 @@ TEST_CASE("voxelisation is exactly reproducible and unit-independent", "[geometr
 
 TEST_CASE("supports and loads that select nothing are errors", "[geometry]") {
   json d = domain(0.01, {{{"box", {{"min", {0, 0, 0}}, {"max", {0.1, 0.1, 0.1}}}}}});
-  d["supports"] = {{{"region", {{"box", {{"min", {1, 1, 1}}, {"max", {2, 2, 2}}}}}}, {"fix", {"x"}}}};
+  d["supports"] = {
+      {{"region", {{"box", {{"min", {1, 1, 1}}, {"max", {2, 2, 2}}}}}}, {"fix", {"x"}}}};
   REQUIRE_THAT(error_of(d, "sup"), Catch::StartsWith("/supports/0/region: selects no particle"));
   d.erase("supports");
   d["load_cases"] = {{{"name", "wind"},
-                      {"loads", {{{"region", {{"box", {{"min", {1, 1, 1}}, {"max", {2, 2, 2}}}}}},
-                                  {"force", {1, 0, 0}}}}}}};
+                      {"loads",
+                       {{{"region", {{"box", {{"min", {1, 1, 1}}, {"max", {2, 2, 2}}}}}},
+                         {"force", {1, 0, 0}}}}}}};
   REQUIRE_THAT(error_of(d, "load"), Catch::StartsWith("/load_cases/0/loads/0/region: selects no"));
   d = domain(0.01, {{{"sphere", {{"center", {0, 0, 0}}, {"radius", 0.001}}}}});
   REQUIRE_THAT(error_of(d, "empty"), Catch::Contains("empty domain"));
@@ -190,11 +199,14 @@ TEST_CASE("supports and loads that select nothing are errors", "[geometry]") {
 }
 
 TEST_CASE("supports and loads by point, plane and body face", "[geometry]") {
-  json d = domain(0.01, {{{"name", "beam"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.2, 0.05, 0.03}}}}}});
-  d["supports"] = {{{"region", {{"face", {{"body", "beam"}, {"side", "-x"}}}}}, {"fix", {"x", "y", "z"}}},
-                   {{"region", {{"plane", {{"axis", "z"}, {"at", 0.0}}}}}, {"fix", {"z"}}}};
-  d["load_cases"] = {{{"name", "tip"},
-                      {"loads", {{{"region", {{"point", {0.2, 0.025, 0.03}}}}, {"force", {0, 0, -5}}}}}}};
+  json d =
+      domain(0.01, {{{"name", "beam"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.2, 0.05, 0.03}}}}}});
+  d["supports"] = {
+      {{"region", {{"face", {{"body", "beam"}, {"side", "-x"}}}}}, {"fix", {"x", "y", "z"}}},
+      {{"region", {{"plane", {{"axis", "z"}, {"at", 0.0}}}}}, {"fix", {"z"}}}};
+  d["load_cases"] = {
+      {{"name", "tip"},
+       {"loads", {{{"region", {{"point", {0.2, 0.025, 0.03}}}}, {"force", {0, 0, -5}}}}}}};
   const ParticleSet ps = run(d, "regions");
   int face = 0, plane = 0, loaded = 0;
   for (int i = 0; i < ps.size(); ++i) {
@@ -208,20 +220,23 @@ TEST_CASE("supports and loads by point, plane and body face", "[geometry]") {
       REQUIRE(ps.loads[0](2, i) == Approx(-5));
     }
   }
-  REQUIRE(face == 5 * 3);     // the x = 0 face layer
-  REQUIRE(plane == 20 * 5);   // the bottom layer (centres at z = 0.005)
-  REQUIRE(loaded == 1);       // a point load on one particle
+  REQUIRE(face == 5 * 3);    // the x = 0 face layer
+  REQUIRE(plane == 20 * 5);  // the bottom layer (centres at z = 0.005)
+  REQUIRE(loaded == 1);      // a point load on one particle
   d["supports"][0]["region"] = {{"face", {{"body", "nope"}, {"side", "-x"}}}};
   REQUIRE_THAT(error_of(d, "noface"), Catch::StartsWith("/supports/0/region/face/body: no body"));
 }
 
 TEST_CASE("symmetry planes are checked against the particle set", "[geometry]") {
   json d = domain(0.01, {{{"box", {{"min", {0, 0, 0}}, {"max", {0.2, 0.05, 0.03}}}}},
-                         {{"role", "non-design"}, {"box", {{"min", {0, 0, 0.02}}, {"max", {0.2, 0.05, 0.03}}}}}});
+                         {{"role", "non-design"},
+                          {"box", {{"min", {0, 0, 0.02}}, {"max", {0.2, 0.05, 0.03}}}}}});
   d["symmetry"] = {{{"axis", "x"}, {"at", 0.1}}, {{"axis", "y"}, {"at", 0.025}}};
   REQUIRE(error_of(d, "sym") == "");
   d["symmetry"] = {{{"axis", "z"}, {"at", 0.015}}};  // the non-design top layer has no mirror
-  REQUIRE_THAT(error_of(d, "asym"), Catch::StartsWith("/symmetry/0: the particle set is not symmetric"));
+  REQUIRE_THAT(error_of(d, "asym"),
+               Catch::StartsWith("/symmetry/0: the particle set is not symmetric"));
   d["symmetry"] = {{{"axis", "x"}, {"at", 0.1003}}};
-  REQUIRE_THAT(error_of(d, "offlattice"), Catch::StartsWith("/symmetry/0/at: must lie on a lattice plane"));
+  REQUIRE_THAT(error_of(d, "offlattice"),
+               Catch::StartsWith("/symmetry/0/at: must lie on a lattice plane"));
 }

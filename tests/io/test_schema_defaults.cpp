@@ -15,15 +15,16 @@
 #include <utility>
 #include <vector>
 
-#include "../geometry/schema_check.hpp"
-#include "geometry/domain.hpp"
-#include "solver/analysis_case.hpp"
-#include "solver/json_reader.hpp"
+#include "schema_check.hpp"
+#include "formfinding/settings.hpp"
+#include "io/case_format.hpp"
+#include "io/domain_format.hpp"
+#include "io/json.hpp"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-namespace geo = hmps::geometry;
-namespace sol = hmps::solver;
+namespace geo = hmps::io;
+namespace sol = hmps::io;
 
 namespace {
 
@@ -163,13 +164,13 @@ std::string role_name(geo::Role r) {
   return "?";
 }
 std::string op_name(geo::Op o) { return o == geo::Op::add ? "add" : "subtract"; }
-std::string analysis_name(geo::InnerAnalysis a) {
+std::string analysis_name(hmps::formfinding::InnerAnalysis a) {
   switch (a) {
-    case geo::InnerAnalysis::automatic:
+    case hmps::formfinding::InnerAnalysis::automatic:
       return "auto";
-    case geo::InnerAnalysis::linear:
+    case hmps::formfinding::InnerAnalysis::linear:
       return "linear";
-    case geo::InnerAnalysis::nonlinear:
+    case hmps::formfinding::InnerAnalysis::nonlinear:
       return "nonlinear";
   }
   return "?";
@@ -177,28 +178,28 @@ std::string analysis_name(geo::InnerAnalysis a) {
 std::string buckling_name(int b) {
   return b == 0 ? "off" : b == 1 ? "report" : b == 2 ? "avoid" : "?";
 }
-std::string strategy_name(sol::Strategy s) {
+std::string strategy_name(hmps::solver::Strategy s) {
   switch (s) {
-    case sol::Strategy::relaxation:
+    case hmps::solver::Strategy::relaxation:
       return "relaxation";
-    case sol::Strategy::load_increment:
+    case hmps::solver::Strategy::load_increment:
       return "load_increment";
-    case sol::Strategy::newton:
+    case hmps::solver::Strategy::newton:
       return "newton";
-    case sol::Strategy::fire:
+    case hmps::solver::Strategy::fire:
       return "fire";
-    case sol::Strategy::adr:
+    case hmps::solver::Strategy::adr:
       return "adr";
   }
   return "?";
 }
-std::string preconditioner_name(sol::Preconditioner p) {
+std::string preconditioner_name(hmps::solver::Preconditioner p) {
   switch (p) {
-    case sol::Preconditioner::multigrid:
+    case hmps::solver::Preconditioner::multigrid:
       return "multigrid";
-    case sol::Preconditioner::block_jacobi:
+    case hmps::solver::Preconditioner::block_jacobi:
       return "block_jacobi";
-    case sol::Preconditioner::none:
+    case hmps::solver::Preconditioner::none:
       return "none";
   }
   return "?";
@@ -256,50 +257,65 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
        [](const Domain& d) { return array_value(d.load_cases.at(1).loads); }},
       {"/symmetry", In::both, [](const Domain& d) { return array_value(d.symmetry); }},
       {"/form_finding/min_member_size", In::both,
-       [](const Domain& d) { return json(d.form_finding.min_member_size); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).min_member_size); }},
       {"/form_finding/keep_out", In::both,
-       [](const Domain& d) { return array_value(d.form_finding.keep_out); }},
+       [](const Domain& d) { return array_value(hmps::formfinding::read_settings(d).keep_out); }},
       {"/form_finding/target_volume_fraction", In::both,
-       [](const Domain& d) { return json(d.form_finding.target_volume_fraction); }},
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).target_volume_fraction);
+       }},
       {"/form_finding/evolution_rate", In::both,
-       [](const Domain& d) { return json(d.form_finding.evolution_rate); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).evolution_rate); }},
       {"/form_finding/max_addition_ratio", In::both,
-       [](const Domain& d) { return json(d.form_finding.max_addition_ratio); }},
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).max_addition_ratio);
+       }},
       // the schema's 0 means 3 l0: a loaded domain holds the radius itself
       {"/form_finding/filter_radius", In::both,
-       [](const Domain& d) { return json(d.form_finding.filter_radius); },
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).filter_radius); },
        [](const json& dflt, const Domain& d) {
          return dflt.get<double>() == 0 ? json(3 * d.l0) : dflt;
        }},
       {"/form_finding/history_average", In::both,
-       [](const Domain& d) { return json(d.form_finding.history_average); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).history_average); }},
       {"/form_finding/convergence_tolerance", In::both,
-       [](const Domain& d) { return json(d.form_finding.convergence_tolerance); }},
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).convergence_tolerance);
+       }},
       {"/form_finding/max_iterations", In::both,
-       [](const Domain& d) { return json(d.form_finding.max_iterations); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).max_iterations); }},
       {"/form_finding/inner_tolerance", In::both,
-       [](const Domain& d) { return json(d.form_finding.inner_tolerance); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).inner_tolerance); }},
       {"/form_finding/analysis", In::both,
-       [](const Domain& d) { return json(analysis_name(d.form_finding.analysis)); }},
+       [](const Domain& d) {
+         return json(analysis_name(hmps::formfinding::read_settings(d).analysis));
+       }},
       {"/form_finding/nonlinearity_tolerance", In::both,
-       [](const Domain& d) { return json(d.form_finding.nonlinearity_tolerance); }},
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).nonlinearity_tolerance);
+       }},
       {"/form_finding/nonlinearity_interval", In::both,
-       [](const Domain& d) { return json(d.form_finding.nonlinearity_interval); }},
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).nonlinearity_interval);
+       }},
       {"/form_finding/min_moment_ratio", In::both,
-       [](const Domain& d) { return json(d.form_finding.min_moment_ratio); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).min_moment_ratio); }},
       {"/form_finding/frame_interval", In::both,
-       [](const Domain& d) { return json(d.form_finding.frame_interval); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).frame_interval); }},
       {"/form_finding/stabilisation", In::both,
-       [](const Domain& d) { return json(d.form_finding.stabilisation); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).stabilisation); }},
       {"/form_finding/buckling", In::both,
-       [](const Domain& d) { return json(buckling_name(d.form_finding.buckling)); }},
+       [](const Domain& d) {
+         return json(buckling_name(hmps::formfinding::read_settings(d).buckling));
+       }},
       {"/form_finding/buckling_interval", In::both,
-       [](const Domain& d) { return json(d.form_finding.buckling_interval); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).buckling_interval); }},
       {"/form_finding/buckling_weight", In::both,
-       [](const Domain& d) { return json(d.form_finding.buckling_weight); }},
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).buckling_weight); }},
       {"/form_finding/sensitivity", In::both,
        [](const Domain& d) {
-         return json(d.form_finding.removal_energy ? "removal_energy" : "strain_energy");
+         return json(hmps::formfinding::read_settings(d).removal_energy ? "removal_energy"
+                                                                        : "strain_energy");
        }},
   };
   check_defaults(schema, table, b, f);

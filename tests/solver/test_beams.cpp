@@ -4,11 +4,13 @@
 #include <cmath>
 #include <string>
 
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
 #include "solver/newton.hpp"
 #include "solver/theory.hpp"
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 
 namespace {
 
@@ -42,7 +44,8 @@ BeamRun run_beam(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("simply supported beam at w = 3.8 h follows the elastica of its half span", "[beams][slow]") {
+TEST_CASE("simply supported beam at w = 3.8 h follows the elastica of its half span",
+          "[beams][slow]") {
   // L = 0.32 m, 420 kN: by symmetry each half is a cantilever of L/2 under P/2 (k = PL²/8EI)
   const BeamRun r = run_beam("beam_simply_supported_L0.32_l0_0.004.json");
   REQUIRE(r.converged);

@@ -2,12 +2,15 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "solver/analysis_case.hpp"
+#include "analysis/case_model.hpp"
+#include "io/case_format.hpp"
 #include "solver/buckling.hpp"
 #include "solver/lattice.hpp"
 #include "solver/theory.hpp"
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 
 TEST_CASE("a clamped-free column buckles near Euler's load, in two equal modes", "[buckling]") {
   const CaseModel cm = build_case_model(
@@ -64,6 +67,8 @@ TEST_CASE("the buckling indicator concentrates in a slender column, not in its s
 TEST_CASE("portal-frame sway theory spans the cantilever and the sway-clamped column",
           "[buckling]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   // no beam: a cantilever (kH = π/2); a rigid beam: clamped with sway (kH = π)
   REQUIRE(theory::portal_sway_kh(1.0, 1e9) == Approx(M_PI / 2).epsilon(1e-6));
   REQUIRE(theory::portal_sway_kh(1.0, 1e-9) == Approx(M_PI).epsilon(1e-6));
@@ -76,6 +81,8 @@ TEST_CASE("portal-frame sway theory spans the cantilever and the sway-clamped co
 TEST_CASE("the post-buckling elastica of a clamped-free column matches Timoshenko and Gere",
           "[buckling][theory]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   // table 2-7 (α = 20°, 40°, 60°): P / Pcr = 1.015, 1.063, 1.152; δ / L = 0.220, 0.422, 0.593
   const double ratio[3] = {1.0154, 1.0637, 1.1517}, delta[3] = {0.220, 0.422, 0.593};
   for (int k = 0; k < 3; ++k)

@@ -2,12 +2,12 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <iomanip>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <iomanip>
 
-#include "solver/stability.hpp"
-#include "solver/static_solve.hpp"
+#include "solver/dynamics.hpp"
+#include "solver/time_step.hpp"
 #include "test_helpers.hpp"
 
 using namespace hmps;
@@ -71,9 +71,9 @@ TEST_CASE("undamped energy stays bounded over a long run", "[dynamics][slow]") {
   const double alpha = 0.8 * solver::alpha_limit(m, sp, 0.0);
   std::pair<double, double> tail{1e300, 0};
   const auto [lo, hi] = energy_band(m, alpha, 100000, 1e-3, &tail);
-  INFO(std::setprecision(12) << "c = " << m.stabilisation << ": energy band over 100,000 steps [" << lo << ", " << hi
-              << "], over the last 20,000 [" << tail.first << ", " << tail.second
-              << "] at alpha " << alpha);
+  INFO(std::setprecision(12) << "c = " << m.stabilisation << ": energy band over 100,000 steps ["
+                             << lo << ", " << hi << "], over the last 20,000 [" << tail.first
+                             << ", " << tail.second << "] at alpha " << alpha);
   // symplectic Euler conserves this quadratic form exactly in the linear regime: only rounding
   // and the 1e-7 strains' nonlinearity remain. Measured: c = 0 within [−1e-7, +1.2e-6] with a
   // creep of about 1e-6 over the run, c = 3.5 within ±1e-7 (and 3 % bands before the rigid
@@ -155,12 +155,12 @@ solver::Model loaded_cantilever() {
 TEST_CASE("a run above the stability limit is stopped as diverged", "[dynamics]") {
   const solver::Model m = loaded_cantilever();
   const solver::Spectrum sp = solver::estimate_spectrum(m);
-  solver::StaticOptions o;
+  solver::DynamicOptions o;
   o.nu = 0.5;
   o.dt = 1.3 * solver::alpha_limit(m, sp, o.nu) * m.l0 / solver::p_wave_speed(m.material);
   o.max_steps = 100000;
   solver::State s = solver::make_state(m);
-  const solver::StaticResult r = solver::solve_static(m, s, o);
+  const solver::StaticResult r = solver::solve_dynamic(m, s, o);
   INFO(r.message);
   REQUIRE(r.stop == solver::Stop::diverged);
   REQUIRE_THAT(r.message, Catch::Contains("time step"));
@@ -170,12 +170,12 @@ TEST_CASE("a run above the stability limit is stopped as diverged", "[dynamics]"
 TEST_CASE("a run that hits the step limit says so", "[dynamics]") {
   const solver::Model m = loaded_cantilever();
   const solver::Spectrum sp = solver::estimate_spectrum(m);
-  solver::StaticOptions o;
+  solver::DynamicOptions o;
   o.nu = 0.5;
   o.dt = 0.8 * solver::alpha_limit(m, sp, o.nu) * m.l0 / solver::p_wave_speed(m.material);
   o.max_steps = 300;
   solver::State s = solver::make_state(m);
-  const solver::StaticResult r = solver::solve_static(m, s, o);
+  const solver::StaticResult r = solver::solve_dynamic(m, s, o);
   REQUIRE(r.stop == solver::Stop::step_limit);
   REQUIRE(r.last.step == 300);
   REQUIRE_THAT(r.message, Catch::Contains("step limit 300 reached"));

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <string>
 
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
 #include "solver/modes.hpp"
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 
 TEST_CASE("the stabilisation lifts the spurious modes above the first bending modes", "[modes]") {
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");

@@ -3,12 +3,16 @@
 #include <catch2/catch.hpp>
 #include <string>
 
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
+#include "solver/block_jacobi.hpp"
+#include "solver/cg.hpp"
 #include "solver/multigrid.hpp"
 #include "solver/newton.hpp"
 #include "test_helpers.hpp"
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 
 namespace {
 

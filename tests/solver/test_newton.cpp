@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
+#include "solver/block_jacobi.hpp"
+#include "solver/cg.hpp"
 #include "solver/newton.hpp"
 #include "test_helpers.hpp"
 
@@ -8,6 +10,8 @@ using namespace hmps;
 
 TEST_CASE("Newton reaches the dynamic relaxation equilibrium", "[newton][slow]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
   const AnalysisResult dr = run_analysis(prepare_case(spec), RunOptions{});
   spec.solver.strategy = Strategy::newton;
@@ -43,6 +47,8 @@ TEST_CASE("the diagonal blocks of K equal the tangent's", "[newton]") {
 
 TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[newton]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   const PreparedCase pc =
       prepare_case(load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json"));
   NewtonOptions plain, jacobi;
@@ -57,8 +63,11 @@ TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[
   REQUIRE(sj.cg_iterations < sp.cg_iterations);
 }
 
-TEST_CASE("the linear solve is linear in the load and matches Newton at small loads", "[newton][slow]") {
+TEST_CASE("the linear solve is linear in the load and matches Newton at small loads",
+          "[newton][slow]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   PreparedCase pc =
       prepare_case(load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json"));
   Model& m = pc.cm.model;
@@ -82,13 +91,15 @@ TEST_CASE("the linear solve is linear in the load and matches Newton at small lo
   REQUIRE((c.u - 2e7 * a.u).norm() < 1e-7 * c.u.norm());
   const double tip_lin = c.u.row(2).minCoeff(), tip_nl = d.u.row(2).minCoeff();
   INFO("tip w at 100 kN: linear " << tip_lin << ", nonlinear " << tip_nl);
-  // measured 7e-4 (the elastica gives 6e-3 here; issue 6 studies the difference); a linear
+  // measured 7e-4 (the elastica gives 6e-3 here); a linear
   // solve posing as the nonlinear one would give < 1e-7
   REQUIRE(std::abs(tip_nl - tip_lin) > 2e-4 * std::abs(tip_lin));
 }
 
 TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", "[newton][slow]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
   spec.stabilisation = kDefaultStabilisation;
   const AnalysisResult dr = run_analysis(prepare_case(spec), RunOptions{});
@@ -106,6 +117,8 @@ TEST_CASE("stabilised model: relaxation and Newton reach the same equilibrium", 
 TEST_CASE("FIRE and ADR reach the Newton equilibrium in a fraction of the relaxation steps",
           "[newton]") {
   using namespace hmps::solver;
+  using namespace hmps::analysis;
+  using namespace hmps::io;
   AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + "/cantilever_L0.08_l0_0.004.json");
   spec.stabilisation = kDefaultStabilisation;
   spec.solver.strategy = GENERATE(Strategy::fire, Strategy::adr);

@@ -7,10 +7,12 @@
 #include <catch2/catch.hpp>
 #include <string>
 
-#include "solver/analysis.hpp"
+#include "analysis/analysis.hpp"
 #include "solver/theory.hpp"
 
 using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
 
 namespace {
 
@@ -69,7 +71,8 @@ TEST_CASE("cantilever (table 3, L = 0.04): tip deflection converges toward Timos
   }
 }
 
-TEST_CASE("regression: the L = 0.08, l0 = 0.004 cantilever's discrete equilibrium", "[seed][slow]") {
+TEST_CASE("regression: the L = 0.08, l0 = 0.004 cantilever's discrete equilibrium",
+          "[seed][slow]") {
   const Outcome o = run_case("cantilever_L0.08_l0_0.004.json");
   REQUIRE(o.stop == Stop::converged);
   // reference from this model (hmps analyze, tolerance 1e-6, three viscosities agreeing to

@@ -1,0 +1,102 @@
+#include "case_model.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace hmps::analysis {
+
+using namespace hmps::io;
+using namespace hmps::solver;
+
+std::vector<int> select(const Eigen::Matrix3Xd& X, const Region& r, double l0) {
+  std::vector<int> out;
+  if (r.kind == Region::Kind::box) {
+    const double tol = 1e-9 * l0;
+    for (int i = 0; i < X.cols(); ++i)
+      if (r.box.contains(X.col(i), tol)) out.push_back(i);
+  } else if (X.cols() > 0) {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < X.cols(); ++i) {
+      const double d = (X.col(i) - r.point).squaredNorm();
+      if (d < bd) bd = d, best = i;
+    }
+    if (std::sqrt(bd) <= l0) out.push_back(best);
+  }
+  return out;
+}
+
+namespace {
+
+// rank of the rigid-body motions restricted to the fixed components
+void check_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_t>& fixed) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  long nf = 0;
+  for (int i = 0; i < X.cols(); ++i)
+    if (fixed[i]) centre += X.col(i), ++nf;
+  if (nf == 0)
+    throw InputError("/constraints", "no particle is constrained: the body can move rigidly");
+  centre /= nf;
+  const double scale = (X.rowwise().maxCoeff() - X.rowwise().minCoeff()).maxCoeff() + 1e-300;
+  Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < X.cols(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      if (!(fixed[i] >> c & 1)) continue;
+      Eigen::Matrix<double, 6, 1> row = Eigen::Matrix<double, 6, 1>::Zero();
+      row[c] = 1;
+      const Eigen::Vector3d r = (X.col(i) - centre) / scale;
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::Vector3d rot = Eigen::Vector3d::Unit(a).cross(r);
+        row[3 + a] = rot[c];
+      }
+      N += row * row.transpose();
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(N);
+  if (es.eigenvalues()[0] < 1e-10 * es.eigenvalues()[5]) {
+    const char* names[6] = {"translation x",    "translation y",    "translation z",
+                            "rotation about x", "rotation about y", "rotation about z"};
+    const Eigen::Matrix<double, 6, 1> mode = es.eigenvectors().col(0);
+    int k;
+    mode.cwiseAbs().maxCoeff(&k);
+    throw InputError("/constraints",
+                     std::string("the constraints leave a rigid-body motion free (") + names[k] +
+                         "); add supports");
+  }
+}
+
+}  // namespace
+
+CaseModel build_case_model(const AnalysisCase& c) {
+  const Eigen::Matrix3Xd X = fill_boxes(c.boxes, c.l0);
+  const int n = static_cast<int>(X.cols());
+  if (n == 0) throw InputError("/lattice/boxes", "the boxes contain no particle centre");
+  std::vector<std::uint8_t> fixed(n, 0);
+  for (const ConstraintSpec& s : c.constraints) {
+    const std::vector<int> sel = select(X, s.region, c.l0);
+    if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
+    for (int i : sel) fixed[i] |= s.fix;
+  }
+  check_rigid_motion(X, fixed);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, n);
+  for (const LoadSpec& s : c.loads) {
+    const std::vector<int> sel = select(X, s.region, c.l0);
+    if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
+    for (int i : sel) load.col(i) += s.force / static_cast<double>(sel.size());
+  }
+  if (c.loads.empty()) throw InputError("/loads", "no load given: the static solution is zero");
+  CaseModel cm;
+  for (const ProbeSpec& p : c.output.probes) {
+    std::vector<int> sel = select(X, p.region, c.l0);
+    if (sel.empty()) throw InputError(p.path + "/region", "selects no particle");
+    cm.probe_particles.push_back(std::move(sel));
+  }
+  try {
+    cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
+    cm.model.stabilisation = c.stabilisation;
+  } catch (const ModelError& e) {
+    throw InputError("/lattice", e.message);
+  }
+  return cm;
+}
+
+}  // namespace hmps::analysis

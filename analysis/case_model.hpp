@@ -1,0 +1,25 @@
+#pragma once
+/// \file The model of an analysis case: lattice, constraints, loads and probe particle sets.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "io/case_format.hpp"
+#include "solver/model.hpp"
+
+namespace hmps::analysis {
+
+/// The model of a case plus the particle sets of its probes.
+struct CaseModel {
+  solver::Model model;
+  std::vector<std::vector<int>> probe_particles;  ///< per probe, the selected particles
+};
+
+/// Fills the lattice, applies constraints and loads, builds the model. Throws InputError when
+/// the particle set is empty, a region selects no particle, or nothing is constrained.
+CaseModel build_case_model(const io::AnalysisCase& c);
+
+/// Particles selected by a region.
+std::vector<int> select(const Eigen::Matrix3Xd& X, const io::Region& r, double l0);
+
+}  // namespace hmps::analysis

@@ -1,0 +1,36 @@
+#pragma once
+/// \file The benchmarks behind `hmps bench`: each prints a markdown table, optionally writes
+/// its rows as JSON, and returns an exit code (0 success, 1 a run failed, 2 bad input).
+
+#include <string>
+
+namespace hmps::bench {
+
+/// `hmps bench kernel [--json FILE]`.
+struct BenchOptions {
+  std::string json_file;
+  int repeats = 7;
+  bool full = false;                 ///< static: add the l0 = 0.001 cases (slow)
+  std::string model = "stabilised";  ///< static: "seed" or "stabilised"
+  std::string out_dir;               ///< static: folder of the table and plots (results/bench)
+  double time_limit = 60;            ///< static: wall-time limit of a dynamic run [s]
+};
+int run_kernel(const BenchOptions& args);
+
+/// `hmps bench static [--full] [--model seed|stabilised]`: time against error per strategy.
+int run_static(const BenchOptions& args);
+
+/// `hmps bench formfind [--full]`: the bundled design domains to their forms (case table).
+int run_formfind(const BenchOptions& args);
+
+/// `hmps bench speed [--full]`: the cantilever domain at 32 and 64 (and 128) particles along x
+/// to convergence, with the wall-time split (the form-finding speed goal).
+int run_speed(const BenchOptions& args);
+
+/// `hmps bench multigrid [--full]`: CG iterations and wall time against particle count.
+int run_multigrid(const BenchOptions& args);
+
+/// `hmps bench voxelize [--json FILE]`.
+int run_voxelize(const BenchOptions& args);
+
+}  // namespace hmps::bench

@@ -1,0 +1,12 @@
+# hmps::io: the file formats (analysis case, design domain, JSON reading) and the writers (VTU,
+# PVD, SVG, PNG, atomic writes).
+add_library(hmps_io STATIC
+  case_format.cpp
+  domain_format.cpp
+  json.cpp
+  output.cpp
+  picture.cpp
+)
+add_library(hmps::io ALIAS hmps_io)
+target_include_directories(hmps_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(hmps_io PUBLIC hmps::solver nlohmann_json::nlohmann_json)

@@ -1,0 +1,114 @@
+#include "json.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace hmps::io {
+
+using nlohmann::json;
+
+ObjectReader::ObjectReader(const json& value, std::string path)
+    : value_(value), path_(std::move(path)) {
+  if (!value_.is_object()) throw InputError(path_, "expected an object");
+}
+
+bool ObjectReader::has(const std::string& key) {
+  known_.insert(key);
+  return value_.contains(key);
+}
+
+const json* ObjectReader::get(const std::string& key) {
+  known_.insert(key);
+  auto it = value_.find(key);
+  return it == value_.end() ? nullptr : &*it;
+}
+
+namespace {
+double as_number(const json& v, const std::string& path) {
+  if (!v.is_number()) throw InputError(path, "expected a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw InputError(path, "expected a finite number");
+  return d;
+}
+}  // namespace
+
+double ObjectReader::number(const std::string& key) {
+  const json* v = get(key);
+  if (!v) throw InputError(at(key), "missing required number");
+  return as_number(*v, at(key));
+}
+
+double ObjectReader::number(const std::string& key, double fallback) {
+  const json* v = get(key);
+  return v ? as_number(*v, at(key)) : fallback;
+}
+
+std::optional<double> ObjectReader::optional_number(const std::string& key) {
+  const json* v = get(key);
+  if (!v || v->is_null()) return std::nullopt;
+  return as_number(*v, at(key));
+}
+
+long ObjectReader::integer(const std::string& key, long fallback) {
+  const json* v = get(key);
+  if (!v) return fallback;
+  if (!v->is_number_integer() || v->get<long>() < 0)
+    throw InputError(at(key), "expected a non-negative integer");
+  return v->get<long>();
+}
+
+std::string ObjectReader::string(const std::string& key, const std::string& fallback,
+                                 const std::vector<std::string>& choices) {
+  const json* v = get(key);
+  if (!v) return fallback;
+  if (!v->is_string()) throw InputError(at(key), "expected a string");
+  const std::string s = v->get<std::string>();
+  if (!choices.empty() && std::find(choices.begin(), choices.end(), s) == choices.end()) {
+    std::string list;
+    for (const auto& c : choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
+    throw InputError(at(key), "unknown value \"" + s + "\" (expected one of " + list + ")");
+  }
+  return s;
+}
+
+Eigen::Vector3d ObjectReader::vector3(const std::string& key) {
+  const json* v = get(key);
+  if (!v) throw InputError(at(key), "missing required array of 3 numbers");
+  if (!v->is_array() || v->size() != 3) throw InputError(at(key), "expected 3 numbers");
+  Eigen::Vector3d out;
+  for (int a = 0; a < 3; ++a) out[a] = as_number((*v)[a], at(key) + "/" + std::to_string(a));
+  return out;
+}
+
+const json& ObjectReader::array(const std::string& key) {
+  const json* v = get(key);
+  if (!v) throw InputError(at(key), "missing required array");
+  if (!v->is_array()) throw InputError(at(key), "expected an array");
+  return *v;
+}
+
+void ObjectReader::finish() const {
+  for (auto it = value_.begin(); it != value_.end(); ++it)
+    if (!known_.count(it.key())) {
+      std::string list;
+      for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
+      throw InputError(at(it.key()), "unknown key (known keys here: " + list + ")");
+    }
+}
+
+json read_json_file(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError("", "cannot read file " + file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str(), nullptr, true, true);
+  } catch (const json::parse_error& e) {
+    throw InputError(
+        "", "malformed JSON in " + file + " (byte " + std::to_string(e.byte) + "): " + e.what());
+  }
+}
+
+}  // namespace hmps::io

@@ -1,0 +1,64 @@
+#pragma once
+/// \file Output files: atomic writes, ParaView VTU/PVD, CSV and SVG line plots.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hmps::io {
+
+/// Creates `dir` (and parents) and checks that a file can be written there; returns an error
+/// message or "" when it is writable.
+std::string prepare_output_dir(const std::string& dir);
+
+/// Writes `content` to `file` through a temporary file in the same folder and a rename, so the
+/// file is either absent, the old one, or complete. Throws std::runtime_error on failure.
+void write_file_atomic(const std::filesystem::path& file, const std::string& content);
+
+/// A per-point field of a VTU file: `components` doubles per point, point-major.
+struct VtuField {
+  std::string name;
+  int components = 1;
+  const double* data = nullptr;
+};
+
+/// Serialises points [m] and point fields as a VTK UnstructuredGrid (vertex cells) with raw
+/// binary appended data (little-endian, UInt64 headers).
+std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields);
+
+/// Serialises a ParaView collection of (time [s], relative file name) frames.
+std::string pvd_collection(const std::vector<std::pair<double, std::string>>& frames);
+
+/// One curve of a line plot.
+struct PlotSeries {
+  std::string label;
+  std::vector<double> x, y;
+};
+
+/// Options of a line plot.
+struct PlotOptions {
+  std::string title, xlabel, ylabel;
+  bool log_x = false, log_y = false;
+  int width = 720, height = 440;  ///< [px]
+};
+
+/// A self-contained SVG line plot of the series with axes, ticks and a legend.
+std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptions& options);
+
+}  // namespace hmps::io
+
+namespace hmps::io {
+
+/// Points [m] and one optional point array of a VTU written by vtu_points (raw appended data).
+struct VtuPoints {
+  Eigen::Matrix3Xd points;  ///< 3×n
+  Eigen::MatrixXd array;    ///< components×n of the requested array (empty when absent)
+};
+
+/// Reads the points (and the array named `array_name`, if present) of a VTU file written by
+/// vtu_points. Throws std::runtime_error for other layouts.
+VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name = "");
+
+}  // namespace hmps::io

@@ -1,0 +1,36 @@
+#pragma once
+/// \file Headless pictures of particle fields: an orthographic view of the particles as coloured
+/// squares with a colour bar, written as PNG (no dependencies).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hmps::io {
+
+/// Settings of particle_picture.
+struct PictureOptions {
+  int width = 1200;  ///< image width [px]; the height follows the view's aspect ratio
+  /// Axis looked along (0 x, 1 y, 2 z); −1: the axis of the smallest extent (y on a tie), so
+  /// that a beam along x bending in z is seen from the side.
+  int view_axis = -1;
+  double lo = NAN, hi = NAN;  ///< colour range; NaN: the field's minimum and maximum
+};
+
+/// An RGB image, row-major from the top, 3 bytes per pixel.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;
+};
+
+/// Renders particles at `points` [m] (3×n) as squares of side `size` [m] coloured by `value`
+/// (viridis, lo → hi), nearer particles over farther ones, with a labelled colour bar on the
+/// right (range in the field's unit, e.g. Pa).
+Image particle_picture(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& value, double size,
+                       const PictureOptions& options = {});
+
+/// The image as a PNG file's bytes (8-bit RGB, stored deflate blocks).
+std::string encode_png(const Image& image);
+
+}  // namespace hmps::io

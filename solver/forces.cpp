@@ -1,0 +1,78 @@
+#include "forces.hpp"
+
+#include "kernel_rows.hpp"
+
+namespace hmps::solver {
+
+using namespace detail;
+
+void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
+  f.resize(3, m.n);
+  const double* Q = st.Q.data();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double lv[3];
+    force_at<false>(m, Q, i, f.data() + 3 * i, lv);
+    if (st.g.cols() == m.n)
+      for (int c = 0; c < 3; ++c) f(c, i) += st.g(c, i);
+  }
+  weight_rows(m, f);
+}
+
+StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
+  const double* Q = st.Q.data();
+  const double* v = st.v.data();
+  double* vn = st.v_next.data();
+  double* u = st.u.data();
+  double* fo = st.f.data();
+  const double* load = m.load.data();
+  const double inv_rho = 1.0 / m.material.density;
+  const double inv_mass = 1.0 / (m.material.density * m.volume);
+  const double half_mass = 0.5 * m.material.density * m.volume;
+  const double* g = st.g.cols() == m.n ? st.g.data() : nullptr;
+  for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
+    double f[3], lv[3] = {0, 0, 0};
+    if (p.visc != 0)
+      force_at<true>(m, Q, i, f, lv);
+    else
+      force_at<false>(m, Q, i, f, lv);
+    if (g)
+      for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
+    const std::uint8_t fx = m.fixed[i];
+    // a mirrored model's load is ω-weighted: the particle's own load is load / ω
+    const double wi = m.mirror.weight.empty() ? 1.0 : m.mirror.weight[i];
+    double ke = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double pl = p.load_scale * load[3 * i + c];
+      const double a = f[c] * inv_rho + (wi > 0 ? pl / wi : 0.0) * inv_mass + p.visc * lv[c];
+      const bool fixed = fx >> c & 1;
+      const double vc = fixed ? 0.0 : v[3 * i + c] + p.dt * a;
+      vn[3 * i + c] = vc;
+      const double du = p.dt * vc;
+      u[3 * i + c] += du;
+      fo[3 * i + c] = f[c];
+      ke += vc * vc;
+      s.c += pl * du;
+      if (!fixed) {
+        const double r = wi * m.volume * f[c] + pl;
+        s.a += r * r;
+      }
+    }
+    s.b += ke;
+    if (!std::isfinite(ke)) s.finite = false;
+  });
+  StepSums out;
+  for (const BlockSums& b : st.blocks) {
+    out.residual2 += b.a;
+    out.kinetic += b.b;
+    out.work += b.c;
+    out.finite = out.finite && b.finite;
+  }
+  out.kinetic *= half_mass;
+  st.v.swap(st.v_next);
+  st.time += p.dt;
+  ++st.step;
+  return out;
+}
+
+}  // namespace hmps::solver

@@ -1,0 +1,95 @@
+#include "stress.hpp"
+
+#include "kernel_rows.hpp"
+
+namespace hmps::solver {
+
+using namespace detail;
+
+State make_state(const Model& model) {
+  State s;
+  s.u.setZero(3, model.n);
+  s.v.setZero(3, model.n);
+  s.v_next.setZero(3, model.n);
+  s.H.setZero(9, model.n);
+  s.Q.setZero(kQStride, model.n);
+  s.f.setZero(3, model.n);
+  if (model.stabilisation > 0) s.g.setZero(3, model.n);
+  s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
+  return s;
+}
+
+StressSums compute_stress(const Model& m, State& st) {
+  if (m.mirrored()) expand_mirror(m, st.u);
+  const int K = m.stencil_size;
+  const double* table = m.pair_table.data();
+  const double* u = st.u.data();
+  const double* v = st.v.data();
+  const int* nbr = m.neighbor.data();
+  const int* pid = m.pair.data();
+  const int* off = m.offset.data();
+  const StencilKind* kind = m.kind.data();
+  const double cs = m.stab_coef();
+  const bool scaled = !m.scale.empty();
+  if (cs > 0 && st.g.cols() != m.n) st.g.setZero(3, m.n);
+  for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
+    double M[9];
+    const double* ui = u + 3 * i;
+    const int b = off[i];
+    if (kind[i] == StencilKind::full && K == 32)
+      moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
+    else
+      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, u, ui, M);
+    const double* Ai = m.Ainv.data() + 9 * i;
+    double* H = st.H.data() + 9 * i;
+    mul33(M, Ai, H);
+    double P[9], det = 1;
+    double psi = svk(H, m.lambda, m.mu, P, det);
+    double Q[9];
+    mul33(P, Ai, Q);
+    if (cs > 0) {
+      // penalty: Σ_j w |d_ij|² = Σ_j w |Δu|² − H : M (H = M A⁻¹ is the least-squares fit)
+      double lap[3];
+      const double sq = laplacian_row(m, u, i, lap);
+      double hm = 0;
+      for (int k = 0; k < 9; ++k) hm += H[k] * M[k], Q[k] -= cs * H[k];
+      psi += 0.5 * cs * (sq - hm);
+      if (scaled) laplacian_row_scaled(m, u, i, lap);
+      for (int c = 0; c < 3; ++c) st.g(c, i) = 2 * cs * lap[c];
+    }
+    if (scaled) {  // α_i on the particle's energy: its Q and ψ (the Laplacian has ᾱ_ij)
+      for (int k = 0; k < 9; ++k) Q[k] *= m.scale[i];
+      psi *= m.scale[i];
+    }
+    double* Qi = st.Q.data() + kQStride * i;  // padded columns, then the velocity
+    for (int c = 0; c < 3; ++c)
+      Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
+    Qi[12] = v[3 * i], Qi[13] = v[3 * i + 1], Qi[14] = v[3 * i + 2];
+    s.a += m.mirror.weight.empty() ? psi : m.mirror.weight[i] * psi;
+    s.lo = std::min(s.lo, det);
+    if (!std::isfinite(psi)) s.finite = false;
+  });
+  if (m.mirrored()) {
+    mirror_blocks(m, st.Q.data(), true);
+    expand_mirror_tensors(m, st.H.data());
+  }
+  StressSums out;
+  out.min_det = std::numeric_limits<double>::infinity();
+  for (const BlockSums& b : st.blocks) {
+    out.elastic_energy += b.a;
+    out.min_det = std::min(out.min_det, b.lo);
+    out.finite = out.finite && b.finite;
+  }
+  out.elastic_energy *= m.volume;
+  return out;
+}
+
+void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {
+  const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
+  const Eigen::Matrix3d E = 0.5 * (H + H.transpose() + H.transpose() * H);
+  S = 2 * m.mu * E;
+  S.diagonal().array() += m.lambda * E.trace();
+  F = Eigen::Matrix3d::Identity() + H;
+}
+
+}  // namespace hmps::solver

@@ -1,0 +1,74 @@
+#include "tangent.hpp"
+
+#include "kernel_rows.hpp"
+
+namespace hmps::solver {
+
+using namespace detail;
+
+void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
+                     TangentScratch& sc, Eigen::Matrix3Xd& df) {
+  const double* d = with_ghosts(m, du, sc);  // the ghosts follow their sources
+  sc.dQ.resize(kQStride, m.n);               // every slot the force pass reads is written below
+  const double cs = m.stab_coef();
+  if (cs > 0) sc.dg.resize(3, m.n);
+    // pass 1: δQ_i from δu
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double dH[9], lap[3];
+    const bool fused = cs > 0 && m.scale.empty();
+    if (fused)
+      delta_h<true>(m, d, i, dH, lap);
+    else
+      delta_h(m, d, i, dH);
+    const double* Ai = m.Ainv.data() + 9 * i;
+    const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
+    double dQ[9];
+    const double* Hi = st.H.data() + 9 * i;
+    if (std::all_of(Hi, Hi + 9, [](double h) { return h == 0; })) {
+      // at the reference state (the linear analysis): F = I, S = 0, δP = δS = C : sym δH
+      Eigen::Matrix3d dS = m.mu * (dHm + dHm.transpose());
+      dS.diagonal().array() += m.lambda * dHm.trace();
+      mul33(dS.data(), Ai, dQ);
+    } else {
+      Eigen::Matrix3d F, S;
+      stress_at(m, st, i, F, S);
+      const Eigen::Matrix3d dE = 0.5 * (dHm.transpose() * F + F.transpose() * dHm);
+      Eigen::Matrix3d dS = 2 * m.mu * dE;
+      dS.diagonal().array() += m.lambda * dE.trace();
+      const Eigen::Matrix3d dP = dHm * S + F * dS;
+      mul33(dP.data(), Ai, dQ);
+    }
+    if (cs > 0) {  // the penalty is quadratic: its derivative is itself on δu
+      if (!fused) laplacian_row_scaled(m, d, i, lap);
+      for (int k = 0; k < 9; ++k) dQ[k] -= cs * dH[k];
+      for (int c = 0; c < 3; ++c) sc.dg(c, i) = 2 * cs * lap[c];
+    }
+    if (!m.scale.empty())
+      for (int k = 0; k < 9; ++k) dQ[k] *= m.scale[i];
+    store_padded(dQ, sc.dQ.data() + kQStride * i);
+  }
+  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
+  // pass 2: the force formula on δQ
+  force_pass(m, sc, cs > 0, df);
+  weight_rows(m, df);
+}
+
+void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
+                       TangentScratch& sc, Eigen::Matrix3Xd& df) {
+  sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
+  const double* d = with_ghosts(m, du, sc);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < m.n; ++i) {
+    double dH[9], dP[9], dQ[9];
+    delta_h(m, d, i, dH);
+    mul33(dH, S.data() + 9 * i, dP);
+    mul33(dP, m.Ainv.data() + 9 * i, dQ);
+    store_padded(dQ, sc.dQ.data() + kQStride * i);
+  }
+  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
+  force_pass(m, sc, false, df);
+  weight_rows(m, df);
+}
+
+}  // namespace hmps::solver
