@@ -107,6 +107,12 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
     sm["design_sites"] = s->design_sites;
   }
   sm["target_volume_fraction"] = r.settings.target_volume_fraction;
+  if (s) {
+    nlohmann::json planes = nlohmann::json::array();
+    for (const auto& p : s->planes)
+      planes.push_back({{"axis", std::string(1, "xyz"[p.axis])}, {"at", p.at}});
+    sm["symmetry"] = {{"planes", planes}, {"detected", s->planes_detected}};
+  }
   if (!r.history.empty()) {
     const RunTotals t = run_totals(r.history);
     json nl = json::array();

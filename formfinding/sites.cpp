@@ -105,6 +105,10 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
   }
   build_filter(s, filter_radius);
 
+  // symmetry planes: the domain's, or those of its particles, supports and loads
+  const std::vector<io::SymmetryPlane> planes = d.symmetry_auto ? detect_symmetry(s) : d.symmetry;
+  s.planes_detected = d.symmetry_auto && !planes.empty();
+
   // the lattice index of a site's mirror image across plane p: k' = 2 at/l0 − 1 − k
   auto mirrored = [&](const io::SymmetryPlane& p, int k) {
     return static_cast<int>(std::lround(2 * p.at / s.l0)) - 1 - k;
@@ -113,7 +117,7 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
   s.orbit.resize(s.n);
   for (int i = 0; i < s.n; ++i) {
     std::vector<Eigen::Vector3i> images{s.ijk[i]};
-    for (const auto& p : d.symmetry) {
+    for (const auto& p : planes) {
       const size_t cnt = images.size();
       for (size_t q = 0; q < cnt; ++q) {
         Eigen::Vector3i k = images[q];
@@ -131,10 +135,10 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
   // the symmetric part: each site's image on the low side of every plane
   s.mirror_rep.resize(s.n);
   s.mirror_flip.assign(s.n, 0);
-  for (const auto& p : d.symmetry) s.planes.push_back({p.axis, p.at});
+  for (const auto& p : planes) s.planes.push_back({p.axis, p.at});
   for (int i = 0; i < s.n; ++i) {
     Eigen::Vector3i k = s.ijk[i];
-    for (const auto& p : d.symmetry) {
+    for (const auto& p : planes) {
       if (k[p.axis] > mirrored(p, k[p.axis])) {
         k[p.axis] = mirrored(p, k[p.axis]);
         s.mirror_flip[i] |= static_cast<std::uint8_t>(1 << p.axis);
@@ -142,7 +146,7 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
     }
     s.mirror_rep[i] = find(k);
   }
-  s.symmetric_loads = !d.symmetry.empty();
+  s.symmetric_loads = !planes.empty();
   double load_scale = 0;
   for (const auto& l : s.loads) load_scale = std::max(load_scale, l.cwiseAbs().maxCoeff());
   for (int i = 0; i < s.n && s.symmetric_loads; ++i) {
@@ -162,6 +166,46 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
   for (int i = 0; i < s.n; ++i) orbit_frozen[s.orbit[i]] |= s.frozen[i];
   for (int i = 0; i < s.n; ++i) s.frozen[i] = orbit_frozen[s.orbit[i]];
   return s;
+}
+
+std::vector<io::SymmetryPlane> detect_symmetry(const Sites& s) {
+  std::unordered_map<Eigen::Vector3i, int, KeyHash, KeyEq> where;
+  where.reserve(2 * s.n);
+  for (int i = 0; i < s.n; ++i) where.emplace(s.ijk[i], i);
+  double load_scale = 0;
+  for (const auto& l : s.loads) load_scale = std::max(load_scale, l.cwiseAbs().maxCoeff());
+  std::vector<io::SymmetryPlane> planes;
+  if (s.n == 0) return planes;
+  for (int a = 0; a < 3; ++a) {
+    int lo = s.ijk[0][a], hi = lo;
+    for (const auto& k : s.ijk) lo = std::min(lo, k[a]), hi = std::max(hi, k[a]);
+    const int m2 = lo + hi;  // the image of lattice index k is m2 − k
+    bool symmetric = true;
+    for (int i = 0; i < s.n && symmetric; ++i) {
+      Eigen::Vector3i k = s.ijk[i];
+      k[a] = m2 - k[a];
+      const auto it = where.find(k);
+      if (it == where.end()) {
+        symmetric = false;
+        break;
+      }
+      const int j = it->second;
+      symmetric = s.role[i] == s.role[j] && s.fixed[i] == s.fixed[j] && s.no_add[i] == s.no_add[j];
+      for (const auto& l : s.loads)
+        for (int c = 0; c < 3 && symmetric; ++c) {
+          const double want = c == a ? -l(c, j) : l(c, j);
+          symmetric = std::abs(l(c, i) - want) <= 1e-9 * load_scale;
+        }
+    }
+    if (symmetric) {
+      io::SymmetryPlane p;
+      p.axis = a;
+      p.at = 0.5 * (m2 + 1) * s.l0;
+      p.path = "/symmetry";
+      planes.push_back(p);
+    }
+  }
+  return planes;
 }
 
 double moment_ratio(const Sites& s, const std::vector<std::uint8_t>& solid, int i) {

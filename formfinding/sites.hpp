@@ -37,7 +37,8 @@ struct Sites {
   std::vector<int> filter_offset, filter_index;
   std::vector<double> filter_weight;
   std::vector<int> orbit;                   ///< smallest site index of the site's mirror orbit
-  std::vector<solver::MirrorPlane> planes;  ///< the domain's symmetry planes
+  std::vector<solver::MirrorPlane> planes;  ///< the symmetry planes (the domain's or detected)
+  bool planes_detected = false;             ///< the planes were detected (Domain::symmetry_auto)
   /// Per site, the site of its mirror orbit on the low side (x_axis ≤ at) of every plane: the
   /// particle that stands for it when the inner analysis solves only the symmetric part.
   std::vector<int> mirror_rep;
@@ -52,6 +53,11 @@ struct Sites {
 /// symmetry planes, frozen and keep-out flags.
 Sites make_sites(const io::Domain& domain, const Settings& settings,
                  const geometry::ParticleSet& particles, double re_factor);
+
+/// The mirror planes of a site set: per axis, the mid-plane of the lattice's extent when every
+/// site has a mirror image with the same role, support bits and keep-out flag and every load
+/// case's load reflects into the image's (to 1e-9 of the largest load component).
+std::vector<io::SymmetryPlane> detect_symmetry(const Sites& sites);
 
 /// The sites within `radius` [m] of each of the points `x` (3×n) as CSR, ascending, the point
 /// itself included when `self`.

@@ -209,6 +209,7 @@ Domain load_domain(const std::filesystem::path& file) {
     }
   }
   if (const json* sj = root.get("symmetry")) {
+    d.symmetry_auto = false;
     if (!sj->is_array()) throw InputError("/symmetry", "expected an array");
     for (size_t k = 0; k < sj->size(); ++k) {
       const std::string p = "/symmetry/" + std::to_string(k);

@@ -99,7 +99,11 @@ struct Domain {
   std::vector<Body> bodies;
   std::vector<Support> supports;
   std::vector<LoadCase> load_cases;
+  /// Mirror planes as written; with symmetry_auto the form finder detects them instead.
   std::vector<SymmetryPlane> symmetry;
+  /// No "symmetry" key: the form finder uses every plane about which the particle set, its
+  /// roles, supports, loads and keep-out boxes are symmetric ("symmetry": [] turns this off).
+  bool symmetry_auto = true;
   /// The "form_finding" object as written (null when absent); formfinding::read_settings
   /// validates it and fills its defaults.
   nlohmann::json form_finding;

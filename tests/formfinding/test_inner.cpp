@@ -75,7 +75,7 @@ TEST_CASE("the incremental model update gives the same analysis as a fresh build
   for (const bool symmetric : {false, true}) {
     CAPTURE(symmetric);
     json dj = cantilever(16, 0.5);
-    if (symmetric) dj["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
+    dj["symmetry"] = symmetric ? json{{{"axis", "y"}, {"at", 0.5}}} : json::array();
     const io::Domain d = write_domain(dj, symmetric ? "incr_sym" : "incr");
     const Sites s = make_sites(d, read_settings(d), geometry::voxelize(d), 2.1);
     InnerOptions io;

@@ -28,3 +28,41 @@ TEST_CASE("self-weight loads every particle with rho g l0^3 and freezes none of 
   REQUIRE(sp.frozen == sh.frozen);
   REQUIRE(std::count(sh.frozen.begin(), sh.frozen.end(), 1) < sh.n / 4);
 }
+
+TEST_CASE("symmetry planes are detected where particles, supports and loads are symmetric",
+          "[formfinding]") {
+  // the cantilever: symmetric about y = 0.5 (clamped face, line load along the whole edge); not
+  // about x or z (clamp at x = 0, load at z = 0)
+  const io::Domain d = write_domain(cantilever(8, 0.5), "detect");
+  REQUIRE(d.symmetry_auto);
+  const Sites s = sites_of(d);
+  REQUIRE(s.planes_detected);
+  REQUIRE(s.planes.size() == 1);
+  REQUIRE(s.planes[0].axis == 1);
+  REQUIRE(s.planes[0].at == Approx(0.5).epsilon(1e-15));
+  REQUIRE(s.symmetric_loads);
+  int pairs = 0;
+  for (int i = 0; i < s.n; ++i)
+    for (int j = 0; j < s.n; ++j)
+      if (s.ijk[j] == Eigen::Vector3i(s.ijk[i][0], 3 - s.ijk[i][1], s.ijk[i][2]))
+        pairs += s.orbit[i] == s.orbit[j];
+  REQUIRE(pairs == s.n);
+  // the load on one half of the edge breaks it; "symmetry": [] turns detection off
+  json half = cantilever(8, 0.5);
+  half["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
+  REQUIRE(sites_of(write_domain(half, "detect_half")).planes.empty());
+  json off = cantilever(8, 0.5);
+  off["symmetry"] = json::array();
+  const io::Domain doff = write_domain(off, "detect_off");
+  REQUIRE_FALSE(doff.symmetry_auto);
+  REQUIRE(sites_of(doff).planes.empty());
+  // a domain symmetric about every axis: a bar clamped at both ends under an axial pair of loads
+  json bar = cantilever(8, 0.5);
+  bar["supports"][0]["region"]["box"] = {{"min", {0, 0, 0}}, {"max", {2, 1, 1}}};
+  bar["supports"][0]["fix"] = {"y"};
+  bar["load_cases"][0]["loads"] = {
+      {{"region", {{"box", {{"min", {0, 0, 0}}, {"max", {0.25, 1, 1}}}}}}, {"force", {-1e3, 0, 0}}},
+      {{"region", {{"box", {{"min", {1.75, 0, 0}}, {"max", {2, 1, 1}}}}}}, {"force", {1e3, 0, 0}}}};
+  const Sites sb = sites_of(write_domain(bar, "detect_bar"));
+  REQUIRE(sb.planes.size() == 3);
+}

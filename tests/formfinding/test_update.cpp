@@ -10,7 +10,10 @@ using namespace hmps::formfinding;
 using namespace hmps::test;
 
 TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]") {
-  const io::Domain d = write_domain(cantilever(16, 0.5), "update");
+  // without mirror orbits (the random sensitivities below are not symmetric)
+  json dj = cantilever(16, 0.5);
+  dj["symmetry"] = json::array();
+  const io::Domain d = write_domain(dj, "update");
   const Sites s = sites_of(d);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uni(0, 1);

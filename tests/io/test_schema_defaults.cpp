@@ -255,7 +255,6 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
        [](const Domain& d) { return json(d.load_cases.at(0).self_weight); }},
       {"/load_cases/[]/loads", In::full,
        [](const Domain& d) { return array_value(d.load_cases.at(1).loads); }},
-      {"/symmetry", In::both, [](const Domain& d) { return array_value(d.symmetry); }},
       {"/form_finding/min_member_size", In::both,
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).min_member_size); }},
       {"/form_finding/keep_out", In::both,
