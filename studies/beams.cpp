@@ -45,12 +45,14 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
         "mid-span, 10 load increments, Newton, model `stabilised`; w = mean mid-span deflection "
         "of the section; Timoshenko: linear, κ = 10(1+ν)/(12+11ν); hmps linear: the same "
         "particles in small strain; elastica: the half span as a clamped cantilever under P/2, "
-        "inextensible and shear-rigid). Curves in "
+        "inextensible and shear-rigid; Timoshenko and elastica of the support span: L − l0 between "
+        "the pin and roller rows, L between the clamping blocks). Curves in "
      << out.string()
      << "/:\n\n"
-        "| beam | L [m] | l0 [m] | P [kN] | w Timoshenko [mm] | w hmps linear [mm] | w hmps [mm] | "
+        "| beam | L [m] | l0 [m] | span [m] | P [kN] | w Timoshenko [mm] | w hmps linear [mm] | w "
+        "hmps [mm] | "
         "w hmps / linear | w elastica [mm] | w/h | max von Mises [GPa] | Newton | wall [s] |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   bool ok = true;
   for (const char* kind : {"fixed_fixed", "simply_supported"})
     for (double L : {0.16, 0.32})
@@ -68,12 +70,16 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
         const Material& mat = pc.spec.material;
         const double EI = mat.youngs_modulus * b * h * h * h / 12;
         const double GAk = theory::shear_coefficient_rectangle(mat) * mat.shear_modulus() * b * h;
+        // the span of the particle problem: the simply supported beam rests on the particle rows
+        // at x = l0/2 and L − l0/2 (pin and roller), so its supports are L − l0 apart; the
+        // fixed–fixed beam is clamped by solid blocks beyond x = 0 and x = L, so its span is L
+        const double span = ff ? L : L - l0;
         auto timoshenko = [&](double p) {
-          return p * L * L * L / ((ff ? 192 : 48) * EI) + p * L / (4 * GAk);
+          return p * span * span * span / ((ff ? 192 : 48) * EI) + p * span / (4 * GAk);
         };
         auto elastica = [&](double p) {  // half span, clamped at mid-span, tip load p/2
           if (ff) return std::nan("");
-          const double half = L / 2, k = (p / 2) * half * half / EI;
+          const double half = span / 2, k = (p / 2) * half * half / EI;
           return half * theory::elastica_tip(k).first;
         };
         // the model's small-strain response at full load
@@ -138,12 +144,13 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
         write_file_atomic(out / (std::string(name) + "_von_mises.png"),
                           encode_png(particle_picture(x, vm, m.l0)));
         char line[400];
-        std::snprintf(line, sizeof line,
-                      "| %s | %g | %g | %g | %.4g | %.4g | %.4g | %.4f | %.4g | %.3f | %.3g | %d | "
-                      "%.2f |\n",
-                      ff ? "fixed–fixed" : "simply supported", L, l0, P / 1e3, timoshenko(P) * 1e3,
-                      w_lin * 1e3, conv ? w * 1e3 : NAN, conv ? w / w_lin : NAN, elastica(P) * 1e3,
-                      conv ? w / h : NAN, vm.maxCoeff() / 1e9, ns.newton_iterations, wall);
+        std::snprintf(
+            line, sizeof line,
+            "| %s | %g | %g | %g | %g | %.4g | %.4g | %.4g | %.4f | %.4g | %.3f | %.3g | %d | "
+            "%.2f |\n",
+            ff ? "fixed–fixed" : "simply supported", L, l0, span, P / 1e3, timoshenko(P) * 1e3,
+            w_lin * 1e3, conv ? w * 1e3 : NAN, conv ? w / w_lin : NAN, elastica(P) * 1e3,
+            conv ? w / h : NAN, vm.maxCoeff() / 1e9, ns.newton_iterations, wall);
         md << line;
         if (!conv) md << "\n" << name << ": the path stops: " << message << "\n\n";
         rows.push_back({{"case", std::string("beam_") + kind},
@@ -151,6 +158,7 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
                         {"strategy", "newton"},
                         {"quantity", "w_mid"},
                         {"L", L},
+                        {"span", span},
                         {"l0", l0},
                         {"load_parameter", P},
                         {"theory", timoshenko(P)},
