@@ -53,6 +53,11 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
     return 2;
   }
+  if (fs::exists(o.out_dir) && !fs::is_directory(o.out_dir)) {
+    std::fprintf(stderr, "hmps formfind: --out %s names a file, not a folder\n",
+                 o.out_dir.string().c_str());
+    return 2;
+  }
   if (a.threads > 0) omp_set_num_threads(a.threads);
   if (!o.resume && fs::exists(o.out_dir)) {
     // a fresh run replaces the files of an earlier one in the folder
@@ -87,7 +92,10 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: writing the report: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "hmps formfind: %s: %s\n", status_name(r.status), r.message.c_str());
+  // the message of a converged or stationary run begins with its status already
+  const std::string status = status_name(r.status);
+  std::fprintf(stderr, "hmps formfind: %s%s\n",
+               r.message.rfind(status, 0) == 0 ? "" : (status + ": ").c_str(), r.message.c_str());
   if (r.status == Status::failed) return 1;
   std::printf(
       "%s: %s after %zu iterations, %.1f s; volume fraction %.4f; compliance / full domain %.4f, "

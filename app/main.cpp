@@ -24,7 +24,7 @@ void add_analyze(CLI::App& app, Commands& commands) {
   CLI::App* analyze = app.add_subcommand("analyze", "run the static analysis of a case JSON");
   analyze->add_option("case", a->case_file, "analysis JSON")->required();
   analyze->add_option("--out", a->out_dir, "output folder (created)")->required();
-  analyze->add_option("--threads", a->threads, "threads (0: all cores)");
+  analyze->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
   commands.emplace_back(analyze, [a] { return hmps::app::run_analyze(*a); });
 }
 
@@ -53,7 +53,7 @@ void add_verify(CLI::App& app, Commands& commands) {
                    "particle (re-solves)");
   verify->add_option("--out", a->out_dir, "folder for the viscosity sweep CSV/SVG");
   verify->add_option("--cases", a->cases_dir, "folder of the case JSONs");
-  verify->add_option("--threads", a->threads, "threads (0: all cores)");
+  verify->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
   commands.emplace_back(verify, [a] { return hmps::studies::run_verify(*a); });
 }
 
@@ -63,7 +63,7 @@ void add_buckle(CLI::App& app, Commands& commands) {
   buckle->add_option("case", a->case_file, "analysis JSON")->required();
   buckle->add_option("--out", a->out_dir, "output folder (created)")->required();
   buckle->add_option("--modes", a->modes, "number of modes");
-  buckle->add_option("--threads", a->threads, "threads (0: all cores)");
+  buckle->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
   buckle->add_option("--path", a->path,
                      "follow the geometrically nonlinear path of the imperfect structure to this "
                      "multiple of the first load factor (path.csv, path.svg)");
@@ -104,7 +104,8 @@ void add_formfind(CLI::App& app, Commands& commands) {
   formfind->add_option("domain", a->domain_file, "design-domain JSON");
   formfind->add_option("--out", a->out_dir, "output folder (created)");
   formfind->add_option("--resume", a->resume_dir, "continue the interrupted run in this folder");
-  formfind->add_option("--threads", a->threads, "threads (0: all cores)");
+  formfind->add_option("--threads", a->threads, "threads (0: all cores)")
+      ->check(CLI::Range(0, 256));
   formfind->add_flag("--quiet", a->quiet, "no progress lines");
   formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)");
   formfind->add_flag("--whole", a->whole,
@@ -122,7 +123,7 @@ void add_picture(CLI::App& app, Commands& commands) {
   picture->add_option("VTU", a->vtu_file, "a VTU written by hmps")->required();
   picture->add_option("--out", a->out_file, "PNG file")->required();
   picture->add_option("--field", a->field, "point array (default von_mises)");
-  picture->add_option("--width", a->width, "image width [px]");
+  picture->add_option("--width", a->width, "image width [px]")->check(CLI::Range(16, 8192));
   commands.emplace_back(picture, [a] { return hmps::app::run_picture(*a); });
 }
 

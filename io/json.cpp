@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -99,6 +100,16 @@ void ObjectReader::finish() const {
 }
 
 json read_json_file(const std::string& file) {
+  // a bounded read of a regular file (not a device or a pipe that never ends)
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(
+        "", "cannot read " + file + ": " +
+                (std::filesystem::exists(file, ec) ? "not a regular file" : "no such file"));
+  const auto size = std::filesystem::file_size(file, ec);
+  if (ec || size > kMaxJsonBytes)
+    throw InputError("", file + " is larger than " + std::to_string(kMaxJsonBytes >> 20) +
+                             " MiB, the limit of a JSON input");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError("", "cannot read file " + file);
   std::stringstream ss;
@@ -108,6 +119,8 @@ json read_json_file(const std::string& file) {
   } catch (const json::parse_error& e) {
     throw InputError(
         "", "malformed JSON in " + file + " (byte " + std::to_string(e.byte) + "): " + e.what());
+  } catch (const json::exception& e) {  // e.g. a number beyond the range of a double
+    throw InputError("", "malformed JSON in " + file + ": " + e.what());
   }
 }
 

@@ -2,6 +2,7 @@
 /// \file Strict reading of JSON objects with JSON-pointer paths in every error.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -60,8 +61,12 @@ class ObjectReader {
   std::set<std::string> known_;
 };
 
-/// Reads a file as JSON (comments allowed); throws InputError for unreadable files and syntax
-/// errors, with the byte position.
+/// Largest JSON input read [bytes].
+constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(256) << 20;
+
+/// Reads a regular file of at most kMaxJsonBytes as JSON (comments allowed); throws InputError
+/// for unreadable, oversized or non-regular files, syntax errors (with the byte position) and
+/// numbers beyond the range of a double.
 nlohmann::json read_json_file(const std::string& file);
 
 }  // namespace hmps::io

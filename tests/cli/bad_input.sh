@@ -68,4 +68,22 @@ if [ $? -ne 2 ] || ! grep -qF "checkpoint" "$tmp/stderr"; then echo "FAIL ff_res
 
 touch "$tmp/a_file"
 check unwritable_out "cannot create output folder" "$data/small_cantilever.json" "$tmp/a_file/out"
+# limits and malformed values beyond the JSON syntax
+mutate 'd["lattice"]["l0"] = "@HUGE@"' "$tmp/huge.json"; sed -i 's/"@HUGE@"/-1e400/' "$tmp/huge.json"
+check number_range "malformed JSON" "$tmp/huge.json"
+check not_a_file "not a regular file" /dev/zero
+"$hmps" analyze "$data/small_cantilever.json" --out "$tmp/out-threads" --threads 100000 >"$tmp/stdout" 2>"$tmp/stderr"
+if [ $? -ne 2 ] || [ -e "$tmp/out-threads" ] || ! grep -qF -- "--threads" "$tmp/stderr"; then
+  echo "FAIL threads: exit, output or message"; cat "$tmp/stderr"; fail=1
+else echo "ok   threads: $(head -c 160 "$tmp/stderr")"; fi
+for w in 0 1000000; do
+  "$hmps" picture "$data/small_cantilever.json" --out "$tmp/p$w.png" --width $w >"$tmp/stdout" 2>"$tmp/stderr"
+  if [ $? -ne 2 ] || [ -e "$tmp/p$w.png" ] || ! grep -qF -- "--width" "$tmp/stderr"; then
+    echo "FAIL picture_width_$w"; cat "$tmp/stderr"; fail=1
+  else echo "ok   picture_width_$w: $(head -c 160 "$tmp/stderr")"; fi
+done
+"$hmps" formfind "$data/small_domain.json" --out "$tmp/a_file" --quiet >"$tmp/stdout" 2>"$tmp/stderr"
+if [ $? -ne 2 ] || ! grep -qF "names a file" "$tmp/stderr"; then
+  echo "FAIL ff_out_is_a_file"; cat "$tmp/stderr"; fail=1
+else echo "ok   ff_out_is_a_file: $(head -c 160 "$tmp/stderr")"; fi
 exit $fail
