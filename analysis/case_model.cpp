@@ -84,6 +84,8 @@ CaseModel build_case_model(const AnalysisCase& c) {
     for (int i : sel) load.col(i) += s.force / static_cast<double>(sel.size());
   }
   if (c.loads.empty()) throw InputError("/loads", "no load given: the static solution is zero");
+  if (load.isZero(0))
+    throw InputError("/loads", "every force is zero: the static solution is zero");
   CaseModel cm;
   for (const ProbeSpec& p : c.output.probes) {
     std::vector<int> sel = select(X, p.region, c.l0);

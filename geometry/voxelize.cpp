@@ -244,6 +244,8 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats) {
       for (int i : sel) f.col(i) += l.force / double(sel.size());
     }
     if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * 9.81;
+    if (f.isZero(0))
+      throw InputError(lc.path, "every force of the load case is zero: nothing to carry");
     ps.loads.push_back(std::move(f));
   }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -55,8 +56,13 @@ std::optional<double> ObjectReader::optional_number(const std::string& key) {
 long ObjectReader::integer(const std::string& key, long fallback) {
   const json* v = get(key);
   if (!v) return fallback;
-  if (!v->is_number_integer() || v->get<long>() < 0)
-    throw InputError(at(key), "expected a non-negative integer");
+  // every integer key fits an int: larger values would be truncated by the settings
+  constexpr std::int64_t kMax = 2147483647;
+  const bool in_range = v->is_number_unsigned() ? v->get<std::uint64_t>() <= std::uint64_t(kMax)
+                        : v->is_number_integer()
+                            ? v->get<std::int64_t>() >= 0 && v->get<std::int64_t>() <= kMax
+                            : false;
+  if (!in_range) throw InputError(at(key), "expected a non-negative integer (at most 2147483647)");
   return v->get<long>();
 }
 

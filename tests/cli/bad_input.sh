@@ -86,4 +86,8 @@ done
 if [ $? -ne 2 ] || ! grep -qF "names a file" "$tmp/stderr"; then
   echo "FAIL ff_out_is_a_file"; cat "$tmp/stderr"; fail=1
 else echo "ok   ff_out_is_a_file: $(head -c 160 "$tmp/stderr")"; fi
+mutate 'd["loads"][0]["force"] = [0, 0, 0]' "$tmp/zero.json"; check zero_load "/loads: every force is zero" "$tmp/zero.json"
+mutate 'd["solver"]["max_steps"] = 4294967297' "$tmp/bigint.json"; check big_integer "/solver/max_steps: expected a non-negative integer" "$tmp/bigint.json"
+mutate_ff 'd["load_cases"][0]["loads"][0]["force"] = [0, 0, 0]' "$tmp/ff6.json"; check_ff zero_load "/load_cases/0: every force of the load case is zero" "$tmp/ff6.json"
+mutate_ff 'd["form_finding"]["max_iterations"] = 4294967297' "$tmp/ff7.json"; check_ff big_integer "/form_finding/max_iterations: expected a non-negative integer" "$tmp/ff7.json"
 exit $fail
