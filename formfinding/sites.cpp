@@ -22,6 +22,24 @@ struct KeyEq {
   bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
 };
 
+// largest load component over the load cases [N]
+double largest_load(const Sites& s) {
+  double scale = 0;
+  for (const auto& l : s.loads) scale = std::max(scale, l.cwiseAbs().maxCoeff());
+  return scale;
+}
+
+// every load case's load on site i is the reflection (the axes in `flip` negated) of its load on
+// site j, to 1e-9 of `scale`
+bool loads_reflect(const Sites& s, int i, int j, std::uint8_t flip, double scale) {
+  for (const auto& l : s.loads)
+    for (int c = 0; c < 3; ++c) {
+      const double want = (flip >> c & 1) ? -l(c, j) : l(c, j);
+      if (std::abs(l(c, i) - want) > 1e-9 * scale) return false;
+    }
+  return true;
+}
+
 }  // namespace
 
 void sites_within(const Eigen::Matrix3Xd& x, double radius, bool self, std::vector<int>& offset,
@@ -147,19 +165,11 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
     s.mirror_rep[i] = find(k);
   }
   s.symmetric_loads = !planes.empty();
-  double load_scale = 0;
-  for (const auto& l : s.loads) load_scale = std::max(load_scale, l.cwiseAbs().maxCoeff());
+  const double load_scale = largest_load(s);
   for (int i = 0; i < s.n && s.symmetric_loads; ++i) {
     const int r = s.mirror_rep[i];
-    if (r < 0 || s.fixed[i] != s.fixed[r]) {
-      s.symmetric_loads = false;
-      break;
-    }
-    for (const auto& l : s.loads)
-      for (int c = 0; c < 3; ++c) {
-        const double want = (s.mirror_flip[i] >> c & 1) ? -l(c, r) : l(c, r);
-        if (std::abs(l(c, i) - want) > 1e-9 * load_scale) s.symmetric_loads = false;
-      }
+    s.symmetric_loads =
+        r >= 0 && s.fixed[i] == s.fixed[r] && loads_reflect(s, i, r, s.mirror_flip[i], load_scale);
   }
   // a mirror orbit is frozen as a whole (exact symmetry even under asymmetric loads)
   std::vector<std::uint8_t> orbit_frozen(s.n, 0);
@@ -172,8 +182,7 @@ std::vector<io::SymmetryPlane> detect_symmetry(const Sites& s) {
   std::unordered_map<Eigen::Vector3i, int, KeyHash, KeyEq> where;
   where.reserve(2 * s.n);
   for (int i = 0; i < s.n; ++i) where.emplace(s.ijk[i], i);
-  double load_scale = 0;
-  for (const auto& l : s.loads) load_scale = std::max(load_scale, l.cwiseAbs().maxCoeff());
+  const double load_scale = largest_load(s);
   std::vector<io::SymmetryPlane> planes;
   if (s.n == 0) return planes;
   for (int a = 0; a < 3; ++a) {
@@ -190,12 +199,9 @@ std::vector<io::SymmetryPlane> detect_symmetry(const Sites& s) {
         break;
       }
       const int j = it->second;
-      symmetric = s.role[i] == s.role[j] && s.fixed[i] == s.fixed[j] && s.no_add[i] == s.no_add[j];
-      for (const auto& l : s.loads)
-        for (int c = 0; c < 3 && symmetric; ++c) {
-          const double want = c == a ? -l(c, j) : l(c, j);
-          symmetric = std::abs(l(c, i) - want) <= 1e-9 * load_scale;
-        }
+      symmetric = s.role[i] == s.role[j] && s.fixed[i] == s.fixed[j] &&
+                  s.no_add[i] == s.no_add[j] &&
+                  loads_reflect(s, i, j, static_cast<std::uint8_t>(1 << a), load_scale);
     }
     if (symmetric) {
       io::SymmetryPlane p;

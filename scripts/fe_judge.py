@@ -71,8 +71,9 @@ def solve(l0, pts, doc, placement, etype, regions=None):
         if etype == "C3D20R":
             conn += [node(tuple((cn[a][t] + cn[b][t]) // 2 for t in range(3))) for a, b in edges]
         elems.append(conn)
-        voxel_nodes[p] = [k for k in nid if all(base[t] <= k[t] <= base[t] + 2 for t in range(3))
-                          ] if etype == "C3D20R" else cn
+        # the voxel's nodes (corners, and for C3D20R the edge midpoints)
+        voxel_nodes[p] = cn + ([tuple((cn[a][t] + cn[b][t]) // 2 for t in range(3))
+                                for a, b in edges] if etype == "C3D20R" else [])
 
     def on_faces(key, box):
         """Whether node `key` lies on every bounding-box face that the region is thin against."""
