@@ -77,6 +77,11 @@ Settings read_settings(const io::Domain& d) {
       throw InputError("/form_finding/buckling_weight", "must be >= 0");
     ff.removal_energy = r.string("sensitivity", "removal_energy",
                                  {"removal_energy", "strain_energy"}) == "removal_energy";
+    if (const json* fs = r.get("freeze_supports")) {
+      if (!fs->is_boolean())
+        throw InputError("/form_finding/freeze_supports", "expected true or false");
+      ff.freeze_supports = fs->get<bool>();
+    }
     ff.stabilisation = r.number("stabilisation", ff.stabilisation);
     if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
       throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");

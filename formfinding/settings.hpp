@@ -46,6 +46,9 @@ struct Settings {
   /// Sensitivity of a particle: true, the removal energy (the energy lost when it is taken out,
   /// its neighbours' least-squares fits included); false, its own strain energy V ψ_i.
   bool removal_energy = true;
+  /// Supports: false, attachment zones (the optimiser may remove supported design particles as
+  /// long as the form stays connected to some); true, every supported particle stays solid.
+  bool freeze_supports = false;
 };
 
 /// Validates domain.form_finding and fills its defaults (lengths to metres); throws

@@ -76,11 +76,12 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
   for (const auto& lc : d.load_cases) s.case_weight.push_back(lc.weight);
   s.design_sites = std::count(s.role.begin(), s.role.end(), 0);
 
-  // frozen: non-design, supported, or carrying an explicit load (self-weight does not freeze)
+  // frozen: non-design, carrying an explicit load (self-weight does not freeze), or supported
+  // when supports are frozen (otherwise a support region is an attachment zone)
   const double sw = d.material.density * 9.81 * std::pow(s.l0, 3);
   s.frozen.assign(s.n, 0);
   for (int i = 0; i < s.n; ++i) {
-    bool f = s.role[i] != 0 || s.fixed[i] != 0;
+    bool f = s.role[i] != 0 || (settings.freeze_supports && s.fixed[i] != 0);
     for (size_t c = 0; c < d.load_cases.size() && !f; ++c) {
       Eigen::Vector3d explicit_load = s.loads[c].col(i);
       if (d.load_cases[c].self_weight) explicit_load.z() += sw;

@@ -49,7 +49,8 @@ TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]"
 
 TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable",
           "[formfinding]") {
-  const io::Domain d = write_domain(cantilever(16, 0.5), "cleanup");
+  const io::Domain d =
+      write_domain(cantilever(16, 0.5, {{"freeze_supports", true}}), "cleanup");
   const Sites s = sites_of(d);
   std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
   int island = -1;
@@ -75,4 +76,46 @@ TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analys
     const Eigen::Vector3i k = s.ijk[i];
     if (k[0] >= 2 && k[1] <= 1 && k[2] <= 1) REQUIRE(solid[i]);
   }
+}
+
+TEST_CASE("supports are attachment zones: supported design sites may go, the form stays attached",
+          "[formfinding]") {
+  const io::Domain d = write_domain(cantilever(16, 0.5), "attach");
+  const Sites s = sites_of(d);
+  long supported = 0, frozen_supported = 0, loaded_frozen = 0;
+  for (int i = 0; i < s.n; ++i) {
+    supported += s.fixed[i] != 0;
+    frozen_supported += s.fixed[i] != 0 && s.frozen[i];
+    loaded_frozen += s.loads[0].col(i).norm() > 0 && s.frozen[i];
+  }
+  REQUIRE(supported == 8 * 8);
+  REQUIRE(frozen_supported == 0);  // attachment zone: none frozen
+  REQUIRE(loaded_frozen == 8);     // the loaded edge stays
+  // a sensitivity that prefers the lower half of the wall and a 2 × 2 beam below: the update
+  // removes supported sites of the upper half, the cleanup keeps what still touches the wall
+  Eigen::VectorXd alpha(s.n);
+  for (int i = 0; i < s.n; ++i) {
+    const Eigen::Vector3i k = s.ijk[i];
+    alpha[i] = (k[2] <= 1 && (k[1] <= 1 || k[1] >= 6)) ? 2.0 : (k[0] == 0 && k[2] <= 3 ? 1.0 : 0.0);
+  }
+  std::vector<std::uint8_t> solid(s.n, 1), pinned = s.frozen;
+  UpdateOptions uo;
+  uo.target_design = 2 * 2 * 2 * 16 + 2 * 8;
+  beso_update(s, alpha, uo, pinned, solid);
+  long wall = 0;
+  for (int i = 0; i < s.n; ++i) wall += s.fixed[i] != 0 && solid[i];
+  REQUIRE(wall > 0);
+  REQUIRE(wall < 64);  // part of the support zone went
+  CleanupOptions co;
+  const CleanupCounts cc = cleanup(s, co, pinned, solid);
+  REQUIRE(cc.problem.empty());
+  REQUIRE(connected(s, solid));
+  for (int i = 0; i < s.n; ++i)
+    if (s.frozen[i]) REQUIRE(solid[i]);
+  // removing every supported site leaves the loaded edge unattached: the cleanup says so
+  std::vector<std::uint8_t> bare = solid;
+  for (int i = 0; i < s.n; ++i)
+    if (s.fixed[i]) bare[i] = 0;
+  std::vector<std::uint8_t> pin = s.frozen;
+  REQUIRE_FALSE(cleanup(s, co, pin, bare).problem.empty());
 }

@@ -316,6 +316,8 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
          return json(hmps::formfinding::read_settings(d).removal_energy ? "removal_energy"
                                                                         : "strain_energy");
        }},
+      {"/form_finding/freeze_supports", In::both,
+       [](const Domain& d) { return json(hmps::formfinding::read_settings(d).freeze_supports); }},
   };
   check_defaults(schema, table, b, f);
 
