@@ -221,10 +221,11 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
   CleanupOptions co;
   co.min_moment_ratio = run.settings.min_moment_ratio;
   co.min_member_size = run.settings.min_member_size;
-  const CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid);
+  const std::vector<std::uint8_t>& before = state.warm_valid;  // the analysed form
+  const CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid, &before);
   rec.removed = uc.removed;
   rec.added = uc.added;
-  rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored;  // net
+  rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored - cc.reconnected;  // net
   return cc.problem;
 }
 

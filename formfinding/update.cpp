@@ -50,6 +50,67 @@ void remove_marked(const Sites& s, const std::vector<std::uint8_t>& mark,
     if (!pinned[i] && orbit_marked[s.orbit[i]]) solid[i] = 0;
 }
 
+// the solid sites face-connected to a supported solid site
+std::vector<std::uint8_t> attached(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  std::vector<std::uint8_t> reached(s.n, 0);
+  std::vector<int> queue;
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i] && s.fixed[i]) reached[i] = 1, queue.push_back(i);
+  for (size_t q = 0; q < queue.size(); ++q)
+    for (int j : s.face[queue[q]])
+      if (j >= 0 && solid[j] && !reached[j]) reached[j] = 1, queue.push_back(j);
+  return reached;
+}
+
+// puts back the shortest face path of `previous` sites from the attached part to a cut-off
+// pinned site, with the sites within re of the path solid in `previous`, whole orbits; returns the
+// sites made solid (0: no path)
+long reconnect_one(const Sites& s, const std::vector<std::uint8_t>& previous,
+                   const std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid) {
+  const std::vector<std::uint8_t> reached = attached(s, solid);
+  // the cut-off components that hold a pinned site are the targets
+  std::vector<int> comp(s.n, -1);
+  std::vector<std::uint8_t> target_comp;
+  for (int i = 0; i < s.n; ++i) {
+    if (!solid[i] || reached[i] || comp[i] >= 0) continue;
+    const int c = static_cast<int>(target_comp.size());
+    bool has_pinned = false;
+    std::vector<int> queue{i};
+    comp[i] = c;
+    for (size_t q = 0; q < queue.size(); ++q) {
+      has_pinned |= pinned[queue[q]] != 0;
+      for (int j : s.face[queue[q]])
+        if (j >= 0 && solid[j] && !reached[j] && comp[j] < 0) comp[j] = c, queue.push_back(j);
+    }
+    target_comp.push_back(has_pinned);
+  }
+  // breadth-first from the attached part through the sites of the analysed form
+  std::vector<int> parent(s.n, -2), queue;
+  for (int i = 0; i < s.n; ++i)
+    if (reached[i]) parent[i] = -1, queue.push_back(i);
+  int hit = -1;
+  for (size_t q = 0; q < queue.size() && hit < 0; ++q)
+    for (int j : s.face[queue[q]]) {
+      if (j < 0 || parent[j] != -2) continue;
+      if (solid[j] && comp[j] >= 0 && target_comp[comp[j]]) {
+        parent[j] = queue[q], hit = j;
+        break;
+      }
+      if (previous[j] || solid[j]) parent[j] = queue[q], queue.push_back(j);  // other islands too
+    }
+  if (hit < 0) return 0;
+  std::vector<std::uint8_t> orbit_mark(s.n, 0);
+  for (int i = parent[hit]; i >= 0 && !reached[i]; i = parent[i]) {
+    orbit_mark[s.orbit[i]] = 1;
+    for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
+      if (previous[s.near_index[e]]) orbit_mark[s.orbit[s.near_index[e]]] = 1;
+  }
+  long put = 0;
+  for (int i = 0; i < s.n; ++i)
+    if (orbit_mark[s.orbit[i]] && !solid[i] && s.role[i] == 0) solid[i] = 1, ++put;
+  return put;
+}
+
 }  // namespace
 
 UpdateCounts beso_update(const Sites& s, const Eigen::VectorXd& alpha, const UpdateOptions& o,
@@ -110,7 +171,7 @@ UpdateCounts beso_update(const Sites& s, const Eigen::VectorXd& alpha, const Upd
 }
 
 CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::uint8_t>& pinned,
-                      std::vector<std::uint8_t>& solid) {
+                      std::vector<std::uint8_t>& solid, const std::vector<std::uint8_t>* previous) {
   CleanupCounts cc;
   // member size: opening (erosion then dilation) by a ball of radius ½ min_member_size; sites
   // outside the domain count as void
@@ -188,21 +249,28 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
       changed += gone;
       if (gone == 0) break;
     }
-    // islands: breadth-first search over face neighbours from the supported sites
-    std::vector<std::uint8_t> reached(s.n, 0);
-    std::vector<int> queue;
-    for (int i = 0; i < s.n; ++i)
-      if (solid[i] && s.fixed[i]) reached[i] = 1, queue.push_back(i);
-    for (size_t q = 0; q < queue.size(); ++q)
-      for (int j : s.face[queue[q]])
-        if (j >= 0 && solid[j] && !reached[j]) reached[j] = 1, queue.push_back(j);
+    // islands: sites not face-connected to a supported one; a cut-off pinned site first gets
+    // the update's cut undone
+    std::vector<std::uint8_t> reached = attached(s, solid);
+    auto cut_off = [&] {
+      for (int i = 0; i < s.n; ++i)
+        if (solid[i] && !reached[i] && pinned[i]) return i;
+      return -1;
+    };
+    for (int guard = 0; previous && cut_off() >= 0 && guard < 1000; ++guard) {
+      const long put = reconnect_one(s, *previous, pinned, solid);
+      if (put == 0) break;
+      cc.reconnected += put;
+      changed += put;
+      reached = attached(s, solid);
+    }
     std::vector<std::uint8_t> mark(s.n, 0);
     for (int i = 0; i < s.n; ++i) {
       if (!solid[i] || reached[i]) continue;
       if (pinned[i]) {
         if (cc.problem.empty()) {
           std::ostringstream os;
-          os << "the frozen (non-design, loaded or supported) particle at (" << s.x(0, i) << ", "
+          os << "the frozen (non-design or loaded) particle at (" << s.x(0, i) << ", "
              << s.x(1, i) << ", " << s.x(2, i)
              << ") m is no longer connected to a support; lower evolution_rate or enlarge"
                 " filter_radius";

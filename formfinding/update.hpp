@@ -44,6 +44,7 @@ struct CleanupCounts {
   long singular = 0;    ///< ill-conditioned or singular moment matrix
   long islands = 0;     ///< not face-connected to a supported site
   long restored = 0;    ///< design sites put back around a frozen site with a thin neighbourhood
+  long reconnected = 0;  ///< removed sites put back to reconnect a frozen site to a support
   std::string problem;  ///< non-empty when frozen sites fail a rule (names the site)
 };
 
@@ -53,9 +54,14 @@ struct CleanupCounts {
 /// whole mirror orbits at a time. Pinned sites (initially the frozen ones) are never removed;
 /// when a pinned site's own neighbourhood becomes too thin, its design neighbours within re are
 /// restored and pinned for the rest of the run (so the update cannot take them again). When a
-/// pinned site fails the connectivity rule `problem` says so.
+/// pinned site fails the connectivity rule and `previous` (the solid set before the update) is
+/// given, the update's cut is undone where it is narrowest: the shortest face path from the
+/// supported part through sites solid in `previous` to the cut-off pinned site is made solid
+/// again with the sites within re of it that were solid (whole orbits); without `previous`, or when
+/// no such path exists, `problem` says which site is cut off.
 CleanupCounts cleanup(const Sites& sites, const CleanupOptions& options,
-                      std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid);
+                      std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid,
+                      const std::vector<std::uint8_t>* previous = nullptr);
 
 /// Number of solid design sites.
 long solid_design(const Sites& sites, const std::vector<std::uint8_t>& solid);

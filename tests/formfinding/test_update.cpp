@@ -119,3 +119,34 @@ TEST_CASE("supports are attachment zones: supported design sites may go, the for
   std::vector<std::uint8_t> pin = s.frozen;
   REQUIRE_FALSE(cleanup(s, co, pin, bare).problem.empty());
 }
+
+TEST_CASE("a cut that leaves a frozen site unattached is undone along the shortest path",
+          "[formfinding]") {
+  const io::Domain d = write_domain(cantilever(16, 0.5), "reconnect");
+  const Sites s = sites_of(d);
+  // the wall, two 2 × 2 beams along x (mirror images about y = 0.5) to the loaded edge
+  auto beam = [&](int i) {
+    const Eigen::Vector3i k = s.ijk[i];
+    return (k[1] <= 1 || k[1] >= 6) && k[2] <= 1;
+  };
+  std::vector<std::uint8_t> previous(s.n, 0);
+  for (int i = 0; i < s.n; ++i)
+    if (s.frozen[i] || s.ijk[i][0] == 0 || beam(i)) previous[i] = 1;
+  std::vector<std::uint8_t> pin0 = s.frozen, whole = previous;
+  CleanupOptions co;
+  REQUIRE(cleanup(s, co, pin0, whole).problem.empty());
+  // an update that takes two slices out of both beams
+  std::vector<std::uint8_t> solid = whole;
+  for (int i = 0; i < s.n; ++i)
+    if (beam(i) && (s.ijk[i][0] == 7 || s.ijk[i][0] == 8)) solid[i] = 0;
+  std::vector<std::uint8_t> cut = solid, pin1 = pin0, pin2 = pin0;
+  REQUIRE_FALSE(cleanup(s, co, pin1, cut).problem.empty());  // without the analysed form
+  const CleanupCounts cc = cleanup(s, co, pin2, solid, &whole);
+  REQUIRE(cc.problem.empty());
+  REQUIRE(cc.reconnected >= 2 * 2 * 2 * 2);  // both slices of both beams
+  REQUIRE(connected(s, solid));
+  for (int i = 0; i < s.n; ++i) {
+    REQUIRE(solid[i] == solid[s.orbit[i]]);  // symmetric
+    if (solid[i]) REQUIRE(whole[i]);         // only sites of the analysed form came back
+  }
+}
