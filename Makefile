@@ -34,6 +34,7 @@ bench: build
 	$(HMPS) bench multigrid --repeats 3 --out results/bench --json results/bench/multigrid.json
 	$(HMPS) bench formfind --out results/bench/formfind --json results/bench/formfind.json
 	$(HMPS) bench speed --out results/bench/speed --json results/bench/speed.json
+	$(HMPS) bench quality --out results/bench/quality --json results/bench/quality.json
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -157,6 +157,12 @@ void add_bench(CLI::App& app, Commands& commands) {
   fbench->add_option("--json", bs->json_file, "write the rows as a JSON array");
   fbench->add_flag("--full", bs->full, "add the 64 x 32 x 32 cantilever domain (slow)");
   fbench->add_option("--out", bs->out_dir, "folder of formfind.md, the runs and the pictures");
+  CLI::App* qbench = bench->add_subcommand(
+      "quality", "final forms judged by continuum FE of their own voxels (CalculiX)");
+  qbench->add_option("--json", bs->json_file, "write the rows as a JSON array");
+  qbench->add_flag("--full", bs->full, "add the 128 x 64 x 64 cantilever (slow)");
+  qbench->add_option("--out", bs->out_dir, "folder of quality.md and the domains");
+  qbench->add_option("--only", bs->only, "only the domains whose label contains this");
   CLI::App* spbench = bench->add_subcommand(
       "speed",
       "the cantilever domain at 32 x 16 x 16 and 64 x 32 x 32 to convergence (speed goal)");
@@ -169,6 +175,7 @@ void add_bench(CLI::App& app, Commands& commands) {
   commands.emplace_back(sbench, [bs] { return hmps::bench::run_static(*bs); });
   commands.emplace_back(mbench, [bs] { return hmps::bench::run_multigrid(*bs); });
   commands.emplace_back(fbench, [bs] { return hmps::bench::run_formfind(*bs); });
+  commands.emplace_back(qbench, [bs] { return hmps::bench::run_quality(*bs); });
   commands.emplace_back(spbench, [bs] { return hmps::bench::run_speed(*bs); });
 }
 

@@ -3,11 +3,12 @@ add_library(hmps_bench STATIC
   formfind_bench.cpp
   kernel_bench.cpp
   multigrid_bench.cpp
+  quality_bench.cpp
   speed_bench.cpp
   static_bench.cpp
   voxel_bench.cpp
 )
 add_library(hmps::bench ALIAS hmps_bench)
 target_include_directories(hmps_bench PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hmps_bench PUBLIC hmps::analysis hmps::formfinding hmps::geometry)
+target_link_libraries(hmps_bench PUBLIC hmps::analysis hmps::formfinding hmps::geometry hmps::studies)
 target_compile_definitions(hmps_bench PRIVATE HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases")

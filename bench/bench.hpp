@@ -14,6 +14,7 @@ struct BenchOptions {
   std::string model = "stabilised";  ///< static: "seed" or "stabilised"
   std::string out_dir;               ///< static: folder of the table and plots (results/bench)
   double time_limit = 60;            ///< static: wall-time limit of a dynamic run [s]
+  std::string only;                  ///< quality: run only the domains whose label contains it
 };
 int run_kernel(const BenchOptions& args);
 
@@ -22,6 +23,10 @@ int run_static(const BenchOptions& args);
 
 /// `hmps bench formfind [--full]`: the bundled design domains to their forms (case table).
 int run_formfind(const BenchOptions& args);
+
+/// `hmps bench quality [--full]`: final forms judged by continuum FE of their own voxels
+/// (CalculiX; its columns are skipped when it is absent), the optimiser variants side by side.
+int run_quality(const BenchOptions& args);
 
 /// `hmps bench speed [--full]`: the cantilever domain at 32 and 64 (and 128) particles along x
 /// to convergence, with the wall-time split (the form-finding speed goal).

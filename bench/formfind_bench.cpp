@@ -19,6 +19,7 @@
 #include "io/domain_format.hpp"
 #include "io/output.hpp"
 #include "io/picture.hpp"
+#include "studies/fe_reference.hpp"
 
 namespace hmps::bench {
 
@@ -61,6 +62,11 @@ int run_formfind(const BenchOptions& a) {
   const fs::path out = a.out_dir.empty() ? "results/bench/formfind" : a.out_dir;
   fs::create_directories(out);
   const int threads = omp_get_max_threads();
+  const bool fe = studies::fe_available();
+  if (!fe)
+    std::fprintf(stderr,
+                 "bench formfind: CalculiX (ccx) not found: the column hmps C / FE C is "
+                 "skipped (apt-get install calculix-ccx)\n");
   std::ostringstream md;
   md << "Form finding of the bundled domains (`cases/domains/`), " << threads
      << " threads. C: the weighted end compliance; solid: the full design domain; thinning: the "
@@ -68,11 +74,16 @@ int run_formfind(const BenchOptions& a) {
         "written form_<case>.json through `hmps analyze`'s solver. Wall time split into inner "
         "solves, model builds (neighbour lists, multigrid), BESO updates and output. Solved: the "
         "particles of the last inner model (the symmetric part, with mirror images, where the "
-        "domain and its loads are symmetric; _whole: the whole form, for comparison).\n\n"
+        "domain and its loads are symmetric; _whole: the whole form, for comparison). hmps C / FE "
+        "C: "
+        "against continuum FE of the form's own voxels with hmps's placement of supports and "
+        "loads (CalculiX C3D8I, the model error; `hmps bench quality` has the stated problem).\n\n"
         "| domain | particles (full) | solved | iterations | status | volume fraction (target) "
-        "| C / C solid | C / C thinning | re-analysis \\|ΔC\\| / C | CG iterations | wall [s] | "
+        "| C / C solid | C / C thinning | re-analysis \\|ΔC\\| / C | hmps C / FE C | CG iterations "
+        "| "
+        "wall [s] | "
         "solves / builds / updates / output [s] | STL |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
   int failures = 0;
   for (const Entry& run : runs) {
@@ -113,15 +124,27 @@ int run_formfind(const BenchOptions& a) {
           const double dlt = std::abs(row["relative_difference"].get<double>());
           reanalysis = std::isnan(reanalysis) ? dlt : std::max(reanalysis, dlt);
         }
+    double model_error = NAN;  // hmps C / FE C of the same voxels, hmps's placement
+    if (fe && r.status != Status::failed) {
+      studies::FeOptions fo;
+      fo.threads = threads;
+      const studies::FeResult fr = studies::form_fe_objective(d, *r.sites, r.solid, fo);
+      if (fr.ok)
+        model_error = r.final_objective / fr.compliance;
+      else
+        std::fprintf(stderr, "bench formfind: %s: FE: %s\n", name.c_str(), fr.message.c_str());
+    }
     char line[512];
     std::snprintf(line, sizeof line,
-                  "| %s | %ld | %ld | %zu | %s | %.4f (%.2f) | %.4f | %.4f | %.1e | %ld | %.1f | "
+                  "| %s | %ld | %ld | %zu | %s | %.4f (%.2f) | %.4f | %.4f | %.1e | %.4f | %ld | "
+                  "%.1f | "
                   "%.1f / %.1f / %.1f / %.1f | %s |\n",
                   name.c_str(), r.history.front().particles, r.solved_particles,
                   r.history.size() - 1, status_name(r.status), last.volume_fraction,
                   r.settings.target_volume_fraction, r.final_objective / r.solid_objective,
-                  r.final_objective / r.baseline_objective, reanalysis, t.cg, r.wall_s, t.solve_s,
-                  t.build_s, t.update_s, t.io_s, rep.ok ? "closed, checked" : rep.message.c_str());
+                  r.final_objective / r.baseline_objective, reanalysis, model_error, t.cg, r.wall_s,
+                  t.solve_s, t.build_s, t.update_s, t.io_s,
+                  rep.ok ? "closed, checked" : rep.message.c_str());
     md << line;
     rows.push_back({{"domain", name},
                     {"particles_full", r.history.front().particles},
@@ -134,6 +157,8 @@ int run_formfind(const BenchOptions& a) {
                     {"compliance_over_solid", r.final_objective / r.solid_objective},
                     {"compliance_over_thinning", r.final_objective / r.baseline_objective},
                     {"reanalysis_relative_difference", reanalysis},
+                    {"hmps_over_fe", std::isfinite(model_error) ? nlohmann::json(model_error)
+                                                                : nlohmann::json(nullptr)},
                     {"cg_iterations", t.cg},
                     {"wall_s", r.wall_s},
                     {"solve_s", t.solve_s},

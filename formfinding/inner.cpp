@@ -1,8 +1,10 @@
 #include "inner.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 
+#include "solver/block_jacobi.hpp"
 #include "solver/buckling.hpp"
 #include "solver/kernels.hpp"
 #include "solver/model.hpp"
@@ -102,6 +104,31 @@ SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
   return sm;
 }
 
+// adds to each supported particle's sensitivity ½ Rᵀ K_ii⁻¹ R over its fixed components: R the
+// reaction −(V f_i + load_i), K_ii the diagonal stiffness block (both ω-weighted in a mirrored
+// model, like the particle's energy)
+void add_support_release(const solver::Model& m, const solver::State& st, Eigen::VectorXd& sens) {
+  Eigen::Matrix3Xd f;
+  solver::compute_force(m, st, f);
+  const Eigen::Matrix<double, 9, Eigen::Dynamic> D = solver::stiffness_diagonal_blocks(m);
+  for (int p = 0; p < m.real(); ++p) {
+    const std::uint8_t fx = m.fixed[p];
+    if (!fx) continue;
+    const Eigen::Vector3d R = -(m.volume * f.col(p) + m.load.col(p));
+    const Eigen::Map<const Eigen::Matrix3d> K(D.col(p).data());
+    int idx[3], k = 0;
+    for (int c = 0; c < 3; ++c)
+      if (fx >> c & 1) idx[k++] = c;
+    Eigen::MatrixXd Kf(k, k);
+    Eigen::VectorXd Rf(k);
+    for (int a = 0; a < k; ++a) {
+      Rf[a] = R[idx[a]];
+      for (int b = 0; b < k; ++b) Kf(a, b) = K(idx[a], idx[b]);
+    }
+    sens[p] += 0.5 * Rf.dot(Kf.ldlt().solve(Rf));
+  }
+}
+
 // whether the solid set is mirror symmetric
 bool symmetric_form(const Sites& s, const std::vector<std::uint8_t>& solid) {
   for (int i = 0; i < s.n; ++i)
@@ -197,9 +224,10 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     r.objective += s.case_weight[c] * r.compliance[c];
     // sensitivity per particle [J]: the energy lost when it is taken out (its own and what its
     // neighbours' fits lose), or its own strain energy V ψ_i
-    const Eigen::VectorXd sens =
+    Eigen::VectorXd sens =
         o.removal_energy ? solver::removal_energy(model, st)
                          : Eigen::VectorXd(model.volume * solver::strain_energy_density(model, st));
+    if (o.support_release) add_support_release(model, st, sens);
     const Eigen::VectorXd vm = solver::von_mises(model, st);
     for (int p = 0; p < n; ++p) {
       const int i = site[p];

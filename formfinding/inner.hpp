@@ -24,6 +24,12 @@ struct InnerOptions {
   bool mirror = true;
   /// Sensitivity: the removal energy (solver::removal_energy) instead of V ψ_i.
   bool removal_energy = true;
+  /// A supported particle's sensitivity also counts the energy its support releases when it
+  /// goes, ½ Rᵀ K_ii⁻¹ R over its fixed components (R its reaction [N], K_ii its diagonal
+  /// stiffness block: (K⁻¹)_ii ≥ K_ii⁻¹, so a lower bound of what the released structure
+  /// loses); for supports that the optimiser may remove (attachment zones). Solving only the
+  /// symmetric part, K_ii of the particles within re of a plane misses the ghosts' rows.
+  bool support_release = false;
 };
 
 /// What an inner analysis produced.

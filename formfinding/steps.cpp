@@ -28,6 +28,7 @@ InnerOptions inner_options(const Run& run, bool linear) {
   io.stabilisation = run.settings.stabilisation;
   io.mirror = run.options.mirror;
   io.removal_energy = run.settings.removal_energy;
+  io.support_release = !run.settings.freeze_supports;
   return io;
 }
 

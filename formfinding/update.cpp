@@ -205,7 +205,7 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
     }
     std::vector<std::uint8_t> mark(s.n, 0);
     for (int i = 0; i < s.n; ++i)
-      if (solid[i] && !keep[i] && !pinned[i]) mark[i] = 1;
+      if (solid[i] && !keep[i] && !pinned[i] && !s.fixed[i]) mark[i] = 1;  // supports: the rest
     const long before = std::accumulate(solid.begin(), solid.end(), 0L);
     remove_marked(s, mark, pinned, solid);
     cc.thin = before - std::accumulate(solid.begin(), solid.end(), 0L);
@@ -270,8 +270,8 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
       if (pinned[i]) {
         if (cc.problem.empty()) {
           std::ostringstream os;
-          os << "the frozen (non-design or loaded) particle at (" << s.x(0, i) << ", "
-             << s.x(1, i) << ", " << s.x(2, i)
+          os << "the frozen (non-design or loaded) particle at (" << s.x(0, i) << ", " << s.x(1, i)
+             << ", " << s.x(2, i)
              << ") m is no longer connected to a support; lower evolution_rate or enlarge"
                 " filter_radius";
           cc.problem = os.str();

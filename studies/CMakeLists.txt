@@ -3,6 +3,7 @@ add_library(hmps_studies STATIC
   beams.cpp
   buckling_study.cpp
   elastica.cpp
+  fe_reference.cpp
   modes_study.cpp
   sensitivity_study.cpp
   stabilisation_study.cpp

@@ -24,12 +24,13 @@ add_executable(hmps_tests
   solver/test_robustness.cpp
   solver/test_seed_cases.cpp
   solver/test_tangent.cpp
+  studies/test_fe_reference.cpp
 )
 target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                               HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
                                               HMPS_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-target_link_libraries(hmps_tests PRIVATE hmps::formfinding hmps::analysis hmps::geometry hmps::io
+target_link_libraries(hmps_tests PRIVATE hmps::studies hmps::formfinding hmps::analysis hmps::geometry hmps::io
                                          hmps::solver Catch2::Catch2)
 include(Catch)
 # The runner (main.cpp) fails a test case without assertions and a filter that matches no test

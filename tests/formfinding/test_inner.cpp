@@ -157,3 +157,51 @@ TEST_CASE("the removal energy bounds the re-solved compliance increase of removi
   // (hmps verify --sensitivity-study: 1.12 to 1.57 on the 32 x 16 x 16 demo domain)
   REQUIRE(best < 2);
 }
+
+TEST_CASE("the support-release term: the energy a released support gives up, a lower bound",
+          "[formfinding]") {
+  const io::Domain d = write_domain(cantilever(16, 0.5), "release");
+  const Sites s = sites_of(d);
+  const std::vector<std::uint8_t> full(s.n, 1);
+  InnerOptions io;
+  io.linear = true;
+  io.tolerance = 1e-10;
+  io.stabilisation = 3.5;
+  auto run = [&](const Sites& sites, bool release, bool mirror) {
+    InnerOptions o = io;
+    o.support_release = release;
+    o.mirror = mirror;
+    std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, sites.n));
+    InnerResult r = analyse(sites, full, d.material, o, w);
+    REQUIRE(r.ok);
+    return r;
+  };
+  const InnerResult off = run(s, false, false), on = run(s, true, false);
+  const InnerResult on_part = run(s, true, true);
+  REQUIRE(on_part.mirrored);
+  const Eigen::VectorXd term = on.sensitivity - off.sensitivity;
+  const double smax = on.sensitivity.cwiseAbs().maxCoeff();
+  int best = -1;
+  for (int i = 0; i < s.n; ++i) {
+    if (!s.fixed[i]) REQUIRE(std::abs(term[i]) < 1e-12 * smax);
+    if (s.fixed[i]) REQUIRE(term[i] >= 0);
+    if (s.fixed[i] && (best < 0 || term[i] > term[best])) best = i;
+  }
+  REQUIRE(term[best] > 1e-3 * smax);
+  // the symmetric part's (ω-weighted rows) equals the whole form's off the plane y = 0.5; within
+  // re of it the part's diagonal block misses the ghosts' rows (its K_ii is smaller there)
+  for (int i = 0; i < s.n; ++i) {
+    const double diff = std::abs(on_part.sensitivity[i] - on.sensitivity[i]);
+    if (std::abs(s.x(1, i) - 0.5) > s.re)
+      REQUIRE(diff < 1e-6 * smax);
+    else
+      REQUIRE(diff < 0.02 * smax);
+  }
+  // releasing that support raises the compliance by R (K⁻¹)_ii R ≥ R K_ii⁻¹ R = 2 × the term
+  Sites released = s;
+  released.fixed[best] = 0;
+  const double dc = run(released, false, false).compliance[0] - off.compliance[0];
+  INFO("release of the strongest support: ΔC = " << dc << ", 2 × term = " << 2 * term[best]);
+  REQUIRE(dc >= 2 * term[best] * (1 - 1e-6));
+  REQUIRE(dc < 50 * 2 * term[best]);
+}

@@ -49,8 +49,7 @@ TEST_CASE("the BESO update meets the target and caps additions", "[formfinding]"
 
 TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analysable",
           "[formfinding]") {
-  const io::Domain d =
-      write_domain(cantilever(16, 0.5, {{"freeze_supports", true}}), "cleanup");
+  const io::Domain d = write_domain(cantilever(16, 0.5, {{"freeze_supports", true}}), "cleanup");
   const Sites s = sites_of(d);
   std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
   int island = -1;

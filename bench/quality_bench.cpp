@@ -1,0 +1,246 @@
+// `hmps bench quality`: final forms judged by continuum FE of their own voxels (CalculiX
+// C3D8I; skipped with a message when CalculiX is absent): FE compliance as the problem is stated
+// (supports and loads on the faces) and with hmps's own placement, C / C_solid and C / C_thinning
+// by FE, hmps C / FE C, connected pieces, symmetry defects, iterations and wall time, for the
+// cantilever of the SIMP benchmark at two (three with --full) resolutions with the same filter
+// radius in metres, and the bundled domains; each with the optimiser variants side by side.
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unordered_map>
+
+#include "bench/bench.hpp"
+#include "formfinding/formfind.hpp"
+#include "formfinding/settings.hpp"
+#include "formfinding/update.hpp"
+#include "io/domain_format.hpp"
+#include "io/output.hpp"
+#include "studies/fe_reference.hpp"
+
+namespace hmps::bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace hmps::formfinding;
+using nlohmann::json;
+
+// the 2 × 1 × 1 m cantilever of the PETSc SIMP benchmark at nx particles along x: clamped on the
+// first particle layer at x = 0, a line load of 1 MN on the bottom particle row at x = 2, volume
+// fraction 0.12, filter radius 0.09375 m (3 l0 at 64 along x) at every spacing
+json cantilever_domain(int nx) {
+  const double l0 = 2.0 / nx;
+  return {
+      {"name", "cantilever_" + std::to_string(nx)},
+      {"units", "m"},
+      {"l0", l0},
+      {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
+      {"bodies", {{{"name", "domain"}, {"box", {{"min", {0, 0, 0}}, {"max", {2, 1, 1}}}}}}},
+      {"supports",
+       {{{"name", "wall"},
+         {"region", {{"box", {{"min", {0, 0, 0}}, {"max", {l0, 1, 1}}}}}},
+         {"fix", {"x", "y", "z"}}}}},
+      {"load_cases",
+       {{{"name", "edge"},
+         {"loads",
+          {{{"region", {{"box", {{"min", {2 - l0, 0, 0}}, {"max", {2, 1, l0}}}}}},
+            {"force", {0, 0, -1e6}}}}}}}},
+      {"form_finding",
+       {{"target_volume_fraction", 0.12}, {"filter_radius", 0.09375}, {"max_iterations", 150}}}};
+}
+
+// face-connected pieces of the solid set
+int pieces(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  std::vector<std::uint8_t> seen(s.n, 0);
+  int count = 0;
+  for (int i = 0; i < s.n; ++i) {
+    if (!solid[i] || seen[i]) continue;
+    ++count;
+    std::vector<int> q{i};
+    seen[i] = 1;
+    for (size_t k = 0; k < q.size(); ++k)
+      for (int j : s.face[q[k]])
+        if (j >= 0 && solid[j] && !seen[j]) seen[j] = 1, q.push_back(j);
+  }
+  return count;
+}
+
+// solid sites whose mirror image about a plane of the problem's own symmetry (detected from
+// the sites, whether or not the run used it) is void, summed over the planes
+long symmetry_defects(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  std::unordered_map<long, int> where;
+  auto key = [](const Eigen::Vector3i& k) {
+    return (long(k[0]) << 42) ^ (long(k[1]) << 21) ^ long(k[2]);
+  };
+  for (int i = 0; i < s.n; ++i) where.emplace(key(s.ijk[i]), i);
+  long defects = 0;
+  for (const io::SymmetryPlane& p : detect_symmetry(s))
+    for (int i = 0; i < s.n; ++i) {
+      if (!solid[i]) continue;
+      Eigen::Vector3i k = s.ijk[i];
+      k[p.axis] = static_cast<int>(std::lround(2 * p.at / s.l0)) - 1 - k[p.axis];
+      const auto it = where.find(key(k));
+      defects += it == where.end() || !solid[it->second];
+    }
+  return defects;
+}
+
+// the FE objective of a form with the placement asked for
+studies::FeResult fe_objective(const io::Domain& d, const Sites& s,
+                               const std::vector<std::uint8_t>& solid,
+                               studies::FePlacement placement) {
+  studies::FeOptions o;
+  o.placement = placement;
+  o.threads = omp_get_max_threads();
+  return studies::form_fe_objective(d, s, solid, o);
+}
+
+struct Variant {
+  std::string name;
+  json form_finding;  // keys merged into the domain's form_finding
+};
+
+}  // namespace
+
+int run_quality(const BenchOptions& a) {
+  const fs::path out = a.out_dir.empty() ? "results/bench/quality" : a.out_dir;
+  fs::create_directories(out);
+  const bool fe = studies::fe_available();
+  if (!fe)
+    std::fprintf(stderr,
+                 "bench quality: CalculiX (ccx) not found: the FE columns are skipped "
+                 "(apt-get install calculix-ccx)\n");
+  // (label, domain JSON): the cantilever at 32 and 64 (and 128) along x, the bundled domains
+  std::vector<std::pair<std::string, json>> domains;
+  for (int nx : {32, 64})
+    domains.emplace_back("cantilever_" + std::to_string(nx), cantilever_domain(nx));
+  if (a.full) domains.emplace_back("cantilever_128", cantilever_domain(128));
+  for (const char* stem : {"bridge", "canopy", "arch_stl"}) {
+    std::ifstream f(fs::path(HMPS_CASES_DIR) / "domains" / (std::string(stem) + ".json"));
+    json j = json::parse(f);
+    domains.emplace_back(stem, j);
+  }
+  const std::vector<Variant> variants = {{"beso", json::object()},
+                                         {"beso_frozen_supports", {{"freeze_supports", true}}}};
+  const int threads = omp_get_max_threads();
+  std::ostringstream md;
+  md << "Final forms judged by continuum FE of their own voxels (CalculiX C3D8I, one hexahedron "
+        "per particle), "
+     << threads
+     << " threads. FE faces: supports and loads as the problem is stated (a support or load box "
+        "one layer thick on the form's bounding-box face acts on that face's nodes: the clamp on "
+        "the x = 0 face and the line load on the edge nodes of the SIMP benchmark); FE particles: "
+        "hmps's placement (the supported voxels' nodes fixed, each particle's force over its "
+        "voxel's nodes). C solid / C thinning by FE: the full design domain's FE (faces), "
+        "thinning = C_solid × sites / particles (E scaled by the volume ratio, linear). Pieces: "
+        "face-connected components. Defects: solid particles whose mirror image about a plane "
+        "of the problem's symmetry is void. Wall: the form finding alone.\n\n"
+        "| domain | variant | l0 [m] | filter [m] | particles | volume fraction | iterations | "
+        "status | wall [s] | hmps C | FE C faces | FE C particles | hmps C / FE C particles | "
+        "C / C solid (FE) | C / C thinning (FE) | pieces | defects |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  json rows = json::array();
+  int failures = 0;
+  for (const auto& [label, dj] : domains) {
+    if (!a.only.empty() && label.find(a.only) == std::string::npos) continue;
+    double solid_fe = NAN;  // per domain, the full design domain by FE (faces)
+    for (const Variant& v : variants) {
+      const std::string name = label + "_" + v.name;
+      std::fprintf(stderr, "bench quality: %s\n", name.c_str());
+      json j = dj;
+      for (auto& [k, val] : v.form_finding.items()) j["form_finding"][k] = val;
+      const fs::path dir = out / name;
+      fs::create_directories(dir);
+      // STL bodies resolve relative to the domain file: keep bundled domains where they are
+      fs::path file = dir / "domain.json";
+      if (label == "arch_stl")
+        for (auto& b : j["bodies"])
+          if (b.contains("stl"))
+            b["stl"] =
+                (fs::path(HMPS_CASES_DIR) / "domains" / b["stl"].get<std::string>()).string();
+      io::write_file_atomic(file, j.dump(1) + "\n");
+      io::Domain d;
+      FormFindResult r;
+      try {
+        d = io::load_domain(file);
+        FormFindOptions o;
+        r = form_find(d, read_settings(d), o);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench quality: %s: %s\n", name.c_str(), e.what());
+        ++failures;
+        continue;
+      }
+      if (r.status == Status::failed) {
+        std::fprintf(stderr, "bench quality: %s: %s\n", name.c_str(), r.message.c_str());
+        ++failures;
+        continue;
+      }
+      const Sites& s = *r.sites;
+      studies::FeResult faces, parts;
+      if (fe) {
+        faces = fe_objective(d, s, r.solid, studies::FePlacement::faces);
+        parts = fe_objective(d, s, r.solid, studies::FePlacement::particles);
+        const bool box_small = s.n <= 40000 || a.full;
+        if (std::isnan(solid_fe) && box_small) {
+          const studies::FeResult full =
+              fe_objective(d, s, std::vector<std::uint8_t>(s.n, 1), studies::FePlacement::faces);
+          if (full.ok) solid_fe = full.compliance;
+        }
+        if (!faces.ok)
+          std::fprintf(stderr, "bench quality: %s: FE faces: %s\n", name.c_str(),
+                       faces.message.c_str());
+        if (!parts.ok)
+          std::fprintf(stderr, "bench quality: %s: FE particles: %s\n", name.c_str(),
+                       parts.message.c_str());
+      }
+      long n = 0;
+      for (auto b : r.solid) n += b;
+      const double fe_faces = faces.ok ? faces.compliance : NAN;
+      const double fe_parts = parts.ok ? parts.compliance : NAN;
+      const double over_solid = fe_faces / solid_fe;
+      const double over_thin = over_solid * double(n) / double(s.n);
+      const int pc = pieces(s, r.solid);
+      const long defects = symmetry_defects(s, r.solid);
+      const IterationRecord& last = r.history.back();
+      char line[640];
+      std::snprintf(line, sizeof line,
+                    "| %s | %s | %.5g | %.5g | %ld | %.4f | %zu | %s | %.1f | %.5g | %.5g | %.5g | "
+                    "%.4f | %.4f | %.4f | %d | %ld |\n",
+                    label.c_str(), v.name.c_str(), s.l0, r.settings.filter_radius, n,
+                    last.volume_fraction, r.history.size() - 1, status_name(r.status), r.wall_s,
+                    r.final_objective, fe_faces, fe_parts, r.final_objective / fe_parts, over_solid,
+                    over_thin, pc, defects);
+      md << line;
+      std::fflush(stdout);
+      auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+      rows.push_back({{"domain", label},
+                      {"variant", v.name},
+                      {"l0", s.l0},
+                      {"filter_radius", r.settings.filter_radius},
+                      {"particles", n},
+                      {"volume_fraction", last.volume_fraction},
+                      {"iterations", r.history.size() - 1},
+                      {"status", status_name(r.status)},
+                      {"wall_s", r.wall_s},
+                      {"hmps_compliance", r.final_objective},
+                      {"fe_compliance_faces", num(fe_faces)},
+                      {"fe_compliance_particles", num(fe_parts)},
+                      {"hmps_over_fe_particles", num(r.final_objective / fe_parts)},
+                      {"fe_compliance_over_solid", num(over_solid)},
+                      {"fe_compliance_over_thinning", num(over_thin)},
+                      {"pieces", pc},
+                      {"symmetry_defects", defects}});
+    }
+  }
+  std::printf("%s", md.str().c_str());
+  io::write_file_atomic(out / "quality.md", md.str());
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace hmps::bench
