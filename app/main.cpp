@@ -48,6 +48,8 @@ void add_verify(CLI::App& app, Commands& commands) {
       ->check(CLI::IsMember({"seed", "stabilised", "both"}));
   verify->add_flag("--stabilisation-study", a->stabilisation_study,
                    "cantilever tip deflection against the penalty coefficient c (Newton)");
+  verify->add_flag("--thin-members", a->thin_members,
+                   "members 2-6 particles thick against CalculiX FE of the same voxels");
   verify->add_flag("--sensitivity-study", a->sensitivity_study,
                    "form-finding sensitivities against the compliance increase of removing a "
                    "particle (re-solves)");

@@ -22,6 +22,7 @@ struct VerifyOptions {
   bool no_beams = false;             ///< skip the figure 5 beams
   bool no_buckling = false;          ///< skip the linearised buckling rows
   bool modes = false;                ///< run the natural-frequency study instead
+  bool thin_members = false;         ///< run the thin-member study (against CalculiX) instead
   std::string json_file;
   std::string out_dir = "results/verify";
   std::string cases_dir = HMPS_CASES_DIR;
@@ -38,6 +39,8 @@ bool verify_buckling(const VerifyOptions& args, std::string& markdown, nlohmann:
 int run_modes_study(const VerifyOptions& args);
 /// `hmps verify --stabilisation-study`: cantilever tip deflection against the penalty coefficient.
 int run_stabilisation_study(const VerifyOptions& args);
+/// `hmps verify --thin-members`: members 2–6 particles thick against FE of the same voxels.
+int run_thin_member_study(const VerifyOptions& args);
 /// `hmps verify --sensitivity-study`: the form finder's sensitivities against re-solves.
 int run_sensitivity_study(const VerifyOptions& args);
 
