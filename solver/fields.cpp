@@ -48,6 +48,7 @@ Eigen::VectorXd von_mises(const Model& m, const State& st) {
 Eigen::VectorXd removal_energy(const Model& m, const State& st) {
   const int n = m.n, real = m.real();
   const double cs = m.stab_coef();
+  const bool bond = m.bond_penalty();
   const double* u = st.u.data();
   auto alpha = [&](int k) { return m.scale.empty() ? 1.0 : m.scale[k]; };
   // each particle's energy density ψ_j, penalty sum Σ_k w |u_k − u_j|² and moment M_j = H_j A_j
@@ -61,7 +62,11 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
     Eigen::Map<Eigen::Matrix3d>(M.data() + 9 * j) = H * A;
     if (j >= real) continue;
     psi[j] = svk_energy(H, m.lambda, m.mu);
-    if (cs > 0) {
+    if (bond) {
+      double e;
+      bond_row(m, u, st.H.data(), j, nullptr, -1, &e, nullptr);
+      psi[j] += 0.5 * cs * e;
+    } else if (cs > 0) {
       double lap[3];
       sq[j] = laplacian_row(m, u, j, lap);
       psi[j] +=
@@ -93,8 +98,30 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
             Eigen::Map<const Eigen::Matrix3d>(M.data() + 9 * j) - d * t.transpose();
         const Eigen::Matrix3d H1 = M1 * Ainv1;
         double psi1 = svk_energy(H1, m.lambda, m.mu);
-        if (cs > 0)
+        if (bond && j >= real) {
+          // a ghost (no row): its source's row without the image of i, reflected
+          const int g = j - real, src = m.mirror.source[g];
+          const std::uint8_t flip = m.mirror.flip[g];
+          Eigen::Vector3d xi = m.X.col(i);
+          Eigen::Matrix3d Hs = H1;
+          for (int a = 0; a < 3; ++a)
+            if (flip >> a & 1) {
+              xi[a] = m.X(a, j) + m.X(a, src) - xi[a];
+              Hs.row(a) *= -1, Hs.col(a) *= -1;
+            }
+          int skip = -1;
+          for (int f = m.offset[src]; f < m.offset[src + 1] && skip < 0; ++f)
+            if ((m.X.col(m.neighbor[f]) - xi).norm() < 1e-6 * m.l0) skip = m.neighbor[f];
+          double e;
+          bond_row(m, u, st.H.data(), src, Hs.data(), skip, &e, nullptr);
+          psi1 += 0.5 * cs * e;
+        } else if (bond) {  // j's own residuals with its new fit (its neighbours' terms kept)
+          double e;
+          bond_row(m, u, st.H.data(), j, H1.data(), i, &e, nullptr);
+          psi1 += 0.5 * cs * e;
+        } else if (cs > 0) {
           psi1 += 0.5 * cs * (sq[j] - w * d.squaredNorm() - (H1.array() * M1.array()).sum());
+        }
         lost = psi[j] - psi1;
       }
       r += alpha(j) * lost;

@@ -23,7 +23,9 @@ Eigen::VectorXd strain_energy_density(const Model& model, const State& state);
 /// (a rank-one update of A_j⁻¹; a neighbour left with a singular A_j counts all of ψ_j). By the
 /// minimum of the potential energy, removing i raises the compliance by at least 2 R_i; V ψ_i
 /// alone misses what the neighbours' fits lose. Needs state.H current (after compute_stress);
-/// of a mirrored model, R_i is that of removing particle i alone from the whole body.
+/// of a mirrored model, R_i is that of removing particle i alone from the whole body. With the
+/// bond-averaged penalty ψ_j⁽⁻ⁱ⁾ takes j's own residuals with its new fit (the terms of j's
+/// neighbours that contain H_j are kept): no longer exactly the energy lost, nor a strict bound.
 Eigen::VectorXd removal_energy(const Model& model, const State& state);
 
 /// Hourglass indicator h_i = |Σ_j w (r_ij − F_i r0_ij)| / Σ_j w [m]: the residual of the local

@@ -51,6 +51,36 @@ inline double laplacian_row(const Model& m, const double* u, int i, double* lap)
   return sq;
 }
 
+// the bond-averaged penalty of row i (Penalty::bond): e = Σ_j w |d_ij|², d_ij = u_j − u_i −
+// ½ (H_i + H_j) r0_ij, and T = ½ (H_i − Σ_j w H_j r0 r0ᵀ A_i⁻¹) (column-major 3×3); H is the 9×n
+// gradient field (ghosts included); Hi overrides H_i and neighbour `skip` is left out when
+// given (the removal energy's fits without one neighbour). e or T may be null.
+inline void bond_row(const Model& m, const double* u, const double* H, int i, const double* Hi,
+                     int skip, double* e, double* T) {
+  const double* table = m.pair_table.data();
+  const Eigen::Map<const Eigen::Matrix3d> Hs(Hi ? Hi : H + 9 * i);
+  const Eigen::Vector3d ui(u + 3 * i);
+  Eigen::Matrix3d X = Eigen::Matrix3d::Zero();
+  double sum = 0;
+  for (int ee = m.offset[i]; ee < m.offset[i + 1]; ++ee) {
+    const int j = m.neighbor[ee];
+    if (j == skip) continue;
+    const double* t = table + 4 * m.pair[ee];
+    const double w = t[3];
+    const Eigen::Vector3d r(t[0] / w, t[1] / w, t[2] / w);
+    const Eigen::Map<const Eigen::Matrix3d> Hj(H + 9 * j);
+    const Eigen::Vector3d hjr = Hj * r;
+    if (T) X += w * hjr * r.transpose();
+    if (e) sum += w * (Eigen::Vector3d(u + 3 * j) - ui - 0.5 * (Hs * r + hjr)).squaredNorm();
+  }
+  if (e) *e = sum;
+  if (T) {
+    const Eigen::Map<const Eigen::Matrix3d> Ai(m.Ainv.data() + 9 * i);
+    Eigen::Map<Eigen::Matrix3d> Tm(T);
+    Tm = 0.5 * (Hs - X * Ai);
+  }
+}
+
 // the same with pair weights (α_i + α_j) / 2: lap = Σ_j w ᾱ_ij (u_j − u_i)
 inline void laplacian_row_scaled(const Model& m, const double* u, int i, double* lap) {
   const double* table = m.pair_table.data();

@@ -6,7 +6,6 @@
 
 namespace hmps::solver {
 
-
 Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0) {
   std::vector<std::array<long, 3>> keys;
   for (const Box& b : boxes) {

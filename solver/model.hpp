@@ -18,6 +18,18 @@ namespace hmps::solver {
 /// 0.08, 0.16 (the thesis's plain model c = 0: up to 62 %).
 constexpr double kDefaultStabilisation = 3.5;
 
+/// The non-affine residual d_ij of the stabilisation penalty (c E V / 2S) Σ_i Σ_j w |d_ij|².
+enum class Penalty {
+  /// d_ij = u_j − u_i − H_i r0_ij: the residual of particle i's own least-squares fit (after
+  /// Kondo, Suzuki and Koshizuka 2010); nonzero for every curved field, so it stiffens bending.
+  local,
+  /// d_ij = u_j − u_i − ½ (H_i + H_j) r0_ij: the bond's increment against the mean of its two
+  /// ends' gradients, exact for quadratic fields where the fits are (midpoint rule), so smooth
+  /// bending is not penalised while the zero-energy patterns (H = 0, u ≠ 0) still are (the
+  /// bond-associated idea of correspondence peridynamics).
+  bond,
+};
+
 /// Bit flags of fixed displacement components of a particle.
 enum FixedBits : std::uint8_t { kFixX = 1, kFixY = 2, kFixZ = 4 };
 
@@ -80,6 +92,13 @@ struct Model {
   /// Energy (c E V / 2S) Σ_i Σ_j w_ij |u_j − u_i − H_i r0_ij|², S = Σ w r² of the complete stencil
   /// (after Kondo, Suzuki and Koshizuka 2010); its force is the exact gradient (see kernels).
   double stabilisation = 0;
+  /// Which non-affine residual the penalty takes (see Penalty).
+  Penalty penalty = Penalty::local;
+  /// The bond-averaged penalty is in force (a stabilised model without stiffness factors;
+  /// models with factors, the multigrid's coarse levels, take the local one).
+  bool bond_penalty() const {
+    return penalty == Penalty::bond && stabilisation > 0 && scale.empty();
+  }
   /// c E / S [Pa/m²], the penalty's coefficient per unit volume.
   double stab_coef() const { return stabilisation * material.youngs_modulus / (n0 * lap_lambda); }
 

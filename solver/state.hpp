@@ -29,13 +29,13 @@ struct State {
   /// rows 0–11 the first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], as three columns
   /// padded to four; rows 12–14 the velocity at the stress pass [m/s]; row 15 zero.
   Eigen::Matrix<double, 16, Eigen::Dynamic> Q;
-  Eigen::Matrix3Xd f;       ///< elastic force per unit volume of the last step [N/m³], 3×n
+  Eigen::Matrix3Xd f;  ///< elastic force per unit volume of the last step [N/m³], 3×n
   /// Penalty Laplacian 2 (cE/S) Σ_j w (u_j − u_i) of the stress pass [N/m³], 3×n; empty when the
   /// model has no stabilisation.
   Eigen::Matrix3Xd g;
   std::vector<BlockSums> blocks;  ///< reduction scratch, one per particle block
-  double time = 0;          ///< simulated time [s]
-  long step = 0;            ///< completed steps
+  double time = 0;                ///< simulated time [s]
+  long step = 0;                  ///< completed steps
 };
 
 /// Particles per reduction block (fixed, so sums are reproducible with any thread count).

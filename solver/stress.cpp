@@ -31,6 +31,7 @@ StressSums compute_stress(const Model& m, State& st) {
   const StencilKind* kind = m.kind.data();
   const double cs = m.stab_coef();
   const bool scaled = !m.scale.empty();
+  const bool bond = m.bond_penalty();
   if (cs > 0 && st.g.cols() != m.n) st.g.setZero(3, m.n);
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double M[9];
@@ -53,7 +54,7 @@ StressSums compute_stress(const Model& m, State& st) {
       const double sq = laplacian_row(m, u, i, lap);
       double hm = 0;
       for (int k = 0; k < 9; ++k) hm += H[k] * M[k], Q[k] -= cs * H[k];
-      psi += 0.5 * cs * (sq - hm);
+      if (!bond) psi += 0.5 * cs * (sq - hm);  // bond: the energy and −c T A⁻¹ in pass 2
       if (scaled) laplacian_row_scaled(m, u, i, lap);
       for (int c = 0; c < 3; ++c) st.g(c, i) = 2 * cs * lap[c];
     }
@@ -69,11 +70,28 @@ StressSums compute_stress(const Model& m, State& st) {
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;
   });
+  double bond_energy = 0;  // Σ_i ω_i ½ c Σ_j w |d_ij|² [J/m³]
+  if (bond) {
+    // pass 2 (every H known, the ghosts' too): the energy of the bond-averaged residuals and
+    // its term −c T_i A_i⁻¹ in Q_i, T_i A_i⁻¹ = ½ (H_i − Σ_j w H_j r0 r0ᵀ A_i⁻¹)
+    if (m.mirrored()) expand_mirror_tensors(m, st.H.data());
+    const int real = m.real();
+#pragma omp parallel for schedule(static) reduction(+ : bond_energy)
+    for (int i = 0; i < real; ++i) {
+      double e = 0, T[9];
+      bond_row(m, st.u.data(), st.H.data(), i, nullptr, -1, &e, T);
+      double* Qi = st.Q.data() + kQStride * i;
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) Qi[4 * c + r] -= cs * T[3 * c + r];
+      bond_energy += 0.5 * cs * e * (m.mirror.weight.empty() ? 1.0 : m.mirror.weight[i]);
+    }
+  }
   if (m.mirrored()) {
     mirror_blocks(m, st.Q.data(), true);
     expand_mirror_tensors(m, st.H.data());
   }
   StressSums out;
+  out.elastic_energy = bond_energy;
   out.min_det = std::numeric_limits<double>::infinity();
   for (const BlockSums& b : st.blocks) {
     out.elastic_energy += b.a;

@@ -11,7 +11,9 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   const double* d = with_ghosts(m, du, sc);  // the ghosts follow their sources
   sc.dQ.resize(kQStride, m.n);               // every slot the force pass reads is written below
   const double cs = m.stab_coef();
+  const bool bond = m.bond_penalty();
   if (cs > 0) sc.dg.resize(3, m.n);
+  if (bond) sc.dH.resize(9, m.n);
     // pass 1: δQ_i from δu
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
@@ -47,6 +49,20 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     if (!m.scale.empty())
       for (int k = 0; k < 9; ++k) dQ[k] *= m.scale[i];
     store_padded(dQ, sc.dQ.data() + kQStride * i);
+    if (bond) std::copy(dH, dH + 9, sc.dH.data() + 9 * i);
+  }
+  if (bond) {
+    // the bond-averaged penalty's −c δT_i A_i⁻¹ (every δH known, the ghosts' too)
+    if (m.mirrored()) expand_mirror_tensors(m, sc.dH.data());
+    const int real = m.real();
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < real; ++i) {
+      double T[9];
+      bond_row(m, d, sc.dH.data(), i, nullptr, -1, nullptr, T);
+      double* q = sc.dQ.data() + kQStride * i;
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) q[4 * c + r] -= cs * T[3 * c + r];
+    }
   }
   if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
   // pass 2: the force formula on δQ

@@ -12,6 +12,7 @@ struct TangentScratch {
   /// δ(P A⁻¹) in State::Q's layout (three columns padded to four, then 4 unused rows) [Pa/m³]
   Eigen::Matrix<double, 16, Eigen::Dynamic> dQ;
   Eigen::Matrix3Xd dg;  ///< δ of the penalty Laplacian [N/m⁴ · m] (stabilised models)
+  Eigen::Matrix<double, 9, Eigen::Dynamic> dH;  ///< δH per particle (bond-averaged penalty) [-]
   Eigen::Matrix3Xd du;  ///< δu with its ghost columns set (mirrored models) [m]
 };
 

@@ -44,11 +44,19 @@ Member member(int t, double l0, bool bending, double force) {
   return m;
 }
 
+// a variant of the inner model: the penalty's coefficient and residual
+struct Variant {
+  const char* label;
+  double c;
+  solver::Penalty penalty;
+};
+
 // hmps's compliance f · u of the member (linear, Newton–CG to 1e-10); NaN when the solve fails
-double hmps_compliance(const Member& mb, double l0, const solver::Material& mat, double c) {
+double hmps_compliance(const Member& mb, double l0, const solver::Material& mat, const Variant& v) {
   solver::Model model =
       solver::build_model(mb.X, l0, 2.1, mat, mb.fixed, mb.load, solver::BuildOptions{});
-  model.stabilisation = c;
+  model.stabilisation = v.c;
+  model.penalty = v.penalty;
   solver::State st = solver::make_state(model);
   solver::NewtonOptions no;
   no.linear = true;
@@ -64,7 +72,12 @@ int run_thin_member_study(const VerifyOptions& a) {
   const double l0 = 0.01, force = 1000;
   solver::Material mat;  // steel: E 210 GPa, ν 0.3
   const std::vector<int> thickness = {2, 3, 4, 5, 6};
-  const std::vector<double> cs = {solver::kDefaultStabilisation, 0.0};
+  const std::vector<Variant> variants = {
+      {"c = 3.5 (default)", solver::kDefaultStabilisation, solver::Penalty::local},
+      {"c = 2", 2.0, solver::Penalty::local},
+      {"c = 0 (seed)", 0.0, solver::Penalty::local},
+      {"bond-averaged, c = 10", 10.0, solver::Penalty::bond},
+      {"bond-averaged, c = 30", 30.0, solver::Penalty::bond}};
   if (!fe_available()) {
     std::fprintf(
         stderr, "verify --thin-members: CalculiX (ccx) not found (apt-get install calculix-ccx)\n");
@@ -76,9 +89,13 @@ int run_thin_member_study(const VerifyOptions& a) {
         "bending: −z); compliance f · u of hmps (linear) over continuum FE of the same voxels "
         "with the same placement (CalculiX; every node of the clamped voxels fixed, each loaded "
         "particle's force on its voxel's nodes).\n\n"
-        "| load | t | particles | FE C3D20R / C3D8I | hmps c = "
-     << cs[0] << " / C3D8I | hmps c = " << cs[0] << " / C3D20R | hmps c = 0 / C3D20R |\n"
-     << "|---|---|---|---|---|---|---|\n";
+        "Columns after the first FE one: hmps / C3D20R per model variant (the penalty's "
+        "coefficient c and residual, solver::Penalty).\n\n"
+        "| load | t | particles | FE C3D20R / C3D8I |";
+  for (const Variant& v : variants) md << " " << v.label << " |";
+  md << "\n|---|---|---|---|";
+  for (size_t k = 0; k < variants.size(); ++k) md << "---|";
+  md << "\n";
   nlohmann::json rows = nlohmann::json::array();
   int failures = 0;
   for (const bool bending : {false, true})
@@ -101,15 +118,22 @@ int run_thin_member_study(const VerifyOptions& a) {
         ++failures;
         continue;
       }
-      std::vector<double> h;
-      for (double c : cs) h.push_back(hmps_compliance(mb, l0, mat, c));
-      if (!std::isfinite(h[0]) || !std::isfinite(h[1])) ++failures;
-      char line[256];
-      std::snprintf(line, sizeof line, "| %s | %d | %ld | %.4f | %.4f | %.4f | %.4f |\n",
-                    bending ? "bending" : "tension", t, long(mb.X.cols()),
-                    fe20.compliance / fe8.compliance, h[0] / fe8.compliance, h[0] / fe20.compliance,
-                    h[1] / fe20.compliance);
+      char line[128];
+      std::snprintf(line, sizeof line, "| %s | %d | %ld | %.4f |", bending ? "bending" : "tension",
+                    t, long(mb.X.cols()), fe20.compliance / fe8.compliance);
       md << line;
+      nlohmann::json hm = nlohmann::json::object();
+      for (const Variant& v : variants) {
+        const double h = hmps_compliance(mb, l0, mat, v);
+        if (!std::isfinite(h) && &v == &variants[0]) ++failures;  // the default must solve
+        if (std::isfinite(h))
+          std::snprintf(line, sizeof line, " %.4f |", h / fe20.compliance);
+        else
+          std::snprintf(line, sizeof line, " no equilibrium |");
+        md << line;
+        hm[v.label] = std::isfinite(h) ? nlohmann::json(h) : nlohmann::json(nullptr);
+      }
+      md << "\n";
       std::fprintf(stderr, "verify --thin-members: %s t = %d done\n",
                    bending ? "bending" : "tension", t);
       rows.push_back({{"load", bending ? "bending" : "tension"},
@@ -117,9 +141,7 @@ int run_thin_member_study(const VerifyOptions& a) {
                       {"particles", mb.X.cols()},
                       {"fe_c3d8i", fe8.compliance},
                       {"fe_c3d20r", fe20.compliance},
-                      {"hmps_stabilised", h[0]},
-                      {"hmps_seed", h[1]},
-                      {"stabilisation", cs[0]}});
+                      {"hmps", hm}});
     }
   std::printf("%s", md.str().c_str());
   if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");

@@ -20,13 +20,14 @@ TEST_CASE("force is the negative finite-difference gradient of the energy", "[fo
   solver::Model m =
       solver::build_model(X, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(X.cols(), 0),
                           Eigen::Matrix3Xd::Zero(3, X.cols()));
-  m.stabilisation = GENERATE(0.0, 1.5);       // the seed's model and the stabilised one
+  m.stabilisation = GENERATE(0.0, 1.5);  // the seed's model and the stabilised one
+  m.penalty = GENERATE(solver::Penalty::local, solver::Penalty::bond);
   const bool scaled = GENERATE(false, true);  // per-particle stiffness factors (multigrid levels)
   if (scaled) {
     const Eigen::Matrix3Xd r = test::random_field(m.n, 0.4, 12);
     for (int i = 0; i < m.n; ++i) m.scale.push_back(0.6 + r(0, i));
   }
-  CAPTURE(m.stabilisation, scaled);
+  CAPTURE(m.stabilisation, scaled, m.bond_penalty());
   int kinds[2] = {0, 0};
   for (auto k : m.kind) ++kinds[static_cast<int>(k)];
   REQUIRE(kinds[0] > 0);

@@ -32,7 +32,8 @@ std::tuple<int, int, int> key(const Eigen::Vector3d& x) {
           static_cast<int>(std::lround(x[2] / kL0 * 2))};
 }
 
-Pair make_pair(int nx, int ny, int nz, const std::vector<MirrorPlane>& planes, double stab) {
+Pair make_pair(int nx, int ny, int nz, const std::vector<MirrorPlane>& planes, double stab,
+               solver::Penalty penalty = solver::Penalty::local) {
   Pair p;
   const Eigen::Matrix3Xd X = solver::fill_boxes(
       {solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(nx, ny, nz) * kL0}}, kL0);
@@ -46,6 +47,7 @@ Pair make_pair(int nx, int ny, int nz, const std::vector<MirrorPlane>& planes, d
   }
   p.whole = solver::build_model(X, kL0, 2.1, solver::Material{}, fixed, load);
   p.whole.stabilisation = stab;
+  p.whole.penalty = penalty;
   std::map<std::tuple<int, int, int>, int> index;
   for (int i = 0; i < n; ++i) index[key(X.col(i))] = i;
   // the part: particles on the low side of every plane, then their images
@@ -73,6 +75,7 @@ Pair make_pair(int nx, int ny, int nz, const std::vector<MirrorPlane>& planes, d
   bo.mirror = &mirror;
   p.part = solver::build_model(Xp, kL0, 2.1, solver::Material{}, fp, lp, bo);
   p.part.stabilisation = stab;
+  p.part.penalty = penalty;
   for (int k = 0; k < nr + ng; ++k) {
     const auto it = index.find(key(Xp.col(k)));
     REQUIRE(it != index.end());  // every image is a particle of the whole body
@@ -115,9 +118,12 @@ std::vector<Geometry> geometries() {
 
 TEST_CASE("a mirrored model has the whole body's neighbourhoods, strains and forces", "[mirror]") {
   for (const Geometry& g : geometries()) {
-    for (double stab : {0.0, solver::kDefaultStabilisation}) {
-      CAPTURE(g.name, stab);
-      const Pair p = make_pair(10, g.ny, g.nz, g.planes, stab);
+    for (double stab : {0.0, solver::kDefaultStabilisation, -1.0}) {
+      // −1: the default c with the bond-averaged penalty
+      const solver::Penalty pen = stab < 0 ? solver::Penalty::bond : solver::Penalty::local;
+      stab = std::abs(stab) == 1.0 ? solver::kDefaultStabilisation : stab;
+      CAPTURE(g.name, stab, pen == solver::Penalty::bond);
+      const Pair p = make_pair(10, g.ny, g.nz, g.planes, stab, pen);
       const int nr = p.part.real();
       REQUIRE(p.part.mirror.ghosts > 0);
       // rows: the same neighbours (by position) and the same A⁻¹
@@ -209,7 +215,8 @@ TEST_CASE("a mirrored model's force is the gradient of its energy", "[mirror]") 
   REQUIRE(worst < 1e-6 * scale);
 }
 
-TEST_CASE("the symmetric part reaches the whole body's equilibrium and compliance", "[mirror][slow]") {
+TEST_CASE("the symmetric part reaches the whole body's equilibrium and compliance",
+          "[mirror][slow]") {
   for (const Geometry& g : geometries()) {
     for (bool linear : {true, false}) {
       CAPTURE(g.name, linear);

@@ -11,7 +11,8 @@ namespace {
 
 // a random symmetric stress per particle [Pa], 9×n column-major
 solver::TensorField random_stress(int n, unsigned seed) {
-  const Eigen::Matrix3Xd a = test::random_field(n, 1e8, seed), b = test::random_field(n, 1e8, seed + 1);
+  const Eigen::Matrix3Xd a = test::random_field(n, 1e8, seed),
+                         b = test::random_field(n, 1e8, seed + 1);
   solver::TensorField S(9, n);
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix3d s;
@@ -41,10 +42,11 @@ double initial_stress_energy(const solver::Model& m, const solver::TensorField& 
 TEST_CASE("tangent product equals the finite-difference derivative of the force", "[newton]") {
   solver::Model m = test::box_model(7, 6, 5);
   m.stabilisation = GENERATE(0.0, 1.5);
+  m.penalty = GENERATE(solver::Penalty::local, solver::Penalty::bond);
   if (GENERATE(false, true)) test::random_scale(m, 13);
   // a finite deformation, and the reference state (the linear analysis's fast path)
   const bool deformed = GENERATE(true, false);
-  CAPTURE(m.stabilisation, m.scale.size(), deformed);
+  CAPTURE(m.stabilisation, m.scale.size(), deformed, m.bond_penalty());
   solver::State s = solver::make_state(m);
   if (deformed) s.u = test::random_field(m.n, 0.03 * m.l0, 9);
   const Eigen::Matrix3Xd du = test::random_field(m.n, m.l0, 10);
@@ -69,6 +71,7 @@ TEST_CASE("tangent product equals the finite-difference derivative of the force"
 TEST_CASE("the tangent stiffness is symmetric", "[newton]") {
   solver::Model m = test::box_model(6, 5, 5);
   m.stabilisation = GENERATE(0.0, 1.5);
+  m.penalty = GENERATE(solver::Penalty::local, solver::Penalty::bond);
   if (GENERATE(false, true)) test::random_scale(m, 14);
   solver::State s = solver::make_state(m);
   s.u = test::random_field(m.n, 0.03 * m.l0, 2);
