@@ -28,40 +28,14 @@ std::vector<int> select(const Eigen::Matrix3Xd& X, const Region& r, double l0) {
 
 namespace {
 
-// rank of the rigid-body motions restricted to the fixed components
+// the constraints must hold every rigid-body motion
 void check_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_t>& fixed) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  long nf = 0;
-  for (int i = 0; i < X.cols(); ++i)
-    if (fixed[i]) centre += X.col(i), ++nf;
-  if (nf == 0)
-    throw InputError("/constraints", "no particle is constrained: the body can move rigidly");
-  centre /= nf;
-  const double scale = (X.rowwise().maxCoeff() - X.rowwise().minCoeff()).maxCoeff() + 1e-300;
-  Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
-  for (int i = 0; i < X.cols(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      if (!(fixed[i] >> c & 1)) continue;
-      Eigen::Matrix<double, 6, 1> row = Eigen::Matrix<double, 6, 1>::Zero();
-      row[c] = 1;
-      const Eigen::Vector3d r = (X.col(i) - centre) / scale;
-      for (int a = 0; a < 3; ++a) {
-        const Eigen::Vector3d rot = Eigen::Vector3d::Unit(a).cross(r);
-        row[3 + a] = rot[c];
-      }
-      N += row * row.transpose();
-    }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(N);
-  if (es.eigenvalues()[0] < 1e-10 * es.eigenvalues()[5]) {
-    const char* names[6] = {"translation x",    "translation y",    "translation z",
-                            "rotation about x", "rotation about y", "rotation about z"};
-    const Eigen::Matrix<double, 6, 1> mode = es.eigenvectors().col(0);
-    int k;
-    mode.cwiseAbs().maxCoeff(&k);
-    throw InputError("/constraints",
-                     std::string("the constraints leave a rigid-body motion free (") + names[k] +
-                         "); add supports");
-  }
+  const std::string motion = solver::free_rigid_motion(X, fixed);
+  if (motion.empty()) return;
+  throw InputError("/constraints", motion == "all"
+                                       ? "no particle is constrained: the body can move rigidly"
+                                       : "the constraints leave a rigid-body motion free (" +
+                                             motion + "); add supports");
 }
 
 }  // namespace

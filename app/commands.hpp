@@ -30,6 +30,7 @@ int run_buckle(const BuckleArgs& args);
 struct VoxelizeArgs {
   std::string domain_file;
   std::string out_dir;
+  double max_particles = 2e7;  ///< refuse domains beyond this many particles (estimate)
 };
 int run_voxelize(const VoxelizeArgs& args);
 
@@ -55,6 +56,7 @@ struct FormFindArgs {
   int stop_after = 0;        ///< stop (as if interrupted) after this many iterations (tests)
   bool whole = false;        ///< solve the whole form even where it and its loads are symmetric
   bool rebuild_all = false;  ///< rebuild every model row each iteration (no incremental update)
+  double max_particles = 0;  ///< refuse domains beyond this many particles; 0: by memory
 };
 int run_formfind(const FormFindArgs& args);
 

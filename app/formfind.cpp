@@ -29,6 +29,7 @@ int run_formfind(const FormFindArgs& a) {
   o.stop_after = a.stop_after;
   o.mirror = !a.whole;
   o.incremental = !a.rebuild_all;
+  o.max_particles = a.max_particles;
   std::string domain_file = a.domain_file;
   if (!a.resume_dir.empty()) {
     o.out_dir = a.resume_dir;

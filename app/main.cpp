@@ -64,7 +64,7 @@ void add_buckle(CLI::App& app, Commands& commands) {
   CLI::App* buckle = app.add_subcommand("buckle", "linearised buckling loads and modes of a case");
   buckle->add_option("case", a->case_file, "analysis JSON")->required();
   buckle->add_option("--out", a->out_dir, "output folder (created)")->required();
-  buckle->add_option("--modes", a->modes, "number of modes");
+  buckle->add_option("--modes", a->modes, "number of modes")->check(CLI::Range(1, 100));
   buckle->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
   buckle->add_option("--path", a->path,
                      "follow the geometrically nonlinear path of the imperfect structure to this "
@@ -82,6 +82,10 @@ void add_voxelize(CLI::App& app, Commands& commands) {
   CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");
   voxelize->add_option("domain", a->domain_file, "design-domain JSON")->required();
   voxelize->add_option("--out", a->out_dir, "output folder (created)")->required();
+  voxelize
+      ->add_option("--max-particles", a->max_particles,
+                   "refuse a domain whose bodies' bounding boxes hold more particles")
+      ->check(CLI::Range(1.0, 1e12));
   commands.emplace_back(voxelize, [a] { return hmps::app::run_voxelize(*a); });
 }
 
@@ -93,9 +97,12 @@ void add_mesh(CLI::App& app, Commands& commands) {
   mesh->add_flag("--ascii", a->ascii, "ASCII STL (default binary)");
   mesh->add_option("--units", a->units, "STL units (default: the domain's, else m)")
       ->check(CLI::IsMember({"m", "mm"}));
-  mesh->add_option("--smooth", a->smoothing, "level-set smoothing steps");
-  mesh->add_option("--l0", a->l0, "particle spacing [m] (default: inferred)");
-  mesh->add_option("--remesh", a->remesh, "isotropic remeshing to this edge length [m]");
+  mesh->add_option("--smooth", a->smoothing, "level-set smoothing steps")
+      ->check(CLI::Range(0, 1000));
+  mesh->add_option("--l0", a->l0, "particle spacing [m] (default: inferred)")
+      ->check(CLI::Range(1e-12, 1e12));
+  mesh->add_option("--remesh", a->remesh, "isotropic remeshing to this edge length [m]")
+      ->check(CLI::Range(1e-12, 1e12));
   commands.emplace_back(mesh, [a] { return hmps::app::run_mesh(*a); });
 }
 
@@ -109,6 +116,11 @@ void add_formfind(CLI::App& app, Commands& commands) {
   formfind->add_option("--threads", a->threads, "threads (0: all cores)")
       ->check(CLI::Range(0, 256));
   formfind->add_flag("--quiet", a->quiet, "no progress lines");
+  formfind
+      ->add_option("--max-particles", a->max_particles,
+                   "refuse a domain with more particles (default: what the memory holds at "
+                   "about 5 kB per particle, at most 2e7)")
+      ->check(CLI::Range(1.0, 1e12));
   formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)");
   formfind->add_flag("--whole", a->whole,
                      "solve the whole form even where domain and loads are symmetric (the default "

@@ -20,7 +20,7 @@ int run_voxelize(const VoxelizeArgs& a) {
   try {
     d = io::load_domain(a.domain_file);
     formfinding::read_settings(d);  // validates the form_finding object too
-    ps = voxelize(d, &st);
+    ps = voxelize(d, &st, a.max_particles);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "hmps voxelize: %s: %s\n", a.domain_file.c_str(), e.what());
     return 2;

@@ -12,7 +12,7 @@ namespace hmps::formfinding {
 
 namespace {
 
-constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '3'};
+constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '4'};
 
 struct Writer {
   std::string buf;
@@ -89,6 +89,7 @@ void save_checkpoint(const std::filesystem::path& file, const LoopState& c) {
   Writer w;
   w.put_bytes(kMagic, sizeof(kMagic));
   w.put_string(c.domain_file);
+  w.put_string(c.domain_digest);
   w.put<std::int32_t>(c.sites);
   w.put(c.l0);
   w.put<std::int32_t>(c.next_iteration);
@@ -132,6 +133,7 @@ LoopState load_checkpoint(const std::filesystem::path& file) {
   Reader r{buf, sizeof(kMagic)};
   LoopState c;
   c.domain_file = r.get_string();
+  c.domain_digest = r.get_string();
   c.sites = r.get<std::int32_t>();
   c.l0 = r.get<double>();
   c.next_iteration = r.get<std::int32_t>();

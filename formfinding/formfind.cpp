@@ -1,5 +1,8 @@
 #include "formfind.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 
 #include "checkpoint.hpp"
@@ -45,6 +48,15 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// the particle limit of a run: the option, or what the memory holds at about 5 kB per site
+// (the 128 × 64 × 64 cantilever: 2.4 GB peak for 524,288 sites)
+double particle_limit(const FormFindOptions& o) {
+  if (o.max_particles > 0) return o.max_particles;
+  const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
+  return memory > 0 ? std::min(geometry::kDefaultMaxParticles, memory / 5e3)
+                    : geometry::kDefaultMaxParticles;
+}
+
 // the result of a finished loop: the final form, the uniform-thinning baseline, its buckling
 void finish_result(const Run& run, const LoopState& state, FormFindResult& res) {
   const Sites& s = run.sites;
@@ -77,7 +89,11 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
   const auto t_start = Clock::now();
   if (d.load_cases.empty()) throw io::InputError("/load_cases", "form finding needs a load case");
   if (d.supports.empty()) throw io::InputError("/supports", "form finding needs a support");
-  const geometry::ParticleSet ps = geometry::voxelize(d);
+  const geometry::ParticleSet ps = geometry::voxelize(d, nullptr, particle_limit(o));
+  if (const std::string motion = solver::free_rigid_motion(ps.x, ps.fixed); !motion.empty())
+    throw io::InputError(
+        "/supports",
+        "the supports leave a rigid-body motion of the domain free (" + motion + "); add supports");
   FormFindResult res;
   res.sites = std::make_shared<const Sites>(make_sites(d, settings, ps, o.re_factor));
   res.settings = settings;

@@ -30,6 +30,9 @@ struct FormFindOptions {
   bool incremental = true;
   /// Stop as if interrupted after this many iterations of this call (0: never); for tests.
   int stop_after = 0;
+  /// Refuse a domain with more particles than this (geometry::voxelize's estimate); 0: what
+  /// the machine's memory holds at about 5 kB per site, at most geometry::kDefaultMaxParticles.
+  double max_particles = 0;
   /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.
   const std::atomic<bool>* interrupt = nullptr;
 };

@@ -42,6 +42,7 @@ enum class Status {
 /// update it in place, and checkpoint.hpp saves it after every iteration.
 struct LoopState {
   std::string domain_file;               ///< absolute path of the domain JSON
+  std::string domain_digest;             ///< digest of its canonical JSON (checked on resume)
   int sites = 0;                         ///< number of sites (checked on resume)
   double l0 = 0;                         ///< spacing [m] (checked on resume)
   int next_iteration = 0;                ///< the iteration to run next

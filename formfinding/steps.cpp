@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "checkpoint.hpp"
@@ -78,10 +80,27 @@ Run make_run(const io::Domain& domain, const Settings& settings, const Sites& si
   return run;
 }
 
+std::string domain_digest(const io::Domain& d) {
+  // FNV-1a (64 bit) of the canonical JSON (keys sorted, no white space): an edit that changes a
+  // value changes it, re-indenting or reordering keys does not; an STL body's file counts too
+  std::string text = io::read_json_file(d.file.string()).dump();
+  for (const io::Body& b : d.bodies)
+    if (b.shape == io::Shape::stl) {
+      std::ifstream in(b.stl, std::ios::binary);
+      text.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 LoopState initial_state(const Run& run) {
   const Sites& s = run.sites;
   LoopState c;
   c.domain_file = fs::absolute(run.domain.file).lexically_normal().string();
+  c.domain_digest = domain_digest(run.domain);
   c.sites = s.n;
   c.l0 = s.l0;
   c.linear = run.settings.analysis != InnerAnalysis::nonlinear;
@@ -99,6 +118,11 @@ LoopState resumed_state(const Run& run) {
       r.warm.size() != run.domain.load_cases.size())
     throw io::InputError("checkpoint", "the checkpoint in " + run.options.out_dir.string() +
                                            " belongs to another domain or spacing");
+  if (r.domain_digest != domain_digest(run.domain))
+    throw io::InputError("checkpoint", run.domain.file.string() + " was changed since the run in " +
+                                           run.options.out_dir.string() +
+                                           " started: start a new run (a resumed run must "
+                                           "continue the same problem)");
   return r;
 }
 

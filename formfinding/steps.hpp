@@ -33,6 +33,10 @@ struct Run {
 Run make_run(const io::Domain& domain, const Settings& settings, const Sites& sites,
              const FormFindOptions& options, std::chrono::steady_clock::time_point start);
 
+/// Digest (16 hex digits) of the domain's canonical JSON and its STL files: a resumed run
+/// refuses a domain that was edited since the checkpoint was written.
+std::string domain_digest(const io::Domain& domain);
+
 /// The state before iteration 0: everything solid, the target the full design, zero warm starts.
 LoopState initial_state(const Run& run);
 

@@ -40,12 +40,12 @@ struct CleanupOptions {
 
 /// What the cleanup removed.
 struct CleanupCounts {
-  long thin = 0;        ///< thinner than min_member_size (morphological opening)
-  long singular = 0;    ///< ill-conditioned or singular moment matrix
-  long islands = 0;     ///< not face-connected to a supported site
-  long restored = 0;    ///< design sites put back around a frozen site with a thin neighbourhood
+  long thin = 0;         ///< thinner than min_member_size (morphological opening)
+  long singular = 0;     ///< ill-conditioned or singular moment matrix
+  long islands = 0;      ///< not face-connected to a supported site
+  long restored = 0;     ///< design sites put back around a frozen site with a thin neighbourhood
   long reconnected = 0;  ///< removed sites put back to reconnect a frozen site to a support
-  std::string problem;  ///< non-empty when frozen sites fail a rule (names the site)
+  std::string problem;   ///< non-empty when frozen sites fail a rule (names the site)
 };
 
 /// Removes design sites that the inner analysis cannot carry: members thinner than the minimum

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -45,6 +46,16 @@ class Builder {
 }  // namespace
 
 TriangleMesh read_stl(const std::string& file) {
+  // a bounded read of a regular file (not a device or a pipe that never ends)
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw std::runtime_error(
+        "cannot read STL file " + file + ": " +
+        (std::filesystem::exists(file, ec) ? "not a regular file" : "no such file"));
+  if (std::filesystem::file_size(file, ec) > kMaxStlBytes || ec)
+    throw std::runtime_error("STL file " + file + " is larger than " +
+                             std::to_string(kMaxStlBytes >> 20) +
+                             " MiB, the limit of an STL input");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read STL file " + file);
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -63,6 +74,9 @@ TriangleMesh read_stl(const std::string& file) {
             std::memcpy(&f, p + 12 * k + 4 * a, 4);
             v[k][a] = f;
           }
+        if (!v[0].allFinite() || !v[1].allFinite() || !v[2].allFinite())
+          throw std::runtime_error("STL file " + file + ": triangle " + std::to_string(t) +
+                                   " has a vertex that is not a finite number");
         b.add(v);
       }
       TriangleMesh m = b.take();
@@ -78,9 +92,12 @@ TriangleMesh read_stl(const std::string& file) {
   int k = 0;
   while (is >> word) {
     if (word == "vertex") {
-      if (k > 2) throw std::runtime_error("STL file " + file + ": a facet with more than 3 vertices");
+      if (k > 2)
+        throw std::runtime_error("STL file " + file + ": a facet with more than 3 vertices");
       if (!(is >> v[k][0] >> v[k][1] >> v[k][2]))
         throw std::runtime_error("STL file " + file + ": malformed vertex");
+      if (!v[k].allFinite())
+        throw std::runtime_error("STL file " + file + ": a vertex that is not a finite number");
       ++k;
     } else if (word == "endfacet") {
       if (k != 3) throw std::runtime_error("STL file " + file + ": a facet without 3 vertices");
@@ -105,8 +122,9 @@ void write_stl_binary(const std::string& file, const TriangleMesh& mesh) {
     const Eigen::Vector3d nrm = (b - a).cross(c - a).normalized();
     float f[12];
     for (int i = 0; i < 3; ++i) f[i] = static_cast<float>(nrm[i]);
-    for (int i = 0; i < 3; ++i) f[3 + i] = static_cast<float>(a[i]), f[6 + i] = static_cast<float>(b[i]),
-                                f[9 + i] = static_cast<float>(c[i]);
+    for (int i = 0; i < 3; ++i)
+      f[3 + i] = static_cast<float>(a[i]), f[6 + i] = static_cast<float>(b[i]),
+            f[9 + i] = static_cast<float>(c[i]);
     out.write(reinterpret_cast<const char*>(f), 48);
     const std::uint16_t attr = 0;
     out.write(reinterpret_cast<const char*>(&attr), 2);

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,12 +12,16 @@ namespace hmps::geometry {
 
 /// An indexed triangle mesh.
 struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices;         ///< positions [file units]
-  std::vector<std::array<int, 3>> triangles;     ///< vertex indices, counter-clockwise outward
+  std::vector<Eigen::Vector3d> vertices;      ///< positions [file units]
+  std::vector<std::array<int, 3>> triangles;  ///< vertex indices, counter-clockwise outward
 };
 
+/// Largest STL file read [bytes] (1 GiB: 21 million binary triangles).
+constexpr std::uintmax_t kMaxStlBytes = std::uintmax_t(1) << 30;
+
 /// Reads an STL file, ASCII or binary (detected from the content), merging identical vertices.
-/// Throws std::runtime_error naming the file on unreadable or malformed input.
+/// Throws std::runtime_error naming the file on unreadable, oversized or malformed input (a
+/// vertex that is not a finite number included).
 TriangleMesh read_stl(const std::string& file);
 
 /// Writes a binary STL.

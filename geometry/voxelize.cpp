@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include "io/json.hpp"
@@ -42,7 +43,18 @@ Mask::Ptr interior(const openvdb::FloatGrid& ls) {
   return m;
 }
 
-Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes) {
+// the refusal of a domain beyond the particle limit
+[[noreturn]] void too_many(const std::string& path, double estimate, double l0, double limit) {
+  char msg[400];
+  std::snprintf(msg, sizeof msg,
+                "the domain would have up to %.3g particles at l0 = %g m (the bounding boxes of "
+                "its bodies), more than the limit %.3g: raise l0, shrink the bodies, or raise the "
+                "limit with --max-particles",
+                estimate, l0, limit);
+  throw InputError(path, msg);
+}
+
+Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes, double max_particles) {
   Mask::Ptr m = Mask::create(false);
   const Eigen::Vector3d shift = Eigen::Vector3d::Constant(0.5 * l0);
   switch (b.shape) {
@@ -92,6 +104,13 @@ Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes) {
       } catch (const std::exception& e) {
         throw InputError(b.path + "/stl", e.what());
       }
+      if (!mesh.vertices.empty()) {  // its bounding box, before the level set is allocated
+        Eigen::Vector3d lo = mesh.vertices[0], hi = lo;
+        for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+        const Eigen::Vector3d ext = (hi - lo) * b.stl_scale / l0 + Eigen::Vector3d::Constant(1);
+        const double est = ext.prod();
+        if (!(est <= max_particles)) too_many(b.path + "/stl", est, l0, max_particles);
+      }
       const long bad = open_or_inconsistent_edges(mesh);
       if (bad > 0)
         throw InputError(b.path + "/stl", "the mesh in " + b.stl.string() + " is not closed (" +
@@ -116,17 +135,42 @@ Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes) {
 
 }  // namespace
 
-ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats) {
+double estimate_particles(const io::Domain& d) {
+  double n = 0;
+  for (const io::Body& b : d.bodies) {
+    if (b.op != io::Op::add || b.role == io::Role::void_) continue;
+    Eigen::Vector3d ext = Eigen::Vector3d::Zero();
+    switch (b.shape) {
+      case io::Shape::box:
+        ext = (b.hi - b.lo).cwiseAbs();
+        break;
+      case io::Shape::sphere:
+        ext.setConstant(2 * b.radius);
+        break;
+      case io::Shape::cylinder:
+        ext = (b.p1 - b.p0).cwiseAbs() + Eigen::Vector3d::Constant(2 * b.radius);
+        break;
+      case io::Shape::stl:
+        continue;  // checked once read (body_mask)
+    }
+    n += (ext / d.l0 + Eigen::Vector3d::Constant(1)).prod();
+  }
+  return n;
+}
+
+ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_particles) {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
   const auto t0 = std::chrono::steady_clock::now();
   const double l0 = d.l0;
   double bytes = 0;
+  if (const double est = estimate_particles(d); !(est <= max_particles))
+    too_many("/l0", est, l0, max_particles);
 
   // per role: union of the added bodies minus the subtracted ones, in order
   Mask::Ptr roles[3] = {Mask::create(false), Mask::create(false), Mask::create(false)};
   for (const io::Body& b : d.bodies) {
-    Mask::Ptr m = body_mask(b, l0, bytes);
+    Mask::Ptr m = body_mask(b, l0, bytes, max_particles);
     Mask& target = *roles[static_cast<int>(b.role)];
     if (b.op == io::Op::add)
       target.tree().topologyUnion(m->tree());

@@ -22,6 +22,10 @@ struct ParticleSet {
   int size() const { return static_cast<int>(x.cols()); }
 };
 
+/// Default limit of the particle count of a voxelisation (`--max-particles`): 2 × 10⁷ particles
+/// take about 1.2 GB to voxelise (10⁷ in 600 MB, docs/results.md).
+constexpr double kDefaultMaxParticles = 2e7;
+
 /// Counts and costs of a voxelisation.
 struct VoxelizeStats {
   long design = 0, non_design = 0;  ///< particles per role
@@ -35,7 +39,15 @@ struct VoxelizeStats {
 /// Voxelises the bodies (union/subtract per role; solid = non-design ∪ (design − void)), then
 /// applies supports and loads. Throws io::InputError (with the JSON path) for an STL that is
 /// not closed, an empty particle set, a support or load region that selects no particle, or a
-/// symmetry plane about which the particle set (with its roles) is not symmetric.
-ParticleSet voxelize(const io::Domain& domain, VoxelizeStats* stats = nullptr);
+/// symmetry plane about which the particle set (with its roles) is not symmetric, and — before
+/// allocating — a domain whose bodies' bounding boxes hold more than `max_particles` lattice
+/// sites (an upper bound of the particle count; the message names l0, the estimate and the
+/// limit).
+ParticleSet voxelize(const io::Domain& domain, VoxelizeStats* stats = nullptr,
+                     double max_particles = kDefaultMaxParticles);
+
+/// Upper bound of the particle count: the lattice sites in the bounding boxes of the bodies that
+/// add design or non-design material (an STL body's box is known only once it is read).
+double estimate_particles(const io::Domain& domain);
 
 }  // namespace hmps::geometry

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace hmps::io {
@@ -120,8 +121,51 @@ json read_json_file(const std::string& file) {
   if (!in) throw InputError("", "cannot read file " + file);
   std::stringstream ss;
   ss << in.rdbuf();
+  // duplicate keys: nlohmann keeps the last silently; a stack of the open containers (their
+  // keys seen, or the next array index) names the JSON path of the second occurrence
+  struct Frame {
+    bool array = false;
+    long index = 0;
+    std::set<std::string> keys;
+    std::string name;  // this container's path
+  };
+  std::vector<Frame> stack;
+  std::string pending_key, duplicate;
+  auto child_path = [&]() -> std::string {
+    if (stack.empty()) return "";
+    Frame& f = stack.back();
+    return f.name + "/" + (f.array ? std::to_string(f.index++) : pending_key);
+  };
+  const json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
+    switch (ev) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start: {
+        Frame f;
+        f.array = ev == json::parse_event_t::array_start;
+        f.name = child_path();
+        stack.push_back(std::move(f));
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!stack.empty()) stack.pop_back();
+        break;
+      case json::parse_event_t::key:
+        pending_key = parsed.get<std::string>();
+        if (!stack.back().keys.insert(pending_key).second && duplicate.empty())
+          duplicate = stack.back().name + "/" + pending_key;
+        break;
+      case json::parse_event_t::value:
+        if (!stack.empty() && stack.back().array) ++stack.back().index;
+        break;
+    }
+    return true;
+  };
   try {
-    return json::parse(ss.str(), nullptr, true, true);
+    json j = json::parse(ss.str(), cb, true, true);
+    if (!duplicate.empty())
+      throw InputError(duplicate, "duplicate key in " + file + " (JSON keeps only one of them)");
+    return j;
   } catch (const json::parse_error& e) {
     throw InputError(
         "", "malformed JSON in " + file + " (byte " + std::to_string(e.byte) + "): " + e.what());

@@ -313,4 +313,32 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   return m;
 }
 
+std::string free_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_t>& fixed) {
+  // the rank of the six rigid-body motions restricted to the fixed components
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  long nf = 0;
+  for (int i = 0; i < X.cols(); ++i)
+    if (fixed[i]) centre += X.col(i), ++nf;
+  if (nf == 0) return "all";
+  centre /= double(nf);
+  const double scale = (X.rowwise().maxCoeff() - X.rowwise().minCoeff()).maxCoeff() + 1e-300;
+  Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < X.cols(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      if (!(fixed[i] >> c & 1)) continue;
+      Eigen::Matrix<double, 6, 1> row = Eigen::Matrix<double, 6, 1>::Zero();
+      row[c] = 1;
+      const Eigen::Vector3d r = (X.col(i) - centre) / scale;
+      for (int a = 0; a < 3; ++a) row[3 + a] = Eigen::Vector3d::Unit(a).cross(r)[c];
+      N += row * row.transpose();
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(N);
+  if (es.eigenvalues()[0] >= 1e-10 * es.eigenvalues()[5]) return "";
+  const char* names[6] = {"translation x",    "translation y",    "translation z",
+                          "rotation about x", "rotation about y", "rotation about z"};
+  int k;
+  es.eigenvectors().col(0).cwiseAbs().maxCoeff(&k);
+  return names[k];
+}
+
 }  // namespace hmps::solver

@@ -131,6 +131,11 @@ struct Model {
   double load_norm() const;
 };
 
+/// The rigid-body motion that fixed components (FixedBits per particle at X [m], 3×n) leave
+/// free: "" none, "all" no component fixed, else its name ("translation x", "rotation about
+/// z", …, the largest component of the free motion).
+std::string free_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_t>& fixed);
+
 /// Sets the fixed components (model.fixed) of a 3×n field x to zero.
 void zero_fixed(const Model& model, Eigen::Matrix3Xd& x);
 

@@ -90,4 +90,38 @@ mutate 'd["loads"][0]["force"] = [0, 0, 0]' "$tmp/zero.json"; check zero_load "/
 mutate 'd["solver"]["max_steps"] = 4294967297' "$tmp/bigint.json"; check big_integer "/solver/max_steps: expected a non-negative integer" "$tmp/bigint.json"
 mutate_ff 'd["load_cases"][0]["loads"][0]["force"] = [0, 0, 0]' "$tmp/ff6.json"; check_ff zero_load "/load_cases/0: every force of the load case is zero" "$tmp/ff6.json"
 mutate_ff 'd["form_finding"]["max_iterations"] = 4294967297' "$tmp/ff7.json"; check_ff big_integer "/form_finding/max_iterations: expected a non-negative integer" "$tmp/ff7.json"
+# duplicate keys, the particle limit, rigid-body motions, non-finite STL vertices, CLI ranges
+printf '{"name": "a", "name": "b"}' > "$tmp/dupkey.json"; check duplicate_key "/name: duplicate key" "$tmp/dupkey.json"
+sed 's/"l0": 0.125/"l0": 0.125, "l0": 0.25/' "$data/small_domain.json" > "$tmp/ffdup.json"; check_ff duplicate_key "/l0: duplicate key" "$tmp/ffdup.json"
+mutate_ff 'd["l0"] = 1e-4' "$tmp/fftiny.json"; check_ff particle_limit "/l0: the domain would have up to" "$tmp/fftiny.json"
+mutate_ff 'd["bodies"][0]["box"]["max"] = [1e30, 1, 1]' "$tmp/ffhuge.json"; check_ff huge_box "--max-particles" "$tmp/ffhuge.json"
+mutate_ff 'd["bodies"].append({"name": "s", "box": {"min": [0, 0, 0], "max": [1, 1, 1]}}); d["bodies"][1] = {"name": "ball", "sphere": {"center": [0, 0, 0], "radius": 1e4}}' "$tmp/ffball.json"; check_ff huge_sphere "/l0: the domain would have up to" "$tmp/ffball.json"
+mutate_ff 'd["supports"][0]["fix"] = ["z"]' "$tmp/ffrigid.json"; check_ff rigid_motion "/supports: the supports leave a rigid-body motion" "$tmp/ffrigid.json"
+printf 'solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e999 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n' > "$tmp/inf.stl"
+mutate_ff 'd["bodies"].append({"name": "s", "stl": "inf.stl"})' "$tmp/ffinf.json"; check_ff stl_not_finite "/bodies/1/stl" "$tmp/ffinf.json"
+mutate_ff 'd["bodies"].append({"name": "s", "stl": "/dev/zero"})' "$tmp/ffzero.json"; check_ff stl_not_a_file "not a regular file" "$tmp/ffzero.json"
+"$hmps" voxelize "$data/small_domain.json" --out "$tmp/vox-limit" --max-particles 100 >"$tmp/stdout" 2>"$tmp/stderr"
+if [ $? -ne 2 ] || [ -e "$tmp/vox-limit" ] || ! grep -qF -- "--max-particles" "$tmp/stderr"; then
+  echo "FAIL voxelize_max_particles"; cat "$tmp/stderr"; fail=1
+else echo "ok   voxelize_max_particles: $(head -c 160 "$tmp/stderr")"; fi
+for args in "mesh $tmp/nowhere --out $tmp/m.stl --l0 -1" "mesh $tmp/nowhere --out $tmp/m.stl --smooth -1" "buckle $data/small_cantilever.json --out $tmp/bk --modes 0"; do
+  # shellcheck disable=SC2086
+  "$hmps" $args >"$tmp/stdout" 2>"$tmp/stderr"
+  code=$?
+  if [ $code -ne 2 ] || [ -e "$tmp/m.stl" ] || [ -e "$tmp/bk" ] || ! grep -qF "not in range" "$tmp/stderr"; then
+    echo "FAIL cli_range ($args): exit $code"; cat "$tmp/stderr"; fail=1
+  else echo "ok   cli_range ($args): $(head -c 120 "$tmp/stderr")"; fi
+done
+# a resume after the domain was edited is refused; unedited (only re-indented) it continues
+cp "$data/small_domain.json" "$tmp/resume.json"
+"$hmps" formfind "$tmp/resume.json" --out "$tmp/ff-resume" --quiet --stop-after 2 >"$tmp/stdout" 2>"$tmp/stderr"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); json.dump(d, open(sys.argv[1], 'w'), indent=3)" "$tmp/resume.json"
+"$hmps" formfind --resume "$tmp/ff-resume" --quiet --stop-after 1 >"$tmp/stdout" 2>"$tmp/stderr"
+code=$?
+if [ $code -ne 130 ] && [ $code -ne 0 ] && [ $code -ne 1 ]; then echo "FAIL resume_reindented: exit $code"; cat "$tmp/stderr"; fail=1
+else echo "ok   resume_reindented: exit $code"; fi
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); d['load_cases'][0]['loads'][0]['force'][2] *= 1000; json.dump(d, open(sys.argv[1], 'w'))" "$tmp/resume.json"
+"$hmps" formfind --resume "$tmp/ff-resume" --quiet >"$tmp/stdout" 2>"$tmp/stderr"
+if [ $? -ne 2 ] || ! grep -qF "was changed since the run" "$tmp/stderr"; then echo "FAIL resume_edited"; cat "$tmp/stderr"; fail=1
+else echo "ok   resume_edited: $(head -c 160 "$tmp/stderr")"; fi
 exit $fail
