@@ -175,6 +175,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   solver::State st = solver::make_state(model);
   solver::NewtonOptions no;
   no.tolerance = o.tolerance;
+  no.max_cg = o.max_cg;
   no.linear = o.linear;
   for (int c = 0; c < cases; ++c) {
     for (int p = 0; p < n; ++p)

@@ -14,8 +14,11 @@ namespace hmps::formfinding {
 
 /// Settings of one inner analysis.
 struct InnerOptions {
-  bool linear = false;         ///< small-strain stiffness instead of the nonlinear equilibrium
-  double tolerance = 1e-5;     ///< relative residual of each static solve [-]
+  bool linear = false;      ///< small-strain stiffness instead of the nonlinear equilibrium
+  double tolerance = 1e-5;  ///< relative residual of each static solve [-]
+  /// CG iterations per Newton step: a form that has become a mechanism (or nearly) fails with
+  /// a message instead of running on (multigrid-preconditioned solves of forms take 20–300).
+  long max_cg = 5000;
   double stiffness_scale = 1;  ///< factor on E (the uniform-thinning baseline) [-]
   double stabilisation = 0;    ///< c of the non-affine penalty (solver::Model::stabilisation) [-]
   /// Solve only the symmetric part (mirror images across the planes, solver::Mirror) when the

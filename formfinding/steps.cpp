@@ -236,6 +236,16 @@ long next_volume_target(long current, long target_final, double evolution_rate) 
                                 : std::min(target_final, std::lround(vk * (1 + evolution_rate)));
 }
 
+bool supports_hold(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  long n = 0;
+  for (int i = 0; i < s.n; ++i) n += solid[i] != 0;
+  Eigen::Matrix3Xd x(3, n);
+  std::vector<std::uint8_t> fixed(n);
+  for (int i = 0, p = 0; i < s.n; ++i)
+    if (solid[i]) x.col(p) = s.x.col(i), fixed[p++] = s.fixed[i];
+  return solver::free_rigid_motion(x, fixed).empty();
+}
+
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
                           IterationRecord& rec) {
   state.warm_valid = state.solid;
@@ -247,7 +257,25 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
   co.min_moment_ratio = run.settings.min_moment_ratio;
   co.min_member_size = run.settings.min_member_size;
   const std::vector<std::uint8_t>& before = state.warm_valid;  // the analysed form
-  const CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid, &before);
+  CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid, &before);
+  if (cc.problem.empty() && !supports_hold(run.sites, state.solid)) {
+    // the supported particles left no longer hold every rigid-body motion (attachment zones):
+    // the supported sites this update removed come back for the rest of the run
+    const Sites& s = run.sites;
+    std::vector<std::uint8_t> back(s.n, 0);
+    for (int i = 0; i < s.n; ++i)
+      if (s.fixed[i] && before[i] && !state.solid[i]) back[s.orbit[i]] = 1;
+    for (int i = 0; i < s.n; ++i)
+      if (back[s.orbit[i]] && before[i]) state.solid[i] = 1, state.pinned[i] = 1;
+    const CleanupCounts again = cleanup(run.sites, co, state.pinned, state.solid, &before);
+    cc.thin += again.thin, cc.singular += again.singular, cc.islands += again.islands;
+    cc.restored += again.restored, cc.reconnected += again.reconnected;
+    cc.problem = again.problem;
+    if (cc.problem.empty() && !supports_hold(run.sites, state.solid))
+      cc.problem =
+          "the supported particles of the form no longer hold it (a rigid-body motion "
+          "is free); freeze the supports (form_finding.freeze_supports) or add supports";
+  }
   rec.removed = uc.removed;
   rec.added = uc.added;
   rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored - cc.reconnected;  // net

@@ -102,6 +102,10 @@ StopDecision decide_stop(const StopRule& rule, const std::vector<IterationRecord
 /// min(V*, V_k (1 + ER)) below it [solid design sites].
 long next_volume_target(long current, long target_final, double evolution_rate);
 
+/// Whether the supported sites of the solid set hold every rigid-body motion
+/// (solver::free_rigid_motion of its particles).
+bool supports_hold(const Sites& sites, const std::vector<std::uint8_t>& solid);
+
 /// BESO update of the state's solid set toward state.target with `alpha`, then the cleanup
 /// rules; counts into `rec`. Returns "" or the cleanup's problem (a frozen site fails a rule).
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "fixtures.hpp"
 #include "formfinding/steps.hpp"
 
 using namespace hmps;
@@ -76,7 +77,8 @@ TEST_CASE("the stop decision: converged at the volume, stationary short of it, t
   // outside the slack, or the objective still moving, or too few iterations: go on
   REQUIRE_FALSE(decide_stop(rule, steady, analysed(12, 2.0), 506).stop);
   REQUIRE_FALSE(decide_stop(rule, steady, analysed(12, 2.1), 500).stop);
-  REQUIRE_FALSE(decide_stop(rule, {steady.begin(), steady.begin() + 5}, analysed(5, 2.0), 500).stop);
+  REQUIRE_FALSE(
+      decide_stop(rule, {steady.begin(), steady.begin() + 5}, analysed(5, 2.0), 500).stop);
   // stationary: five updates undone by the cleanup on an unchanged form, short of the volume
   std::vector<IterationRecord> stuck = steady;
   for (size_t k = stuck.size() - 5; k < stuck.size(); ++k)
@@ -108,4 +110,20 @@ TEST_CASE("the volume schedule shrinks by the evolution rate down to the target,
   int steps = 0;
   while (v != 3000) v = next_volume_target(v, 3000, 0.05), ++steps;
   REQUIRE(steps == static_cast<int>(std::ceil(std::log(0.3) / std::log(0.95))));
+}
+
+TEST_CASE("supports_hold: the supported particles left must hold every rigid-body motion",
+          "[formfinding]") {
+  const io::Domain d = test::write_domain(test::cantilever(16, 0.5), "hold");
+  const Sites s = test::sites_of(d);
+  std::vector<std::uint8_t> solid(s.n, 1);
+  REQUIRE(supports_hold(s, solid));
+  // of the clamped wall only one line of particles along y: the rotation about it is free
+  for (int i = 0; i < s.n; ++i)
+    if (s.fixed[i] && s.ijk[i][2] != 3) solid[i] = 0;
+  REQUIRE_FALSE(supports_hold(s, solid));
+  // two lines (z = 3 and z = 4) hold it again
+  for (int i = 0; i < s.n; ++i)
+    if (s.fixed[i] && s.ijk[i][2] == 4) solid[i] = 1;
+  REQUIRE(supports_hold(s, solid));
 }
