@@ -119,7 +119,7 @@ void add_formfind(CLI::App& app, Commands& commands) {
   formfind
       ->add_option("--max-particles", a->max_particles,
                    "refuse a domain with more particles (default: what the memory holds at "
-                   "about 5 kB per particle, at most 2e7)")
+                   "about 12 kB per particle, at most 2e7)")
       ->check(CLI::Range(1.0, 1e12));
   formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)");
   formfind->add_flag("--whole", a->whole,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "checkpoint.hpp"
 #include "geometry/voxelize.hpp"
@@ -48,12 +49,16 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// the particle limit of a run: the option, or what the memory holds at about 5 kB per site
-// (the 128 × 64 × 64 cantilever: 2.4 GB peak for 524,288 sites)
+// the machine's memory [bytes]
+double physical_memory() {
+  return double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
+}
+// the particle limit of a run: the option, or what the memory holds at about 12 kB per site
+// (the 128 × 64 × 64 cantilever's run peaked at 6.2 GB for 524,288 sites)
 double particle_limit(const FormFindOptions& o) {
   if (o.max_particles > 0) return o.max_particles;
-  const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
-  return memory > 0 ? std::min(geometry::kDefaultMaxParticles, memory / 5e3)
+  const double memory = physical_memory();
+  return memory > 0 ? std::min(geometry::kDefaultMaxParticles, memory / 12e3)
                     : geometry::kDefaultMaxParticles;
 }
 
@@ -89,7 +94,20 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
   const auto t_start = Clock::now();
   if (d.load_cases.empty()) throw io::InputError("/load_cases", "form finding needs a load case");
   if (d.supports.empty()) throw io::InputError("/supports", "form finding needs a support");
-  const geometry::ParticleSet ps = geometry::voxelize(d, nullptr, particle_limit(o));
+  geometry::ParticleSet ps;
+  try {
+    ps = geometry::voxelize(d, nullptr, particle_limit(o));
+  } catch (const io::InputError& e) {
+    const std::string what = e.what();
+    if (o.max_particles > 0 || what.find("--max-particles") == std::string::npos) throw;
+    // the default limit comes from this machine's memory: say so
+    char extra[160];
+    std::snprintf(extra, sizeof extra,
+                  " (the default limit: this machine's %.1f GB of memory at about 12 kB per "
+                  "particle)",
+                  physical_memory() / 1e9);
+    throw io::InputError(e.path(), what.substr(what.find(": ") + 2) + extra);
+  }
   if (const std::string motion = solver::free_rigid_motion(ps.x, ps.fixed); !motion.empty())
     throw io::InputError(
         "/supports",
