@@ -115,17 +115,12 @@ void add_support_release(const solver::Model& m, const solver::State& st, Eigen:
     const std::uint8_t fx = m.fixed[p];
     if (!fx) continue;
     const Eigen::Vector3d R = -(m.volume * f.col(p) + m.load.col(p));
-    const Eigen::Map<const Eigen::Matrix3d> K(D.col(p).data());
-    int idx[3], k = 0;
+    // restricted to the fixed components: the free rows and columns become the identity
+    Eigen::Matrix3d K = Eigen::Map<const Eigen::Matrix3d>(D.col(p).data());
+    Eigen::Vector3d Rf = R;
     for (int c = 0; c < 3; ++c)
-      if (fx >> c & 1) idx[k++] = c;
-    Eigen::MatrixXd Kf(k, k);
-    Eigen::VectorXd Rf(k);
-    for (int a = 0; a < k; ++a) {
-      Rf[a] = R[idx[a]];
-      for (int b = 0; b < k; ++b) Kf(a, b) = K(idx[a], idx[b]);
-    }
-    sens[p] += 0.5 * Rf.dot(Kf.ldlt().solve(Rf));
+      if (!(fx >> c & 1)) K.row(c).setZero(), K.col(c).setZero(), K(c, c) = 1, Rf[c] = 0;
+    sens[p] += 0.5 * Rf.dot(K.ldlt().solve(Rf));
   }
 }
 

@@ -62,12 +62,13 @@ std::vector<std::uint8_t> attached(const Sites& s, const std::vector<std::uint8_
   return reached;
 }
 
-// puts back the shortest face path of `previous` sites from the attached part to a cut-off
+// puts back the shortest face path of `previous` sites from the attached part (`reached`, as
+// attached() gives it for `solid`) to a cut-off
 // pinned site, with the sites within re of the path solid in `previous`, whole orbits; returns the
 // sites made solid (0: no path)
 long reconnect_one(const Sites& s, const std::vector<std::uint8_t>& previous,
-                   const std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid) {
-  const std::vector<std::uint8_t> reached = attached(s, solid);
+                   const std::vector<std::uint8_t>& pinned,
+                   const std::vector<std::uint8_t>& reached, std::vector<std::uint8_t>& solid) {
   // the cut-off components that hold a pinned site are the targets
   std::vector<int> comp(s.n, -1);
   std::vector<std::uint8_t> target_comp;
@@ -258,7 +259,7 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
       return -1;
     };
     for (int guard = 0; previous && cut_off() >= 0 && guard < 1000; ++guard) {
-      const long put = reconnect_one(s, *previous, pinned, solid);
+      const long put = reconnect_one(s, *previous, pinned, reached, solid);
       if (put == 0) break;
       cc.reconnected += put;
       changed += put;
