@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(HMPS_NATIVE "Compile with -march=native (benchmarks; tests do not depend on it)" ON)
+option(HMPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (make test-asan)"
+       OFF)
+option(HMPS_FUZZ "Build the fuzz targets for libFuzzer (clang; implies HMPS_SANITIZE)" OFF)
+set(HMPS_FUZZ_CI_RUNS 20000 CACHE STRING "mutated inputs per fuzz target in the ctest replay")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -24,6 +28,20 @@ if(HMPS_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
+if(HMPS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HMPS_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(HMPS_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(HMPS_SANITIZE)
+  # every check aborts (no recovery), so that ctest and the fuzzers see each finding
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+
 # one folder = one library = one namespace; each includes only the folders above it here
 add_subdirectory(solver)
 add_subdirectory(io)
@@ -36,3 +54,4 @@ add_subdirectory(app)
 
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(fuzz)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 HMPS := $(BUILD)/app/hmps
 
-.PHONY: setup build demo test verify verify-full bench format clean
+.PHONY: setup build demo test test-asan fuzz verify verify-full bench format clean
 
 setup:
 	@bash scripts/setup.sh
@@ -20,6 +20,35 @@ demo: build
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure
+
+# the sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer targets):
+# slow to build on two cores (about 20 min) and to run, so it is not part of `make test`
+ASAN_BUILD ?= build-asan
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0
+$(ASAN_BUILD)/CMakeCache.txt:
+	bash scripts/setup.sh --sanitizers
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DHMPS_NATIVE=OFF -DHMPS_FUZZ=ON
+
+test-asan: $(ASAN_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure $(CTEST_ARGS)
+
+# every fuzz target for FUZZ_SECONDS (default 600) from the committed seeds; findings in
+# results/fuzz/<target>/ (crash-*, leak-*, timeout-*) and the grown corpus beside them
+FUZZ_SECONDS ?= 600
+FUZZ_TARGETS ?= case domain stl vtu checkpoint
+fuzz: $(ASAN_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_BUILD) -j $(JOBS) $(foreach t,$(FUZZ_TARGETS),--target fuzz_$(t))
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p results/fuzz/$$t/corpus; \
+	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  (cd results/fuzz/$$t && $(SAN_ENV) $(CURDIR)/$(ASAN_BUILD)/fuzz/fuzz_$$t \
+	    -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -timeout=30 -max_len=65536 \
+	    -print_final_stats=1 corpus $(CURDIR)/fuzz/corpus/$$t) || exit 1; \
+	done
 
 verify: build
 	$(HMPS) verify --out results/verify --json results/verify/verify.json

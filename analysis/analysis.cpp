@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
@@ -49,10 +50,10 @@ const char* stop_name(Stop s) {
   return "?";
 }
 
-PreparedCase prepare_case(const AnalysisCase& spec) {
+PreparedCase prepare_case(const AnalysisCase& spec, double max_particles) {
   PreparedCase pc;
   pc.spec = spec;
-  pc.cm = build_case_model(spec);
+  pc.cm = build_case_model(spec, max_particles);
   const Model& m = pc.cm.model;
   if (spec.solver.strategy == Strategy::newton) return pc;  // no time step needed
   pc.spectrum = estimate_spectrum(m);
@@ -252,7 +253,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   s["kinetic_ratio"] = res.solve.last.kinetic_ratio;
   s["min_det_F"] = res.solve.last.min_det;
   for (size_t k = 0; k < res.probes.size(); ++k) s["probes"][res.probe_names[k]] = res.probes[k];
-  write_file_atomic(ro.out_dir / "summary.json", s.dump(2) + "\n");
+  write_file_atomic(ro.out_dir / "summary.json", io::json_text(s, 2) + "\n");
   return res;
 }
 

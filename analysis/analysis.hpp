@@ -31,7 +31,8 @@ constexpr double kDefaultAlphaFraction = 0.9;
 
 /// Builds the model and resolves α, ν and dt. Throws InputError (path /solver/alpha) when a
 /// given α exceeds the stability limit for the viscosity.
-PreparedCase prepare_case(const io::AnalysisCase& spec);
+PreparedCase prepare_case(const io::AnalysisCase& spec,
+                          double max_particles = solver::kDefaultMaxParticles);
 
 /// Options of run_analysis.
 struct RunOptions {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 
 namespace hmps::analysis {
 
@@ -40,7 +41,17 @@ void check_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_
 
 }  // namespace
 
-CaseModel build_case_model(const AnalysisCase& c) {
+CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
+  // an upper bound of the particle count before anything is allocated
+  if (const double est = estimate_box_sites(c.boxes, c.l0); !(est <= max_particles)) {
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "the lattice would have up to %.3g particles at l0 = %g m (the sum over its "
+                  "boxes), more than the limit %.3g: raise l0, shrink the boxes, or raise the "
+                  "limit with --max-particles",
+                  est, c.l0, max_particles);
+    throw InputError("/lattice/l0", msg);
+  }
   const Eigen::Matrix3Xd X = fill_boxes(c.boxes, c.l0);
   const int n = static_cast<int>(X.cols());
   if (n == 0) throw InputError("/lattice/boxes", "the boxes contain no particle centre");

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "io/case_format.hpp"
+#include "solver/lattice.hpp"
 #include "solver/model.hpp"
 
 namespace hmps::analysis {
@@ -17,7 +18,8 @@ struct CaseModel {
 
 /// Fills the lattice, applies constraints and loads, builds the model. Throws InputError when
 /// the particle set is empty, a region selects no particle, or nothing is constrained.
-CaseModel build_case_model(const io::AnalysisCase& c);
+CaseModel build_case_model(const io::AnalysisCase& c,
+                           double max_particles = solver::kDefaultMaxParticles);
 
 /// Particles selected by a region.
 std::vector<int> select(const Eigen::Matrix3Xd& X, const io::Region& r, double l0);

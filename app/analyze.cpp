@@ -16,7 +16,8 @@ int run_analyze(const AnalyzeArgs& a) {
   using namespace hmps::io;
   PreparedCase pc;
   try {
-    pc = prepare_case(load_case(a.case_file));
+    pc = prepare_case(load_case(a.case_file),
+                      a.max_particles > 0 ? a.max_particles : default_particle_limit());
   } catch (const InputError& e) {
     std::fprintf(stderr, "hmps analyze: %s: %s\n", a.case_file.c_str(), e.what());
     return 2;

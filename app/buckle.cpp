@@ -10,6 +10,7 @@
 
 #include "analysis/analysis.hpp"
 #include "app/commands.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "io/picture.hpp"
 #include "solver/buckling.hpp"
@@ -27,7 +28,8 @@ int run_buckle(const BuckleArgs& a) {
   try {
     AnalysisCase spec = load_case(a.case_file);
     spec.solver.strategy = Strategy::newton;  // no time step needed
-    pc = prepare_case(spec);
+    pc = prepare_case(spec,
+                      a.max_particles > 0 ? a.max_particles : solver::default_particle_limit());
   } catch (const InputError& e) {
     std::fprintf(stderr, "hmps buckle: %s: %s\n", a.case_file.c_str(), e.what());
     return 2;
@@ -162,7 +164,7 @@ int run_buckle(const BuckleArgs& a) {
                       el[k] / a.elastica_length);
     }
   }
-  write_file_atomic(fs::path(a.out_dir) / "summary.json", s.dump(2) + "\n");
+  write_file_atomic(fs::path(a.out_dir) / "summary.json", io::json_text(s, 2) + "\n");
   if (!br.ok) {
     std::fprintf(stderr, "hmps buckle: %s\n", br.message.c_str());
     return 1;

@@ -10,6 +10,7 @@ struct AnalyzeArgs {
   std::string case_file;
   std::string out_dir;
   int threads = 0;
+  double max_particles = 0;  ///< refuse cases beyond this many particles; 0: by memory
 };
 int run_analyze(const AnalyzeArgs& args);
 
@@ -23,6 +24,7 @@ struct BuckleArgs {
   double imperfection = 1e-3;  ///< imperfection load along mode 1, as a share of |f_ext| [-]
   /// free length of a clamped–free column [m]: compare the path with its elastica (0: no)
   double elastica_length = 0;
+  double max_particles = 0;  ///< refuse cases beyond this many particles; 0: by memory
 };
 int run_buckle(const BuckleArgs& args);
 

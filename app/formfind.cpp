@@ -60,13 +60,16 @@ int run_formfind(const FormFindArgs& a) {
     return 2;
   }
   if (a.threads > 0) omp_set_num_threads(a.threads);
-  if (!o.resume && fs::exists(o.out_dir)) {
-    // a fresh run replaces the files of an earlier one in the folder
+  if (fs::exists(o.out_dir)) {
+    // a fresh run replaces the files of an earlier one in the folder; any run removes the
+    // temporary files a killed one left (".NAME.tmpPID", io::write_file_atomic)
     for (const auto& e : fs::directory_iterator(o.out_dir)) {
       const std::string n = e.path().filename().string();
-      if (n.rfind("frame_", 0) == 0 || n == "checkpoint.bin" || n == "form.stl" ||
-          n == "summary.json" || n.rfind("form_", 0) == 0)
-        fs::remove(e.path());
+      const bool stale_temporary = n.rfind(".", 0) == 0 && n.find(".tmp") != std::string::npos;
+      const bool earlier_output = n.rfind("frame_", 0) == 0 || n == "checkpoint.bin" ||
+                                  n == "form.stl" || n == "summary.json" ||
+                                  n.rfind("form_", 0) == 0;
+      if (stale_temporary || (!o.resume && earlier_output)) fs::remove(e.path());
     }
   }
   o.interrupt = &g_interrupt;
@@ -78,7 +81,11 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hmps formfind: %s\n", e.what());
+    const bool write = std::string(e.what()).rfind("cannot write", 0) == 0;
+    const bool resumable = write && fs::exists(o.out_dir / "checkpoint.bin");
+    std::fprintf(stderr, "hmps formfind: %s%s%s\n", e.what(),
+                 resumable ? "; once there is room, continue with --resume " : "",
+                 resumable ? o.out_dir.string().c_str() : "");
     return 1;
   }
   std::signal(SIGINT, SIG_DFL);

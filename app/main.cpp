@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <sstream>
 #include <utility>
 #include <vector>
 #if defined(__GLIBC__)
@@ -19,12 +20,31 @@ namespace {
 // the chosen subcommand runs its action; each returns the exit code
 using Commands = std::vector<std::pair<CLI::App*, std::function<int()>>>;
 
+// a closed range of a real option that also refuses NaN (CLI::Range lets it through)
+CLI::Validator within(double lo, double hi) {
+  std::ostringstream range;
+  range << lo << " to " << hi;
+  return CLI::Validator(
+      [lo, hi, r = range.str()](std::string& text) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(text, v)) return "Value " + text + " is not a number";
+        if (!(v >= lo && v <= hi)) return "Value " + text + " not in range " + r;
+        return "";
+      },
+      "FLOAT in [" + range.str() + "]");
+}
+
 void add_analyze(CLI::App& app, Commands& commands) {
   auto a = std::make_shared<hmps::app::AnalyzeArgs>();
   CLI::App* analyze = app.add_subcommand("analyze", "run the static analysis of a case JSON");
   analyze->add_option("case", a->case_file, "analysis JSON")->required();
   analyze->add_option("--out", a->out_dir, "output folder (created)")->required();
   analyze->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
+  analyze
+      ->add_option("--max-particles", a->max_particles,
+                   "refuse a case with more particles (default: what the memory holds at about "
+                   "12 kB per particle, at most 2e7)")
+      ->check(within(1.0, 1e12));
   commands.emplace_back(analyze, [a] { return hmps::app::run_analyze(*a); });
 }
 
@@ -66,14 +86,25 @@ void add_buckle(CLI::App& app, Commands& commands) {
   buckle->add_option("--out", a->out_dir, "output folder (created)")->required();
   buckle->add_option("--modes", a->modes, "number of modes")->check(CLI::Range(1, 100));
   buckle->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
-  buckle->add_option("--path", a->path,
-                     "follow the geometrically nonlinear path of the imperfect structure to this "
-                     "multiple of the first load factor (path.csv, path.svg)");
-  buckle->add_option("--imperfection", a->imperfection,
-                     "imperfection load along mode 1 as a share of the load's norm (1e-3)");
-  buckle->add_option("--elastica", a->elastica_length,
-                     "free length L [m] of a clamped-free column: add its post-buckling elastica "
-                     "at the same P / lambda1 to path.csv, path.svg and stdout");
+  buckle
+      ->add_option("--path", a->path,
+                   "follow the geometrically nonlinear path of the imperfect structure to this "
+                   "multiple of the first load factor (path.csv, path.svg)")
+      ->check(within(0.0, 100.0));
+  buckle
+      ->add_option("--imperfection", a->imperfection,
+                   "imperfection load along mode 1 as a share of the load's norm (1e-3)")
+      ->check(within(0.0, 1.0));
+  buckle
+      ->add_option("--elastica", a->elastica_length,
+                   "free length L [m] of a clamped-free column: add its post-buckling elastica "
+                   "at the same P / lambda1 to path.csv, path.svg and stdout")
+      ->check(within(0.0, 1e6));
+  buckle
+      ->add_option("--max-particles", a->max_particles,
+                   "refuse a case with more particles (default: what the memory holds at about "
+                   "12 kB per particle, at most 2e7)")
+      ->check(within(1.0, 1e12));
   commands.emplace_back(buckle, [a] { return hmps::app::run_buckle(*a); });
 }
 
@@ -85,7 +116,7 @@ void add_voxelize(CLI::App& app, Commands& commands) {
   voxelize
       ->add_option("--max-particles", a->max_particles,
                    "refuse a domain whose bodies' bounding boxes hold more particles")
-      ->check(CLI::Range(1.0, 1e12));
+      ->check(within(1.0, 1e12));
   commands.emplace_back(voxelize, [a] { return hmps::app::run_voxelize(*a); });
 }
 
@@ -100,9 +131,9 @@ void add_mesh(CLI::App& app, Commands& commands) {
   mesh->add_option("--smooth", a->smoothing, "level-set smoothing steps")
       ->check(CLI::Range(0, 1000));
   mesh->add_option("--l0", a->l0, "particle spacing [m] (default: inferred)")
-      ->check(CLI::Range(1e-12, 1e12));
+      ->check(within(1e-12, 1e12));
   mesh->add_option("--remesh", a->remesh, "isotropic remeshing to this edge length [m]")
-      ->check(CLI::Range(1e-12, 1e12));
+      ->check(within(1e-12, 1e12));
   commands.emplace_back(mesh, [a] { return hmps::app::run_mesh(*a); });
 }
 
@@ -120,8 +151,9 @@ void add_formfind(CLI::App& app, Commands& commands) {
       ->add_option("--max-particles", a->max_particles,
                    "refuse a domain with more particles (default: what the memory holds at "
                    "about 12 kB per particle, at most 2e7)")
-      ->check(CLI::Range(1.0, 1e12));
-  formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)");
+      ->check(within(1.0, 1e12));
+  formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)")
+      ->check(CLI::Range(0, 1000000));
   formfind->add_flag("--whole", a->whole,
                      "solve the whole form even where domain and loads are symmetric (the default "
                      "solves the symmetric part with mirror images)");
@@ -220,7 +252,16 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-  for (const auto& [command, run] : commands)
-    if (*command) return run();
+  // the last net: a failure no command expected is a message and exit 1, never an abort
+  try {
+    for (const auto& [command, run] : commands)
+      if (*command) return run();
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "hmps: out of memory (lower --max-particles or raise l0)\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps: %s\n", e.what());
+    return 1;
+  }
   return 2;
 }

@@ -7,6 +7,7 @@
 
 #include "app/commands.hpp"
 #include "geometry/surface.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 
 namespace hmps::app {
@@ -61,6 +62,13 @@ int run_mesh(const MeshArgs& a) {
     return 2;
   }
   const double l0 = a.l0 > 0 ? a.l0 : infer_spacing(x);
+  if (!(l0 > 0) || !(x.cwiseAbs().maxCoeff() / l0 < 1e9)) {
+    std::fprintf(stderr,
+                 "hmps mesh: %s: the particles do not lie on a lattice of a usable spacing "
+                 "(l0 %g m, coordinates up to %g m)\n",
+                 a.result.c_str(), l0, x.cwiseAbs().maxCoeff());
+    return 2;
+  }
   // STL in the domain's units (from the result's summary.json) unless given
   std::string units = a.units;
   if (units.empty() && fs::is_directory(a.result) &&
@@ -77,12 +85,13 @@ int run_mesh(const MeshArgs& a) {
   SurfaceExport ex;
   try {
     ex = export_surface(x, l0, eo, a.out);
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // writing failed (a full disk, say): the run failed
     std::fprintf(stderr, "hmps mesh: %s\n", e.what());
-    return 2;
+    return 1;
   }
   const MeshReport& rep = ex.report;
-  std::printf("%s\n", mesh_report_json(ex, l0, eo.surface.offset_tolerance).dump(2).c_str());
+  std::printf("%s\n",
+              io::json_text(mesh_report_json(ex, l0, eo.surface.offset_tolerance), 2).c_str());
   if (!ex.written) {
     std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
     return 1;

@@ -47,8 +47,13 @@ int run_picture(const PictureArgs& a) {
     std::fprintf(stderr, "hmps picture: %s\n", err.c_str());
     return 2;
   }
-  io::write_file_atomic(a.out_file,
-                        io::encode_png(io::particle_picture(v.points, value, size, po)));
+  try {
+    io::write_file_atomic(a.out_file,
+                          io::encode_png(io::particle_picture(v.points, value, size, po)));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps picture: %s\n", e.what());
+    return 1;
+  }
   std::fprintf(stderr, "hmps picture: %s (%s from %.4g to %.4g) -> %s\n", a.field.c_str(),
                v.array.rows() == 1 ? "value" : "magnitude", value.minCoeff(), value.maxCoeff(),
                a.out_file.c_str());

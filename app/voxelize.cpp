@@ -25,6 +25,9 @@ int run_voxelize(const VoxelizeArgs& a) {
     std::fprintf(stderr, "hmps voxelize: %s: %s\n", a.domain_file.c_str(), e.what());
     return 2;
   }
+  for (const std::string& note : st.notes)
+    std::fprintf(stderr, "hmps voxelize: %s\n", note.c_str());
+  const bool existed = std::filesystem::exists(a.out_dir);
   if (const std::string err = io::prepare_output_dir(a.out_dir); !err.empty()) {
     std::fprintf(stderr, "hmps voxelize: %s\n", err.c_str());
     return 2;
@@ -42,24 +45,33 @@ int run_voxelize(const VoxelizeArgs& a) {
   std::vector<std::string> names;
   for (size_t k = 0; k < ps.loads.size(); ++k) names.push_back("load_" + d.load_cases[k].name);
   for (size_t k = 0; k < ps.loads.size(); ++k) fields.push_back({names[k], 3, ps.loads[k].data()});
-  io::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
-                        io::vtu_points(ps.x, fields));
-  nlohmann::json s;
-  s["domain"] = d.name;
-  s["file"] = a.domain_file;
-  s["units"] = d.units;
-  s["l0"] = d.l0;
-  s["particles"] = n;
-  s["design"] = st.design;
-  s["non_design"] = st.non_design;
-  s["void_voxels"] = st.void_voxels;
-  s["bbox_min"] = {st.lo[0], st.lo[1], st.lo[2]};
-  s["bbox_max"] = {st.hi[0], st.hi[1], st.hi[2]};
-  s["volume"] = st.volume;
-  s["grid_bytes"] = st.grid_bytes;
-  s["particle_bytes"] = double(n) * (3 * 8 + 3 * 4 + 2 + 24 * ps.loads.size());
-  s["seconds"] = st.seconds;
-  io::write_file_atomic(std::filesystem::path(a.out_dir) / "summary.json", s.dump(2) + "\n");
+  try {
+    io::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
+                          io::vtu_points(ps.x, fields));
+    nlohmann::json s;
+    s["domain"] = d.name;
+    s["file"] = a.domain_file;
+    s["units"] = d.units;
+    s["l0"] = d.l0;
+    s["particles"] = n;
+    s["design"] = st.design;
+    s["non_design"] = st.non_design;
+    s["void_voxels"] = st.void_voxels;
+    s["bbox_min"] = {st.lo[0], st.lo[1], st.lo[2]};
+    s["bbox_max"] = {st.hi[0], st.hi[1], st.hi[2]};
+    s["volume"] = st.volume;
+    s["grid_bytes"] = st.grid_bytes;
+    s["particle_bytes"] = double(n) * (3 * 8 + 3 * 4 + 2 + 24 * ps.loads.size());
+    s["seconds"] = st.seconds;
+    s["notes"] = st.notes;
+    io::write_file_atomic(std::filesystem::path(a.out_dir) / "summary.json",
+                          io::json_text(s, 2) + "\n");
+  } catch (const std::exception& e) {  // writing failed: nothing of this run stays
+    std::fprintf(stderr, "hmps voxelize: %s\n", e.what());
+    std::error_code ec;
+    if (!existed) std::filesystem::remove_all(a.out_dir, ec);
+    return 1;
+  }
   std::printf("%s: %d particles (%ld design, %ld non-design), volume %.6g m^3, %.3f s\n",
               d.name.c_str(), n, st.design, st.non_design, st.volume, st.seconds);
   std::printf("  results in %s (particles.vtu, summary.json)\n", a.out_dir.c_str());

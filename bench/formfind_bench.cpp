@@ -17,6 +17,7 @@
 #include "formfinding/report.hpp"
 #include "formfinding/settings.hpp"
 #include "io/domain_format.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "io/picture.hpp"
 #include "studies/fe_reference.hpp"
@@ -173,7 +174,7 @@ int run_formfind(const BenchOptions& a) {
   }
   std::printf("%s", md.str().c_str());
   io::write_file_atomic(out / "formfind.md", md.str());
-  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
   return failures == 0 ? 0 : 1;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bench/bench.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "solver/kernels.hpp"
 #include "solver/lattice.hpp"
@@ -83,7 +84,7 @@ int run_kernel(const BenchOptions& a) {
   if (!a.json_file.empty()) {
     std::filesystem::path p(a.json_file);
     if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-    write_file_atomic(p, rows.dump(2) + "\n");
+    write_file_atomic(p, io::json_text(rows, 2) + "\n");
   }
   return 0;
 }

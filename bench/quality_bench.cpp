@@ -19,6 +19,7 @@
 #include "formfinding/settings.hpp"
 #include "formfinding/update.hpp"
 #include "io/domain_format.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "studies/fe_reference.hpp"
 
@@ -163,7 +164,7 @@ int run_quality(const BenchOptions& a) {
           if (b.contains("stl"))
             b["stl"] =
                 (fs::path(HMPS_CASES_DIR) / "domains" / b["stl"].get<std::string>()).string();
-      io::write_file_atomic(file, j.dump(1) + "\n");
+      io::write_file_atomic(file, io::json_text(j, 1) + "\n");
       io::Domain d;
       FormFindResult r;
       try {
@@ -239,7 +240,7 @@ int run_quality(const BenchOptions& a) {
   }
   std::printf("%s", md.str().c_str());
   io::write_file_atomic(out / "quality.md", md.str());
-  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
   return failures == 0 ? 0 : 1;
 }
 

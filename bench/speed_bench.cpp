@@ -17,6 +17,7 @@
 #include "formfinding/formfind.hpp"
 #include "formfinding/settings.hpp"
 #include "io/domain_format.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 
 namespace hmps::bench {
@@ -83,7 +84,7 @@ int run_speed(const BenchOptions& a) {
     const nlohmann::json dj = domain_at(base, run);
     const std::string name = dj["name"];
     const fs::path file = out / (name + ".json");
-    io::write_file_atomic(file, dj.dump(1) + "\n");
+    io::write_file_atomic(file, io::json_text(dj, 1) + "\n");
     std::fprintf(stderr, "bench speed: %s\n", name.c_str());
     FormFindResult r;
     FormFindOptions o;
@@ -135,7 +136,7 @@ int run_speed(const BenchOptions& a) {
   }
   std::printf("%s", md.str().c_str());
   io::write_file_atomic(out / "speed.md", md.str());
-  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
   return failures == 0 ? 0 : 1;
 }
 

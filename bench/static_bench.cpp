@@ -11,6 +11,7 @@
 
 #include "analysis/analysis.hpp"
 #include "bench/bench.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "solver/kernels.hpp"
 #include "solver/newton.hpp"
@@ -198,7 +199,7 @@ int run_static(const BenchOptions& a) {
   }
   std::printf("%s", md.str().c_str());
   write_file_atomic(out / "static.md", md.str());
-  if (!a.json_file.empty()) write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  if (!a.json_file.empty()) write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
   return 0;
 }
 

@@ -12,6 +12,7 @@
 
 #include "bench/bench.hpp"
 #include "geometry/voxelize.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 
 namespace hmps::bench {
@@ -78,7 +79,7 @@ int run_voxelize(const BenchOptions& a) {
   if (!a.json_file.empty()) {
     fs::path p(a.json_file);
     if (p.has_parent_path()) fs::create_directories(p.parent_path());
-    io::write_file_atomic(p, rows.dump(2) + "\n");
+    io::write_file_atomic(p, io::json_text(rows, 2) + "\n");
   }
   return 0;
 }

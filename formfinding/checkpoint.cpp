@@ -1,5 +1,6 @@
 #include "checkpoint.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -12,7 +13,7 @@ namespace hmps::formfinding {
 
 namespace {
 
-constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '4'};
+constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '5'};
 
 struct Writer {
   std::string buf;
@@ -43,8 +44,9 @@ struct Writer {
 struct Reader {
   const std::string& buf;
   size_t pos = 0;
-  void need(size_t n) {
-    if (pos + n > buf.size()) throw io::InputError("checkpoint", "truncated checkpoint file");
+  // (no overflow: the counts come from the file)
+  void need(std::uint64_t n) {
+    if (n > buf.size() - pos) throw io::InputError("checkpoint", "truncated checkpoint file");
   }
   template <class T>
   T get() {
@@ -56,7 +58,8 @@ struct Reader {
   }
   std::uint64_t count(size_t elem) {
     const auto n = get<std::uint64_t>();
-    need(n * elem);
+    if (elem > 0 && n > (buf.size() - pos) / elem)
+      throw io::InputError("checkpoint", "truncated checkpoint file");
     return n;
   }
   std::string get_string() {
@@ -75,7 +78,11 @@ struct Reader {
   }
   Eigen::MatrixXd get_matrix() {
     const auto r = get<std::uint64_t>();
+    if (r > (buf.size() - pos) / sizeof(double))
+      throw io::InputError("checkpoint", "truncated checkpoint file");
     const auto c = count(r * sizeof(double));
+    if (c > (std::uint64_t(1) << 31))
+      throw io::InputError("checkpoint", "a matrix of impossible size in the checkpoint");
     Eigen::MatrixXd m(r, c);
     if (r * c > 0) std::memcpy(m.data(), buf.data() + pos, sizeof(double) * r * c);
     pos += sizeof(double) * r * c;
@@ -121,10 +128,18 @@ void save_checkpoint(const std::filesystem::path& file, const LoopState& c) {
     w.put_string(r.nonlinear_message);
   }
   w.put_vector(c.frames);
+  w.put<std::uint8_t>(c.mirrored);
+  w.put<std::int64_t>(c.solved_particles);
   io::write_file_atomic(file, w.buf);
 }
 
 LoopState load_checkpoint(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw io::InputError(
+        "checkpoint", "no checkpoint " + file.string() +
+                          (std::filesystem::exists(file, ec) ? " (not a regular file)"
+                                                             : " (is this the folder of a run?)"));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw io::InputError("checkpoint", "cannot read " + file.string());
   const std::string buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -146,10 +161,17 @@ LoopState load_checkpoint(const std::filesystem::path& file) {
   c.solid = r.get_vector<std::uint8_t>();
   c.pinned = r.get_vector<std::uint8_t>();
   c.warm_valid = r.get_vector<std::uint8_t>();
-  c.alpha_prev = r.get_matrix();
-  c.buckling_indicator = r.get_matrix();
+  // the shapes of the fields, before they are assigned
+  auto shaped = [&](Eigen::MatrixXd m, long rows, long cols) {
+    if (m.size() == 0) return Eigen::MatrixXd(std::max(rows, 0l), std::max(cols, 0l));
+    if ((rows >= 0 && m.rows() != rows) || (cols >= 0 && m.cols() != cols))
+      throw io::InputError("checkpoint", "a field of the wrong shape in " + file.string());
+    return m;
+  };
+  c.alpha_prev = shaped(r.get_matrix(), -1, 1);
+  c.buckling_indicator = shaped(r.get_matrix(), -1, 1);
   const auto cases = r.get<std::uint64_t>();
-  for (std::uint64_t k = 0; k < cases; ++k) c.warm.push_back(r.get_matrix());
+  for (std::uint64_t k = 0; k < cases; ++k) c.warm.push_back(shaped(r.get_matrix(), 3, -1));
   const auto rows = r.get<std::uint64_t>();
   for (std::uint64_t k = 0; k < rows; ++k) {
     IterationRecord h;
@@ -167,6 +189,8 @@ LoopState load_checkpoint(const std::filesystem::path& file) {
     c.history.push_back(h);
   }
   c.frames = r.get_vector<int>();
+  c.mirrored = r.get<std::uint8_t>();
+  c.solved_particles = r.get<std::int64_t>();
   if (r.pos != buf.size()) throw io::InputError("checkpoint", "trailing bytes in " + file.string());
   if (static_cast<int>(c.solid.size()) != c.sites ||
       static_cast<int>(c.warm_valid.size()) != c.sites ||

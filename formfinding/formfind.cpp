@@ -9,6 +9,7 @@
 #include "checkpoint.hpp"
 #include "geometry/voxelize.hpp"
 #include "io/json.hpp"
+#include "io/output.hpp"
 #include "steps.hpp"
 #include "update.hpp"
 
@@ -49,17 +50,9 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// the machine's memory [bytes]
-double physical_memory() {
-  return double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
-}
-// the particle limit of a run: the option, or what the memory holds at about 12 kB per site
-// (the 128 × 64 × 64 cantilever's run peaked at 6.2 GB for 524,288 sites)
+// the particle limit of a run: the option, or what the memory holds
 double particle_limit(const FormFindOptions& o) {
-  if (o.max_particles > 0) return o.max_particles;
-  const double memory = physical_memory();
-  return memory > 0 ? std::min(geometry::kDefaultMaxParticles, memory / 12e3)
-                    : geometry::kDefaultMaxParticles;
+  return o.max_particles > 0 ? o.max_particles : solver::default_particle_limit();
 }
 
 // the result of a finished loop: the final form, the uniform-thinning baseline, its buckling
@@ -71,6 +64,7 @@ void finish_result(const Run& run, const LoopState& state, FormFindResult& res) 
   res.solid = state.solid;
   res.solid_objective = state.solid_objective;
   res.linear = state.linear;
+  res.mirrored = state.mirrored, res.solved_particles = state.solved_particles;
   res.wall_s = since(run.start);
   if (res.status == Status::failed) return;
   res.final_objective = state.history.back().objective;
@@ -95,8 +89,9 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
   if (d.load_cases.empty()) throw io::InputError("/load_cases", "form finding needs a load case");
   if (d.supports.empty()) throw io::InputError("/supports", "form finding needs a support");
   geometry::ParticleSet ps;
+  geometry::VoxelizeStats vs;
   try {
-    ps = geometry::voxelize(d, nullptr, particle_limit(o));
+    ps = geometry::voxelize(d, &vs, particle_limit(o));
   } catch (const io::InputError& e) {
     const std::string what = e.what();
     if (o.max_particles > 0 || what.find("--max-particles") == std::string::npos) throw;
@@ -105,9 +100,11 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
     std::snprintf(extra, sizeof extra,
                   " (the default limit: this machine's %.1f GB of memory at about 12 kB per "
                   "particle)",
-                  physical_memory() / 1e9);
+                  solver::physical_memory() / 1e9);
     throw io::InputError(e.path(), what.substr(what.find(": ") + 2) + extra);
   }
+  for (const std::string& note : vs.notes)
+    std::fprintf(stderr, "hmps formfind: %s\n", note.c_str());
   if (const std::string motion = solver::free_rigid_motion(ps.x, ps.fixed); !motion.empty())
     throw io::InputError(
         "/supports",
@@ -118,8 +115,12 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
   const Sites& s = *res.sites;
   if (s.design_sites == 0) throw io::InputError("/bodies", "the domain has no design particle");
   const Run run = make_run(d, settings, s, o, t_start);
-  if (run.write()) fs::create_directories(o.out_dir);
+  if (run.write())
+    if (const std::string err = io::prepare_output_dir(o.out_dir.string()); !err.empty())
+      throw io::InputError("--out", err);
   LoopState st = o.resume ? resumed_state(run) : initial_state(run);
+  // a checkpoint from the start, so that a run killed at any point after this can be resumed
+  if (run.write() && !o.resume) save_checkpoint(o.out_dir / "checkpoint.bin", st);
   const StopRule rule{run.target_final, run.volume_slack, run.settings.convergence_tolerance,
                       run.settings.max_iterations};
   auto finish = [&](Status status, const std::string& message) {
@@ -142,7 +143,7 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
     if (nonlinearity_check_due(run.settings, st, k)) check_nonlinearity(run, st, rec, ir, reuse);
     rec.linear = st.linear, rec.compliance = ir.compliance, rec.objective = ir.objective;
     rec.particles = ir.particles;
-    res.mirrored = ir.mirrored, res.solved_particles = ir.solved;
+    st.mirrored = ir.mirrored, st.solved_particles = ir.solved;
     const long design = solid_design(s, st.solid);
     rec.volume_fraction = double(design) / double(s.design_sites);
     if (k == 0) st.solid_objective = ir.objective;

@@ -60,6 +60,8 @@ struct LoopState {
   std::vector<Eigen::Matrix3Xd> warm;    ///< per load case, warm-start displacements [m], 3×n
   std::vector<IterationRecord> history;  ///< the finished iterations
   std::vector<int> frames;               ///< iterations with a ParaView frame
+  bool mirrored = false;                 ///< the last analysis solved only the symmetric part
+  long solved_particles = 0;             ///< particles of the last analysis's model
 };
 
 }  // namespace hmps::formfinding

@@ -5,6 +5,7 @@
 
 #include "analysis/analysis.hpp"
 #include "geometry/surface.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 
 namespace hmps::formfinding {
@@ -135,7 +136,7 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
                         r.status == Status::max_iterations;
   if (!finished) {
     rr.message = r.message;
-    io::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
+    io::write_file_atomic(out / "summary.json", io::json_text(sm, 2) + "\n");
     return rr;
   }
   sm["particles"] = r.particles.cols();
@@ -166,7 +167,7 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
   json re = json::array();
   for (int c = 0; c < static_cast<int>(d.load_cases.size()); ++c) {
     const std::string file = "form_" + d.load_cases[c].name + ".json";
-    io::write_file_atomic(out / file, form_analysis_json(d, r, c).dump(1) + "\n");
+    io::write_file_atomic(out / file, io::json_text(form_analysis_json(d, r, c), 1) + "\n");
     json row = {{"load_case", d.load_cases[c].name},
                 {"file", file},
                 {"optimiser_compliance", r.history.back().compliance[c]}};
@@ -188,7 +189,7 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
     re.push_back(row);
   }
   sm["reanalysis"] = re;
-  io::write_file_atomic(out / "summary.json", sm.dump(2) + "\n");
+  io::write_file_atomic(out / "summary.json", io::json_text(sm, 2) + "\n");
   return rr;
 }
 

@@ -65,6 +65,19 @@ void isotropic_remesh(TriangleMesh& tm, double target_edge, int iterations) {
   tm = from_cgal(mesh);
 }
 
+bool self_intersects(const TriangleMesh& tm) {
+  std::vector<Point> points;
+  std::vector<std::array<std::size_t, 3>> polys;
+  for (const auto& v : tm.vertices) points.emplace_back(v[0], v[1], v[2]);
+  for (const auto& t : tm.triangles)
+    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  // a vertex shared by two cones (closed by edges, not manifold): duplicated first
+  if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) PMP::orient_polygon_soup(points, polys);
+  Mesh mesh;
+  PMP::polygon_soup_to_polygon_mesh(points, polys, mesh);
+  return PMP::does_self_intersect(mesh);
+}
+
 MeshReport check_and_orient(TriangleMesh& tm) {
   MeshReport rep;
   std::vector<Point> points;

@@ -5,8 +5,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
+
+#include "io/output.hpp"
 
 namespace hmps::geometry {
 
@@ -34,7 +38,7 @@ class Builder {
       }
       tri[k] = it->second;
     }
-    if (tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2]) mesh_.triangles.push_back(tri);
+    mesh_.triangles.push_back(tri);  // degenerate ones too: prepare_solid counts them
   }
   TriangleMesh take() { return std::move(mesh_); }
 
@@ -111,8 +115,11 @@ TriangleMesh read_stl(const std::string& file) {
 }
 
 void write_stl_binary(const std::string& file, const TriangleMesh& mesh) {
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write " + file);
+  io::write_file_atomic(file, stl_binary(mesh));
+}
+
+std::string stl_binary(const TriangleMesh& mesh) {
+  std::ostringstream out;
   char header[80] = "hmps binary STL";
   out.write(header, 80);
   const std::uint32_t n = static_cast<std::uint32_t>(mesh.triangles.size());
@@ -129,7 +136,7 @@ void write_stl_binary(const std::string& file, const TriangleMesh& mesh) {
     const std::uint16_t attr = 0;
     out.write(reinterpret_cast<const char*>(&attr), 2);
   }
-  if (!out) throw std::runtime_error("cannot write " + file);
+  return out.str();
 }
 
 std::string stl_ascii(const TriangleMesh& mesh) {
@@ -168,6 +175,132 @@ double signed_volume(const TriangleMesh& mesh) {
   for (const auto& t : mesh.triangles)
     v += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]]));
   return v / 6;
+}
+
+namespace {
+
+// union-find with path halving
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+// merges vertices closer than tol: a hash grid of cell tol, each vertex joined to the first
+// representative found within tol in its 27 neighbouring cells; returns the vertices merged
+long weld(TriangleMesh& m, double tol) {
+  struct CellHash {
+    std::size_t operator()(const Eigen::Vector3i& c) const {
+      return std::size_t(c[0]) * 73856093u ^ std::size_t(c[1]) * 19349663u ^
+             std::size_t(c[2]) * 83492791u;
+    }
+  };
+  struct CellEq {
+    bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
+  };
+  std::unordered_map<Eigen::Vector3i, std::vector<int>, CellHash, CellEq> grid;
+  const int n = static_cast<int>(m.vertices.size());
+  std::vector<int> rep(n), index(n, -1);
+  std::vector<Eigen::Vector3d> kept;
+  long merged = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& v = m.vertices[i];
+    const Eigen::Vector3i c = (v / tol).array().floor().cast<int>();
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx)
+      for (int dy = -1; dy <= 1 && found < 0; ++dy)
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          auto it = grid.find(c + Eigen::Vector3i(dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (int k : it->second)
+            if ((kept[k] - v).norm() <= tol) {
+              found = k;
+              break;
+            }
+        }
+    if (found < 0) {
+      found = static_cast<int>(kept.size());
+      kept.push_back(v);
+      grid[c].push_back(found);
+    } else {
+      ++merged;
+    }
+    rep[i] = found;
+  }
+  for (auto& t : m.triangles)
+    for (int& k : t) k = rep[k];
+  m.vertices = std::move(kept);
+  return merged;
+}
+
+}  // namespace
+
+std::vector<Shell> prepare_solid(TriangleMesh m, SolidRepair* repair) {
+  SolidRepair r;
+  if (m.vertices.empty()) throw std::runtime_error("has no vertex");
+  Eigen::Vector3d lo = m.vertices[0], hi = lo;
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const double diag = (hi - lo).norm();
+  if (!(diag > 0)) throw std::runtime_error("has no extent (all vertices coincide)");
+  // weld seams that differ by rounding, then drop the facets left without area
+  r.weld_tolerance = kWeldTolerance * diag;
+  r.welded = weld(m, r.weld_tolerance);
+  std::vector<std::array<int, 3>> tris;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d& a = m.vertices[t[0]];
+    const double area2 = (m.vertices[t[1]] - a).cross(m.vertices[t[2]] - a).norm();
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(area2 > 1e-14 * diag * diag))
+      ++r.zero_area;
+    else
+      tris.push_back(t);
+  }
+  m.triangles = std::move(tris);
+  if (m.triangles.empty()) throw std::runtime_error("has no facet of positive area");
+  if (const long bad = open_or_inconsistent_edges(m); bad > 0)
+    throw std::runtime_error("is not closed (" + std::to_string(bad) +
+                             " open or inconsistently oriented edges" +
+                             (r.welded ? ", after welding " + std::to_string(r.welded) +
+                                             " vertices within " + std::to_string(r.weld_tolerance)
+                                       : std::string()) +
+                             ")");
+  // shells: triangles connected through shared vertices
+  const int nv = static_cast<int>(m.vertices.size());
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& t : m.triangles)
+    for (int k = 1; k < 3; ++k) parent[find_root(parent, t[k])] = find_root(parent, t[0]);
+  std::map<int, int> shell_of_root;
+  std::vector<Shell> shells;
+  for (const auto& t : m.triangles) {
+    const int root = find_root(parent, t[0]);
+    auto [it, fresh] = shell_of_root.emplace(root, static_cast<int>(shells.size()));
+    if (fresh) shells.emplace_back();
+    shells[it->second].mesh.triangles.push_back(t);
+  }
+  // each shell with its own vertices; its orientation from the sign of its volume
+  int negative = 0;
+  std::vector<double> volume;
+  for (Shell& s : shells) {
+    std::unordered_map<int, int> local;
+    for (auto& t : s.mesh.triangles)
+      for (int& k : t) {
+        auto [it, fresh] = local.emplace(k, static_cast<int>(s.mesh.vertices.size()));
+        if (fresh) s.mesh.vertices.push_back(m.vertices[k]);
+        k = it->second;
+      }
+    volume.push_back(signed_volume(s.mesh));
+    if (volume.back() < 0) ++negative;
+  }
+  r.inverted = negative == static_cast<int>(shells.size());
+  for (size_t k = 0; k < shells.size(); ++k) {
+    Shell& s = shells[k];
+    s.cavity = !r.inverted && volume[k] < 0;
+    if (volume[k] < 0)
+      for (auto& t : s.mesh.triangles) std::swap(t[1], t[2]);
+    r.cavities += s.cavity ? 1 : 0;
+  }
+  r.shells = static_cast<long>(shells.size());
+  if (repair) *repair = r;
+  return shells;
 }
 
 }  // namespace hmps::geometry

@@ -33,15 +33,15 @@ TriangleMesh extract_surface(const Eigen::Matrix3Xd& x, double l0, const Surface
 
 /// The checks of an exported mesh.
 struct MeshReport {
-  bool manifold = false;            ///< the soup became a 2-manifold without duplicating vertices
-  bool closed = false;              ///< no border edges
-  bool outward = false;             ///< oriented to bound its volume (positive volume)
-  bool self_intersecting = true;    ///< any pair of faces intersects
-  long shells = 0;                  ///< connected components
-  long genus = 0;                   ///< total genus, from V − E + F per shell
-  long vertices = 0, triangles = 0; ///< counts after repair
-  double volume = 0;                ///< enclosed volume [m³]
-  double area = 0;                  ///< surface area [m²]
+  bool manifold = false;             ///< the soup became a 2-manifold without duplicating vertices
+  bool closed = false;               ///< no border edges
+  bool outward = false;              ///< oriented to bound its volume (positive volume)
+  bool self_intersecting = true;     ///< any pair of faces intersects
+  long shells = 0;                   ///< connected components
+  long genus = 0;                    ///< total genus, from V − E + F per shell
+  long vertices = 0, triangles = 0;  ///< counts after repair
+  double volume = 0;                 ///< enclosed volume [m³]
+  double area = 0;                   ///< surface area [m²]
   /// Whether every check passes (volume checked by the caller against the particle volume).
   bool ok() const { return manifold && closed && outward && !self_intersecting; }
 };
@@ -50,28 +50,32 @@ struct MeshReport {
 /// Polygon Mesh Processing; replaces `mesh` with the oriented result.
 MeshReport check_and_orient(TriangleMesh& mesh);
 
+/// Whether two non-adjacent triangles of a closed, consistently oriented mesh intersect (CGAL
+/// Polygon Mesh Processing, exact predicates).
+bool self_intersects(const TriangleMesh& mesh);
+
 /// CGAL's isotropic remeshing toward edge length `target_edge` [m] (`iterations` passes),
 /// preserving the volume's boundary; the result must be checked again with check_and_orient.
 void isotropic_remesh(TriangleMesh& mesh, double target_edge, int iterations = 3);
 
 /// What export_surface did.
 struct SurfaceExport {
-  MeshReport report;            ///< checks of the exported (oriented) mesh
-  double particle_volume = 0;   ///< n l0³ [m³]
-  double volume_error = 0;      ///< V_mesh / V_particles − 1 [-]
-  double mean_offset_l0 = 0;    ///< |V_mesh − V_particles| / (A_mesh l0) [-]
-  bool volume_ok = false;       ///< mean_offset_l0 ≤ options.offset_tolerance
-  bool written = false;         ///< the STL was written
+  MeshReport report;           ///< checks of the exported (oriented) mesh
+  double particle_volume = 0;  ///< n l0³ [m³]
+  double volume_error = 0;     ///< V_mesh / V_particles − 1 [-]
+  double mean_offset_l0 = 0;   ///< |V_mesh − V_particles| / (A_mesh l0) [-]
+  bool volume_ok = false;      ///< mean_offset_l0 ≤ options.offset_tolerance
+  bool written = false;        ///< the STL was written
   /// Whether every check passes.
   bool ok() const { return report.ok() && volume_ok; }
 };
 
 /// Settings of export_surface beyond the extraction's.
 struct ExportOptions {
-  SurfaceOptions surface;   ///< extraction settings
-  double remesh_edge = 0;   ///< isotropic remeshing target edge [m]; 0: off
-  double scale = 1;         ///< STL units per metre (1000 for mm)
-  bool ascii = false;       ///< ASCII instead of binary STL
+  SurfaceOptions surface;  ///< extraction settings
+  double remesh_edge = 0;  ///< isotropic remeshing target edge [m]; 0: off
+  double scale = 1;        ///< STL units per metre (1000 for mm)
+  bool ascii = false;      ///< ASCII instead of binary STL
 };
 
 /// Extracts, repairs, orients and checks the surface of the particles (cubes of side l0 at x

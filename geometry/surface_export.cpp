@@ -24,13 +24,7 @@ SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportO
   if (!ex.ok()) return ex;
   for (auto& v : mesh.vertices) v *= o.scale;
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
-  if (o.ascii) {
-    io::write_file_atomic(file, stl_ascii(mesh));
-  } else {
-    const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp");
-    write_stl_binary(tmp.string(), mesh);
-    fs::rename(tmp, file);
-  }
+  io::write_file_atomic(file, o.ascii ? stl_ascii(mesh) : stl_binary(mesh));
   ex.written = true;
   return ex;
 }

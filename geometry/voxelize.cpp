@@ -25,13 +25,21 @@ namespace {
 
 using Mask = openvdb::BoolGrid;
 
-// index range of lattice centres (k + ½) l0 strictly inside [lo, hi]
-openvdb::CoordBBox index_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double l0) {
+// no clipping: the lattice index range an int holds with room for the stencils
+const openvdb::CoordBBox kNoClip(openvdb::Coord(-(1 << 30)), openvdb::Coord(1 << 30));
+
+// index range of lattice centres (k + ½) l0 strictly inside [lo, hi], clipped to `clip` (in
+// double before the cast to int, so that no bound overflows)
+openvdb::CoordBBox index_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double l0,
+                             const openvdb::CoordBBox& clip = kNoClip) {
   const double eps = 1e-9;
   openvdb::Coord a, b;
   for (int d = 0; d < 3; ++d) {
-    a[d] = static_cast<int>(std::ceil(lo[d] / l0 - 0.5 + eps));
-    b[d] = static_cast<int>(std::floor(hi[d] / l0 - 0.5 - eps));
+    const double from = std::max(std::ceil(lo[d] / l0 - 0.5 + eps), double(clip.min()[d]));
+    const double to = std::min(std::floor(hi[d] / l0 - 0.5 - eps), double(clip.max()[d]));
+    if (!(from <= to)) return openvdb::CoordBBox();  // empty (NaN too)
+    a[d] = static_cast<int>(from);
+    b[d] = static_cast<int>(to);
   }
   return openvdb::CoordBBox(a, b);
 }
@@ -54,27 +62,114 @@ Mask::Ptr interior(const openvdb::FloatGrid& ls) {
   throw InputError(path, msg);
 }
 
-Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes, double max_particles) {
+// an STL body read and made a solid (welded, shells oriented), with what that took
+struct StlSolid {
+  std::vector<Shell> shells;
+  Eigen::Vector3d lo, hi;  // bounding box [m]
+};
+
+StlSolid read_stl_body(const io::Body& b, double l0, double max_particles,
+                       std::vector<std::string>& notes) {
+  StlSolid s;
+  TriangleMesh mesh;
+  try {
+    mesh = read_stl(b.stl.string());
+  } catch (const std::exception& e) {
+    throw InputError(b.path + "/stl", e.what());
+  }
+  // its bounding box, before a level set is allocated
+  Eigen::Vector3d lo = mesh.vertices[0], hi = lo;
+  for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  s.lo = lo * b.stl_scale, s.hi = hi * b.stl_scale;
+  const Eigen::Vector3d ext = (s.hi - s.lo) / l0 + Eigen::Vector3d::Constant(1);
+  if (const double est = ext.prod(); !(est <= max_particles))
+    too_many(b.path + "/stl", est, l0, max_particles);
+  SolidRepair r;
+  const std::string file = b.stl.string();
+  try {
+    s.shells = prepare_solid(std::move(mesh), &r);
+  } catch (const std::exception& e) {
+    throw InputError(b.path + "/stl", "the mesh in " + file + " " + e.what());
+  }
+  for (size_t k = 0; k < s.shells.size(); ++k)
+    if (self_intersects(s.shells[k].mesh))
+      throw InputError(b.path + "/stl",
+                       "the mesh in " + file + " intersects itself (shell " +
+                           std::to_string(k + 1) + " of " + std::to_string(s.shells.size()) +
+                           "): its inside is not defined; repair it in the modeller");
+  char msg[300];
+  if (r.welded > 0) {
+    std::snprintf(msg, sizeof msg, "%s: welded %ld vertices within %.3g (file units)", file.c_str(),
+                  r.welded, r.weld_tolerance);
+    notes.push_back(msg);
+  }
+  if (r.zero_area > 0)
+    notes.push_back(file + ": dropped " + std::to_string(r.zero_area) + " zero-area facets");
+  if (r.inverted) notes.push_back(file + ": the mesh is inside out; its facets were turned");
+  if (r.cavities > 0)
+    notes.push_back(file + ": " + std::to_string(r.cavities) + " of " + std::to_string(r.shells) +
+                    " shells bound cavities (subtracted)");
+  if (r.shells - r.cavities > 1)
+    notes.push_back(file + ": " + std::to_string(r.shells - r.cavities) +
+                    " shells, voxelised as their union");
+  return s;
+}
+
+// the interior of one outward shell of an STL body
+Mask::Ptr shell_mask(const TriangleMesh& mesh, double scale, double l0, double& bytes) {
+  const Eigen::Vector3d shift = Eigen::Vector3d::Constant(0.5 * l0);
+  std::vector<openvdb::Vec3s> pts;
+  std::vector<openvdb::Vec3I> tris;
+  for (const auto& v : mesh.vertices) {
+    const Eigen::Vector3d q = (v * scale) - shift;
+    pts.emplace_back(q[0] / l0, q[1] / l0, q[2] / l0);  // index space of the shifted frame
+  }
+  for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
+  const openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(1.0);
+  auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xf, pts, tris, 3.0f);
+  bytes = std::max(bytes, double(ls->memUsage()));
+  return interior(*ls);
+}
+
+// the lattice sites of a body; `clip` bounds void and subtracted bodies to where solid can be
+Mask::Ptr body_mask(const io::Body& b, const StlSolid* stl, double l0,
+                    const openvdb::CoordBBox& clip, double& bytes) {
   Mask::Ptr m = Mask::create(false);
   const Eigen::Vector3d shift = Eigen::Vector3d::Constant(0.5 * l0);
+  // an exact inside test sampled at the centres of a box of lattice sites
+  auto sample = [&](const openvdb::CoordBBox& box, auto&& inside) {
+    auto acc = m->getAccessor();
+    for (int i = box.min().x(); i <= box.max().x(); ++i)
+      for (int j = box.min().y(); j <= box.max().y(); ++j)
+        for (int k = box.min().z(); k <= box.max().z(); ++k)
+          if (inside((Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * l0))
+            acc.setValueOn(openvdb::Coord(i, j, k), true);
+  };
   switch (b.shape) {
     case io::Shape::box: {
-      const openvdb::CoordBBox box = index_box(b.lo, b.hi, l0);
+      const openvdb::CoordBBox box = index_box(b.lo, b.hi, l0, clip);
       if (!box.empty()) m->tree().fill(box, true, true);
       m->tree().voxelizeActiveTiles();
       break;
     }
     case io::Shape::sphere: {
-      const Eigen::Vector3d c = b.center - shift;
-      auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
-          static_cast<float>(b.radius), openvdb::Vec3f(c[0], c[1], c[2]), static_cast<float>(l0),
-          3.0f);
-      bytes = std::max(bytes, double(ls->memUsage()));
-      m = interior(*ls);
+      const Eigen::Vector3d r = Eigen::Vector3d::Constant(b.radius);
+      const openvdb::CoordBBox box = index_box(b.center - r, b.center + r, l0);
+      if (clip.isInside(box)) {
+        const Eigen::Vector3d c = b.center - shift;
+        auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+            static_cast<float>(b.radius), openvdb::Vec3f(c[0], c[1], c[2]), static_cast<float>(l0),
+            3.0f);
+        bytes = std::max(bytes, double(ls->memUsage()));
+        m = interior(*ls);
+      } else {  // a void or subtracted sphere reaching beyond the solid: only where it can cut
+        sample(index_box(b.center - r, b.center + r, l0, clip),
+               [&](const Eigen::Vector3d& p) { return (p - b.center).norm() < b.radius; });
+      }
       break;
     }
     case io::Shape::cylinder: {
-      // exact signed distance of a capped cylinder, sampled at the centres of its bounding box
+      // exact inside test of a capped cylinder, sampled at the centres of its bounding box
       const Eigen::Vector3d axis = (b.p1 - b.p0).normalized();
       const double len = (b.p1 - b.p0).norm();
       Eigen::Vector3d lo, hi;
@@ -83,54 +178,42 @@ Mask::Ptr body_mask(const io::Body& b, double l0, double& bytes, double max_part
         lo[d] = std::min(b.p0[d], b.p1[d]) - ext;
         hi[d] = std::max(b.p0[d], b.p1[d]) + ext;
       }
-      const openvdb::CoordBBox box = index_box(lo, hi, l0);
-      auto acc = m->getAccessor();
-      for (int i = box.min().x(); i <= box.max().x(); ++i)
-        for (int j = box.min().y(); j <= box.max().y(); ++j)
-          for (int k = box.min().z(); k <= box.max().z(); ++k) {
-            const Eigen::Vector3d p =
-                (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * l0;
-            const double t = (p - b.p0).dot(axis);
-            const double radial = ((p - b.p0) - t * axis).norm();
-            if (radial < b.radius && t > 0 && t < len)
-              acc.setValueOn(openvdb::Coord(i, j, k), true);
-          }
+      sample(index_box(lo, hi, l0, clip), [&](const Eigen::Vector3d& p) {
+        const double t = (p - b.p0).dot(axis);
+        const double radial = ((p - b.p0) - t * axis).norm();
+        return radial < b.radius && t > 0 && t < len;
+      });
       break;
     }
     case io::Shape::stl: {
-      TriangleMesh mesh;
-      try {
-        mesh = read_stl(b.stl.string());
-      } catch (const std::exception& e) {
-        throw InputError(b.path + "/stl", e.what());
-      }
-      if (!mesh.vertices.empty()) {  // its bounding box, before the level set is allocated
-        Eigen::Vector3d lo = mesh.vertices[0], hi = lo;
-        for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-        const Eigen::Vector3d ext = (hi - lo) * b.stl_scale / l0 + Eigen::Vector3d::Constant(1);
-        const double est = ext.prod();
-        if (!(est <= max_particles)) too_many(b.path + "/stl", est, l0, max_particles);
-      }
-      const long bad = open_or_inconsistent_edges(mesh);
-      if (bad > 0)
-        throw InputError(b.path + "/stl", "the mesh in " + b.stl.string() + " is not closed (" +
-                                              std::to_string(bad) +
-                                              " open or inconsistently oriented edges)");
-      std::vector<openvdb::Vec3s> pts;
-      std::vector<openvdb::Vec3I> tris;
-      for (const auto& v : mesh.vertices) {
-        const Eigen::Vector3d q = (v * b.stl_scale) - shift;
-        pts.emplace_back(q[0] / l0, q[1] / l0, q[2] / l0);  // index space of the shifted frame
-      }
-      for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
-      const openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(1.0);
-      auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xf, pts, tris, 3.0f);
-      bytes = std::max(bytes, double(ls->memUsage()));
-      m = interior(*ls);
+      // added shells united, then the cavities taken out
+      for (const Shell& s : stl->shells)
+        if (!s.cavity) m->tree().topologyUnion(shell_mask(s.mesh, b.stl_scale, l0, bytes)->tree());
+      for (const Shell& s : stl->shells)
+        if (s.cavity)
+          m->tree().topologyDifference(shell_mask(s.mesh, b.stl_scale, l0, bytes)->tree());
       break;
     }
   }
   return m;
+}
+
+// a body's bounding box [m]
+void body_bounds(const io::Body& b, const StlSolid* stl, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  switch (b.shape) {
+    case io::Shape::box:
+      lo = b.lo, hi = b.hi;
+      break;
+    case io::Shape::sphere:
+      lo = b.center.array() - b.radius, hi = b.center.array() + b.radius;
+      break;
+    case io::Shape::cylinder:
+      lo = b.p0.cwiseMin(b.p1).array() - b.radius, hi = b.p0.cwiseMax(b.p1).array() + b.radius;
+      break;
+    case io::Shape::stl:
+      lo = stl->lo, hi = stl->hi;
+      break;
+  }
 }
 
 }  // namespace
@@ -151,7 +234,7 @@ double estimate_particles(const io::Domain& d) {
         ext = (b.p1 - b.p0).cwiseAbs() + Eigen::Vector3d::Constant(2 * b.radius);
         break;
       case io::Shape::stl:
-        continue;  // checked once read (body_mask)
+        continue;  // checked once read (read_stl_body)
     }
     n += (ext / d.l0 + Eigen::Vector3d::Constant(1)).prod();
   }
@@ -167,10 +250,27 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
   if (const double est = estimate_particles(d); !(est <= max_particles))
     too_many("/l0", est, l0, max_particles);
 
+  // STL bodies read first; the sites solid can take: the added design and non-design bodies'
+  // boxes (a void or subtracted body is clipped to them, however far it reaches)
+  std::vector<std::string> notes;
+  std::vector<StlSolid> stl(d.bodies.size());
+  openvdb::CoordBBox reach;
+  for (size_t k = 0; k < d.bodies.size(); ++k) {
+    const io::Body& b = d.bodies[k];
+    if (b.shape == io::Shape::stl) stl[k] = read_stl_body(b, l0, max_particles, notes);
+    if (b.op != io::Op::add || b.role == io::Role::void_) continue;
+    Eigen::Vector3d lo, hi;
+    body_bounds(b, &stl[k], lo, hi);
+    reach.expand(index_box(lo, hi, l0));
+  }
+  reach.expand(1);
+
   // per role: union of the added bodies minus the subtracted ones, in order
   Mask::Ptr roles[3] = {Mask::create(false), Mask::create(false), Mask::create(false)};
-  for (const io::Body& b : d.bodies) {
-    Mask::Ptr m = body_mask(b, l0, bytes, max_particles);
+  for (size_t k = 0; k < d.bodies.size(); ++k) {
+    const io::Body& b = d.bodies[k];
+    const bool clipped = b.op != io::Op::add || b.role == io::Role::void_;
+    Mask::Ptr m = body_mask(b, &stl[k], l0, clipped ? reach : kNoClip, bytes);
     Mask& target = *roles[static_cast<int>(b.role)];
     if (b.op == io::Op::add)
       target.tree().topologyUnion(m->tree());
@@ -302,6 +402,7 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
     stats->volume = n * l0 * l0 * l0;
     stats->grid_bytes = bytes;
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->notes = std::move(notes);
   }
   return ps;
 }

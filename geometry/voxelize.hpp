@@ -4,9 +4,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "io/domain_format.hpp"
+#include "solver/lattice.hpp"
 
 namespace hmps::geometry {
 
@@ -24,7 +26,7 @@ struct ParticleSet {
 
 /// Default limit of the particle count of a voxelisation (`--max-particles`): 2 × 10⁷ particles
 /// take about 1.2 GB to voxelise (10⁷ in 600 MB, docs/results.md).
-constexpr double kDefaultMaxParticles = 2e7;
+constexpr double kDefaultMaxParticles = solver::kDefaultMaxParticles;
 
 /// Counts and costs of a voxelisation.
 struct VoxelizeStats {
@@ -34,6 +36,9 @@ struct VoxelizeStats {
   double volume = 0;      ///< particle volume n l0³ [m³]
   double grid_bytes = 0;  ///< peak memory of the OpenVDB masks [bytes]
   double seconds = 0;     ///< wall time [s]
+  /// What was repaired on the way, one line each (welded seams, dropped zero-area facets, an
+  /// inside-out STL turned, shells united): for the user, on stderr.
+  std::vector<std::string> notes;
 };
 
 /// Voxelises the bodies (union/subtract per role; solid = non-design ∪ (design − void)), then

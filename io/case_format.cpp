@@ -57,6 +57,8 @@ std::uint8_t parse_fix(const json& v, const std::string& path) {
     const std::string p = path + "/" + std::to_string(k);
     if (!v[k].is_string()) throw InputError(p, "expected \"x\", \"y\" or \"z\"");
     const std::string s = v[k].get<std::string>();
+    const std::uint8_t bit = s == "x" ? kFixX : s == "y" ? kFixY : s == "z" ? kFixZ : 0;
+    if (bit != 0 && (bits & bit)) throw InputError(p, "\"" + s + "\" is given twice");
     if (s == "x")
       bits |= kFixX;
     else if (s == "y")

@@ -90,7 +90,8 @@ Domain load_domain(const std::filesystem::path& file) {
   Domain d;
   d.file = file;
   ObjectReader root(doc, "");
-  d.name = root.string("name", file.stem().string());
+  d.name = root.string("name", safe_name(file.stem().string()));
+  check_name(d.name, "/name");
   root.string("description", "");
   d.units = root.string("units", "m", {"m", "mm"});
   const double s = d.units == "mm" ? 1e-3 : 1.0;
@@ -109,6 +110,11 @@ Domain load_domain(const std::filesystem::path& file) {
     Body b;
     b.path = p;
     b.name = r.string("name", "body" + std::to_string(k));
+    check_name(b.name, p + "/name");
+    for (const Body& e : d.bodies)
+      if (e.name == b.name)
+        throw InputError(p + "/name", "another body (" + e.path + ") has the name \"" + b.name +
+                                          "\"; faces refer to bodies by name");
     const std::string role = r.string("role", "design", {"design", "non-design", "void"});
     b.role = role == "design" ? Role::design : role == "void" ? Role::void_ : Role::non_design;
     b.op = r.string("op", "add", {"add", "subtract"}) == "add" ? Op::add : Op::subtract;
@@ -163,6 +169,7 @@ Domain load_domain(const std::filesystem::path& file) {
       Support sp;
       sp.path = p;
       sp.name = r.string("name", "support" + std::to_string(k));
+      check_name(sp.name, p + "/name");
       const json* reg = r.get("region");
       if (!reg) throw InputError(p + "/region", "missing required object");
       sp.region = read_select_box(*reg, p + "/region", s, d.bodies);
@@ -181,6 +188,11 @@ Domain load_domain(const std::filesystem::path& file) {
       LoadCase lc;
       lc.path = p;
       lc.name = r.string("name", "case" + std::to_string(k));
+      check_name(lc.name, p + "/name");
+      for (const LoadCase& e : d.load_cases)
+        if (e.name == lc.name)
+          throw InputError(p + "/name", "another load case (" + e.path + ") has the name \"" +
+                                            lc.name + "\"; outputs name the cases");
       lc.weight = r.number("weight", 1.0);
       if (!(lc.weight > 0)) throw InputError(p + "/weight", "must be > 0");
       if (const json* sw = r.get("self_weight")) {

@@ -143,6 +143,10 @@ json read_json_file(const std::string& file) {
         Frame f;
         f.array = ev == json::parse_event_t::array_start;
         f.name = child_path();
+        if (stack.size() >= kMaxJsonDepth)
+          throw InputError(
+              f.name.substr(0, 60) + "...",
+              "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels in " + file);
         stack.push_back(std::move(f));
         break;
       }
@@ -172,6 +176,32 @@ json read_json_file(const std::string& file) {
   } catch (const json::exception& e) {  // e.g. a number beyond the range of a double
     throw InputError("", "malformed JSON in " + file + ": " + e.what());
   }
+}
+
+std::string json_text(const nlohmann::json& value, int indent) {
+  return value.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+namespace {
+bool refused_in_name(unsigned char c) {
+  return c < 0x20 || c == 0x7f || c == '"' || c == '<' || c == '>' || c == '&' || c == '\\' ||
+         c == '/';
+}
+}  // namespace
+
+void check_name(const std::string& name, const std::string& path) {
+  if (name.empty() || name.size() > 100)
+    throw InputError(path, "a name must have 1 to 100 characters");
+  for (unsigned char c : name)
+    if (refused_in_name(c))
+      throw InputError(path, "a name may not contain control characters or \" < > & \\ /");
+}
+
+std::string safe_name(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text) out += (c >= 0x80 || refused_in_name(c)) ? '_' : char(c);
+  if (out.empty()) out = "unnamed";
+  return out.substr(0, 100);
 }
 
 }  // namespace hmps::io

@@ -61,6 +61,21 @@ class ObjectReader {
   std::set<std::string> known_;
 };
 
+/// `value` as JSON text (indent as nlohmann's dump); bytes that are not UTF-8 (a file name, say)
+/// become U+FFFD instead of throwing.
+std::string json_text(const nlohmann::json& value, int indent = -1);
+
+/// A name for a body, support or load case: 1–100 characters, none of them a control character
+/// or one of " < > & \ /; throws InputError at `path` otherwise.
+void check_name(const std::string& name, const std::string& path);
+
+/// `text` with every byte outside printable ASCII and every character check_name refuses
+/// replaced by '_' (a default name made from a file name).
+std::string safe_name(const std::string& text);
+
+/// Deepest nesting of arrays and objects read (the formats need 6).
+constexpr std::size_t kMaxJsonDepth = 64;
+
 /// Largest JSON input read [bytes].
 constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(256) << 20;
 

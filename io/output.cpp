@@ -1,11 +1,15 @@
 #include "output.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -17,39 +21,65 @@ std::string prepare_output_dir(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) return "cannot create output folder " + dir;
+  if (ec || !fs::is_directory(dir))
+    return "cannot create output folder " + dir + (ec ? ": " + ec.message() : std::string());
   const fs::path probe = fs::path(dir) / (".hmps-write-test" + std::to_string(getpid()));
   {
     std::ofstream out(probe);
     if (!out || !(out << "x") || !out.flush()) {
+      const int err = errno;
       fs::remove(probe, ec);
-      return "output folder " + dir + " is not writable";
+      return "output folder " + dir + " is not writable: " + std::strerror(err);
     }
   }
   fs::remove(probe, ec);
   return "";
 }
 
+void fault_point(const char* point) {
+  static const std::string spec = [] {
+    const char* v = std::getenv("HMPS_FAULT");
+    return std::string(v ? v : "");
+  }();
+  if (spec.empty()) return;
+  static long passes = 0;
+  const size_t colon = spec.rfind(':');
+  if (colon == std::string::npos || spec.compare(0, colon, point) != 0) return;
+  if (++passes == std::atol(spec.c_str() + colon + 1)) ::kill(::getpid(), SIGKILL);
+}
+
 void write_file_atomic(const std::filesystem::path& file, const std::string& content) {
   const std::filesystem::path tmp =
       file.parent_path() / ("." + file.filename().string() + ".tmp" + std::to_string(getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
+  // POSIX writes, so that the error is the system's (ENOSPC, EACCES, EROFS ...)
+  auto fail = [&](const std::string& what, int err) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write " + file.string() + ": " + what + ": " +
+                             std::strerror(err));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(err));
+  }
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t w = ::write(fd, p, left);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = w < 0 ? errno : EIO;
+      ::close(fd);
+      fail("writing", err);
     }
+    p += w, left -= static_cast<std::size_t>(w);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot rename to " + file.string());
-  }
+  // no fsync: a killed process leaves the old file or the new one (the rename is atomic);
+  // only a crash of the machine itself could lose the newest file
+  if (::close(fd) != 0) fail("closing", errno);
+  fault_point("before_rename");
+  if (::rename(tmp.c_str(), file.c_str()) != 0) fail("renaming", errno);
+  fault_point("after_rename");
 }
 
 namespace {
@@ -208,50 +238,96 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
 namespace hmps::io {
 
 namespace {
-// the value of attribute `key` in `tag`
+// the value of attribute `key` in `tag` ("" when absent)
 std::string attribute(const std::string& tag, const std::string& key) {
-  const std::string k = key + "=\"";
+  const std::string k = " " + key + "=\"";
   const size_t a = tag.find(k);
   if (a == std::string::npos) return "";
   const size_t b = tag.find('"', a + k.size());
+  if (b == std::string::npos) return "";
   return tag.substr(a + k.size(), b - a - k.size());
+}
+
+// a non-negative decimal integer of at most 18 digits, or -1
+long long count_of(const std::string& text) {
+  if (text.empty() || text.size() > 18) return -1;
+  long long v = 0;
+  for (char c : text) {
+    if (c < '0' || c > '9') return -1;
+    v = 10 * v + (c - '0');
+  }
+  return v;
 }
 }  // namespace
 
 VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name) {
+  const std::string name = file.string();
+  auto bad = [&](const std::string& why) { return std::runtime_error(name + ": " + why); };
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw bad(std::filesystem::exists(file, ec) ? "not a regular file" : "no such file");
+  if (std::filesystem::file_size(file, ec) > kMaxVtuBytes || ec)
+    throw bad("larger than " + std::to_string(kMaxVtuBytes >> 30) + " GiB, the limit of a VTU");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + file.string());
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in) throw bad(std::string("cannot read: ") + std::strerror(errno));
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const size_t blob_at = data.find("<AppendedData encoding=\"raw\">");
-  const size_t piece = data.find("<Piece ");
-  if (blob_at == std::string::npos || piece == std::string::npos)
-    throw std::runtime_error(file.string() + " is not a raw-appended VTU written by hmps");
-  const size_t start = data.find('_', blob_at) + 1;
-  const long n = std::stol(attribute(data.substr(piece, 200), "NumberOfPoints"));
-  auto read_block = [&](size_t offset, long comps) {
+  if (blob_at == std::string::npos) throw bad("not a raw-appended VTU written by hmps");
+  const std::string header = data.substr(0, blob_at);
+  const size_t underscore = data.find('_', blob_at);
+  if (underscore == std::string::npos) throw bad("is truncated (no appended data)");
+  const size_t start = underscore + 1;
+  const size_t blob = data.size() - start;  // bytes of appended data (and the closing tags)
+  const size_t piece = header.find("<Piece ");
+  if (piece == std::string::npos) throw bad("has no <Piece>");
+  const long long n =
+      count_of(attribute(header.substr(piece, header.find('>', piece) - piece), "NumberOfPoints"));
+  if (n < 0 || std::uint64_t(n) > blob / 24) throw bad("has an impossible NumberOfPoints");
+  // every appended array must lie inside the data, with the size its header says
+  auto block = [&](const std::string& tag, long long comps, size_t bytes_per) -> size_t {
+    const long long off = count_of(attribute(tag, "offset"));
+    if (off < 0 || std::uint64_t(off) > blob || blob - std::uint64_t(off) < 8)
+      throw bad("is truncated (an array's offset lies beyond the data)");
     std::uint64_t bytes = 0;
-    if (start + offset + 8 > data.size()) throw std::runtime_error(file.string() + " is truncated");
-    std::memcpy(&bytes, data.data() + start + offset, 8);
-    if (bytes != std::uint64_t(n * comps * 8) || start + offset + 8 + bytes > data.size())
-      throw std::runtime_error(file.string() + " has an unexpected array size");
-    Eigen::MatrixXd m(comps, n);
-    std::memcpy(m.data(), data.data() + start + offset + 8, bytes);
-    return m;
+    std::memcpy(&bytes, data.data() + start + off, 8);
+    if (bytes != std::uint64_t(n) * std::uint64_t(comps) * bytes_per ||
+        bytes > blob - std::uint64_t(off) - 8)
+      throw bad("is truncated or has an unexpected array size");
+    return start + static_cast<size_t>(off) + 8;
   };
   VtuPoints out;
-  const size_t pts = data.find("<Points>");
-  const size_t pa = data.find("<DataArray", pts);
-  const std::string ptag = data.substr(pa, data.find('>', pa) - pa);
-  out.points = read_block(std::stoul(attribute(ptag, "offset")), 3);
-  if (!array_name.empty()) {
-    const size_t a = data.find("Name=\"" + array_name + "\"");
-    if (a != std::string::npos && a < blob_at) {
-      const size_t t0 = data.rfind("<DataArray", a);
-      const std::string tag = data.substr(t0, data.find('>', t0) - t0);
-      const long comps = std::stol(attribute(tag, "NumberOfComponents"));
-      out.array = read_block(std::stoul(attribute(tag, "offset")), comps);
+  bool have_points = false;
+  const size_t pts_open = header.find("<Points>"), pts_close = header.find("</Points>");
+  for (size_t at = header.find("<DataArray"); at != std::string::npos;
+       at = header.find("<DataArray", at + 1)) {
+    const size_t end = header.find('>', at);
+    if (end == std::string::npos) throw bad("has an unterminated <DataArray>");
+    const std::string tag = header.substr(at, end - at);
+    const std::string type = attribute(tag, "type");
+    const size_t per = type == "Float64" || type == "Int64" ? 8 : type == "UInt8" ? 1 : 0;
+    if (per == 0) throw bad("has an array of type \"" + type + "\" (hmps writes Float64)");
+    const long long comps = attribute(tag, "NumberOfComponents").empty()
+                                ? 1
+                                : count_of(attribute(tag, "NumberOfComponents"));
+    if (comps < 1 || comps > 64) throw bad("has an impossible NumberOfComponents");
+    const size_t first = block(tag, comps, per);
+    const bool is_points = pts_open != std::string::npos && at > pts_open && at < pts_close;
+    const std::string array = attribute(tag, "Name");
+    if (is_points && (comps != 3 || type != "Float64"))
+      throw bad("has points that are not 3 Float64 components");
+    if (is_points || (!array_name.empty() && array == array_name && type == "Float64")) {
+      Eigen::MatrixXd m(comps, n);
+      std::memcpy(m.data(), data.data() + first, size_t(n) * size_t(comps) * 8);
+      if (!m.allFinite()) throw bad("array \"" + array + "\" has a value that is not finite");
+      if (is_points && !have_points)
+        out.points = m, have_points = true;
+      else if (is_points)
+        throw bad("has more than one points array");
+      else
+        out.array = m;
     }
   }
+  if (!have_points) throw bad("has no <Points> array");
   return out;
 }
 

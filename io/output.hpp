@@ -2,6 +2,7 @@
 /// \file Output files: atomic writes, ParaView VTU/PVD, CSV and SVG line plots.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -16,6 +17,11 @@ std::string prepare_output_dir(const std::string& dir);
 /// Writes `content` to `file` through a temporary file in the same folder and a rename, so the
 /// file is either absent, the old one, or complete. Throws std::runtime_error on failure.
 void write_file_atomic(const std::filesystem::path& file, const std::string& content);
+
+/// Fault injection for the kill-and-resume tests: with HMPS_FAULT=POINT:N in the environment,
+/// the N-th pass through `point` (counted from 1) kills the process with SIGKILL. Points:
+/// "before_rename" and "after_rename" in write_file_atomic. Without the variable: nothing.
+void fault_point(const char* point);
 
 /// A per-point field of a VTU file: `components` doubles per point, point-major.
 struct VtuField {
@@ -51,6 +57,9 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
 
 namespace hmps::io {
 
+/// Largest VTU file read [bytes].
+constexpr std::uintmax_t kMaxVtuBytes = std::uintmax_t(4) << 30;
+
 /// Points [m] and one optional point array of a VTU written by vtu_points (raw appended data).
 struct VtuPoints {
   Eigen::Matrix3Xd points;  ///< 3×n
@@ -58,7 +67,8 @@ struct VtuPoints {
 };
 
 /// Reads the points (and the array named `array_name`, if present) of a VTU file written by
-/// vtu_points. Throws std::runtime_error for other layouts.
+/// vtu_points. Throws std::runtime_error naming the file for other layouts, for arrays that do
+/// not lie inside the data with their stated sizes, and for values that are not finite.
 VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name = "");
 
 }  // namespace hmps::io

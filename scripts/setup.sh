@@ -3,7 +3,9 @@
 # Called by `make demo`, `make test` and `make bench`; safe to run any number of times.
 set -euo pipefail
 packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libopenvdb-dev libcgal-dev
-          libboost-iostreams-dev calculix-ccx)
+          libboost-iostreams-dev calculix-ccx python3)
+# `setup.sh --sanitizers` (make test-asan, make fuzz): clang with libFuzzer and its OpenMP
+if [ "${1:-}" = "--sanitizers" ]; then packages+=(clang libclang-rt-dev libomp-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,10 +1,29 @@
 #include "lattice.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 namespace hmps::solver {
+
+double estimate_box_sites(const std::vector<Box>& boxes, double l0) {
+  double n = 0;
+  for (const Box& b : boxes)
+    n += ((b.hi - b.lo).cwiseMax(0.0) / l0 + Eigen::Vector3d::Constant(1)).prod();
+  return n;
+}
+
+double physical_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? double(pages) * double(size) : 0.0;
+}
+
+double default_particle_limit() {
+  const double memory = physical_memory();
+  return memory > 0 ? std::min(kDefaultMaxParticles, memory / 12e3) : kDefaultMaxParticles;
+}
 
 Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0) {
   std::vector<std::array<long, 3>> keys;

@@ -21,4 +21,19 @@ struct Box {
 /// fastest, so the order is exactly reproducible. Returns a 3×n matrix [m].
 Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0);
 
+/// Upper bound of the number of centres fill_boxes returns (the sum over the boxes, without
+/// allocating); +inf or NaN for boxes beyond any lattice.
+double estimate_box_sites(const std::vector<Box>& boxes, double l0);
+
+/// Default particle limit of an input (`--max-particles`): at most 2 × 10⁷.
+constexpr double kDefaultMaxParticles = 2e7;
+
+/// This machine's physical memory [bytes] (0 when unknown).
+double physical_memory();
+
+/// The particle limit of a run when none is given: what the memory holds at about 12 kB per
+/// particle (the 128 × 64 × 64 form-finding run peaked at 6.2 GB for 524,288), at most
+/// kDefaultMaxParticles.
+double default_particle_limit();
+
 }  // namespace hmps::solver

@@ -19,6 +19,7 @@
 #include "formfinding/settings.hpp"
 #include "geometry/voxelize.hpp"
 #include "io/domain_format.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "studies/studies.hpp"
 
@@ -142,7 +143,7 @@ int run_sensitivity_study(const VerifyOptions& a) {
   std::printf("%s", md.str().c_str());
   fs::create_directories(a.out_dir);
   io::write_file_atomic(fs::path(a.out_dir) / "sensitivity.md", md.str());
-  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
   return 0;
 }
 

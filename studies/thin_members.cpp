@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "solver/model.hpp"
 #include "solver/newton.hpp"
@@ -144,7 +145,7 @@ int run_thin_member_study(const VerifyOptions& a) {
                       {"hmps", hm}});
     }
   std::printf("%s", md.str().c_str());
-  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, rows.dump(2) + "\n");
+  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
   return failures == 0 ? 0 : 1;
 }
 

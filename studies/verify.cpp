@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/analysis.hpp"
+#include "io/json.hpp"
 #include "io/output.hpp"
 #include "solver/theory.hpp"
 #include "studies/studies.hpp"
@@ -263,7 +264,7 @@ int run_verify(const VerifyOptions& a) {
   if (!a.json_file.empty()) {
     std::filesystem::path p(a.json_file);
     if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-    write_file_atomic(p, arr.dump(2) + "\n");
+    write_file_atomic(p, io::json_text(arr, 2) + "\n");
   }
   return all_converged ? 0 : 1;
 }

@@ -46,3 +46,17 @@ set_tests_properties(cli_bad_input PROPERTIES LABELS quick)
 
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/layering.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS quick)
+
+# the bad-input corpus (tests/cli/hostile_corpus.py): hundreds of hostile inputs to every
+# command that reads a file, each with its expected exit code, message and "nothing written"
+add_test(NAME cli_hostile_corpus
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_corpus.py $<TARGET_FILE:hmps>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(cli_hostile_corpus PROPERTIES LABELS corpus TIMEOUT 1200)
+
+# kill -9 at many points of a form-finding run (every phase), resume, compare with the
+# uninterrupted run
+add_test(NAME cli_resume_kill
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_kill.sh $<TARGET_FILE:hmps>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(cli_resume_kill PROPERTIES LABELS corpus TIMEOUT 1200)

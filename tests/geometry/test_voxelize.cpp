@@ -137,6 +137,95 @@ TEST_CASE("an STL that is not closed is rejected with its path", "[geometry]") {
                Catch::StartsWith("/bodies/0/stl: cannot read STL file"));
 }
 
+// a copy of `m` moved by `shift`, its vertex indices offset for appending to another mesh
+TriangleMesh moved(TriangleMesh m, const Eigen::Vector3d& shift) {
+  for (auto& v : m.vertices) v += shift;
+  return m;
+}
+TriangleMesh joined(const TriangleMesh& a, const TriangleMesh& b) {
+  TriangleMesh m = a;
+  const int off = static_cast<int>(a.vertices.size());
+  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto t : b.triangles) m.triangles.push_back({t[0] + off, t[1] + off, t[2] + off});
+  return m;
+}
+
+TEST_CASE(
+    "STL repairs: seams welded within rounding, zero-area facets dropped, inside-out "
+    "turned, each said",
+    "[geometry]") {
+  const double l0 = 0.01;
+  // seams that differ by 1e-15: closed after welding, and the same particles as the clean cube
+  TriangleMesh jitter;
+  const TriangleMesh cube = cube_mesh(0.2);
+  for (const auto& t : cube.triangles) {  // every facet with its own, slightly moved vertices
+    std::array<int, 3> u{};
+    for (int k = 0; k < 3; ++k) {
+      u[k] = static_cast<int>(jitter.vertices.size());
+      jitter.vertices.push_back(cube.vertices[t[k]] +
+                                Eigen::Vector3d::Constant(1e-15 * (jitter.triangles.size() % 3)));
+    }
+    jitter.triangles.push_back(u);
+  }
+  std::ofstream(temp_dir() / "jitter.stl") << stl_ascii(jitter);
+  VoxelizeStats st;
+  REQUIRE(run(domain(l0, {{{"stl", "jitter.stl"}}}), "jitter", &st).size() == 20 * 20 * 20);
+  REQUIRE_THAT(st.notes.at(0), Catch::Contains("welded"));
+  // a zero-area facet (three collinear vertices on an edge) is dropped and said
+  TriangleMesh sliver = cube;
+  sliver.vertices.emplace_back(0.1, 0, 0);
+  sliver.triangles.push_back({0, 8, 1});
+  write_stl_binary((temp_dir() / "sliver.stl").string(), sliver);
+  REQUIRE(run(domain(l0, {{{"stl", "sliver.stl"}}}), "sliver", &st).size() == 20 * 20 * 20);
+  REQUIRE_THAT(st.notes.at(0), Catch::Contains("1 zero-area facets"));
+  // inside out: turned, the same particles
+  TriangleMesh inverted = cube;
+  for (auto& t : inverted.triangles) std::swap(t[1], t[2]);
+  write_stl_binary((temp_dir() / "inverted.stl").string(), inverted);
+  REQUIRE(run(domain(l0, {{{"stl", "inverted.stl"}}}), "inverted", &st).size() == 20 * 20 * 20);
+  REQUIRE_THAT(st.notes.at(0), Catch::Contains("inside out"));
+}
+
+TEST_CASE(
+    "STL shells: overlapping ones give their union, an inward one is a cavity, one "
+    "through itself is rejected",
+    "[geometry]") {
+  const double l0 = 0.01;
+  const TriangleMesh a = cube_mesh(0.2), b = moved(cube_mesh(0.2), {0.1, 0.1, 0.1});
+  write_stl_binary((temp_dir() / "pair.stl").string(), joined(a, b));
+  VoxelizeStats st;
+  // union of two 20³ cubes overlapping in 10³: 2 · 8000 − 1000
+  REQUIRE(run(domain(l0, {{{"stl", "pair.stl"}}}), "pair", &st).size() == 15000);
+  REQUIRE_THAT(st.notes.back(), Catch::Contains("their union"));
+  // a hollow cube: the inner shell inward
+  TriangleMesh hole = moved(cube_mesh(0.1), {0.05, 0.05, 0.05});
+  for (auto& t : hole.triangles) std::swap(t[1], t[2]);
+  write_stl_binary((temp_dir() / "hollow.stl").string(), joined(a, hole));
+  REQUIRE(run(domain(l0, {{{"stl", "hollow.stl"}}}), "hollow", &st).size() == 8000 - 1000);
+  REQUIRE_THAT(st.notes.back(), Catch::Contains("cavities"));
+  // a corner pushed through the opposite faces
+  TriangleMesh folded = a;
+  folded.vertices[7] = Eigen::Vector3d(-0.1, 0.05, 0.05);
+  write_stl_binary((temp_dir() / "folded.stl").string(), folded);
+  REQUIRE_THAT(
+      error_of(domain(l0, {{{"stl", "folded.stl"}}}), "folded"),
+      Catch::StartsWith("/bodies/0/stl: the mesh in") && Catch::Contains("intersects itself"));
+}
+
+TEST_CASE("void and subtracted bodies far beyond the solid are clipped to it", "[geometry]") {
+  // a void box of 1e30 m and a void cylinder of radius 1e3 m cost nothing and empty the domain
+  const json box = {{"box", {{"min", {0, 0, 0}}, {"max", {0.2, 0.2, 0.2}}}}};
+  const json huge_void = {{"role", "void"},
+                          {"box", {{"min", {-1e30, -1e30, -1e30}}, {"max", {1e30, 1e30, 1e30}}}}};
+  REQUIRE_THAT(error_of(domain(0.01, {box, huge_void}), "hugevoid"),
+               Catch::Contains("no particle"));
+  const json far_cylinder = {
+      {"role", "void"},
+      {"cylinder", {{"p0", {-1e3, 0.1, 0.1}}, {"p1", {1e3, 0.1, 0.1}}, {"radius", 1e3}}}};
+  REQUIRE_THAT(error_of(domain(0.01, {box, far_cylinder}), "farcyl"),
+               Catch::Contains("no particle"));
+}
+
 TEST_CASE("roles: void is never solid, non-design always", "[geometry]") {
   const double l0 = 0.01;
   json bodies = {{{"name", "block"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.4, 0.1, 0.2}}}}},
