@@ -36,10 +36,13 @@ if(HMPS_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 if(HMPS_SANITIZE)
-  # every check aborts (no recovery), so that ctest and the fuzzers see each finding
+  # every check aborts (no recovery), so that ctest and the fuzzers see each finding; only the
+  # alignment check recovers, so that .ci/ubsan.supp can name the one known report in a
+  # system header (UBSAN_OPTIONS=halt_on_error=1 still stops at any other)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
-  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+                      -fsanitize-recover=alignment -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                   -fsanitize-recover=alignment)
 endif()
 
 # one folder = one library = one namespace; each includes only the folders above it here

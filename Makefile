@@ -25,7 +25,7 @@ test: build
 # slow to build on two cores (about 20 min) and to run, so it is not part of `make test`
 ASAN_BUILD ?= build-asan
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
-	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:suppressions=$(CURDIR)/.ci/ubsan.supp \
 	LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0
 $(ASAN_BUILD)/CMakeCache.txt:
 	bash scripts/setup.sh --sanitizers

@@ -78,10 +78,19 @@ Material parse_material(const json& v, const std::string& path) {
   out.poisson_ratio = m.number("poisson");
   out.density = m.number("density");
   m.finish();
+  // ranges of real materials (foams to diamond), so that no product of them overflows
   if (!(out.youngs_modulus > 0)) throw InputError(path + "/E", "must be > 0 [Pa]");
+  if (!(out.youngs_modulus >= 1 && out.youngs_modulus <= 1e14))
+    throw InputError(path + "/E", "must lie in [1, 1e14] Pa (rubber 1e6, steel 2.1e11)");
   if (!(out.poisson_ratio > -1 && out.poisson_ratio < 0.5))
     throw InputError(path + "/poisson", "must lie in (-1, 0.5)");
+  if (!(out.poisson_ratio <= 0.49))
+    throw InputError(path + "/poisson",
+                     "must be at most 0.49: the particle model locks for nearly incompressible "
+                     "materials");
   if (!(out.density > 0)) throw InputError(path + "/density", "must be > 0 [kg/m^3]");
+  if (!(out.density >= 1e-3 && out.density <= 1e6))
+    throw InputError(path + "/density", "must lie in [1e-3, 1e6] kg/m^3 (steel 7850)");
   return out;
 }
 

@@ -195,6 +195,8 @@ Domain load_domain(const std::filesystem::path& file) {
                                             lc.name + "\"; outputs name the cases");
       lc.weight = r.number("weight", 1.0);
       if (!(lc.weight > 0)) throw InputError(p + "/weight", "must be > 0");
+      if (!(lc.weight >= 1e-6 && lc.weight <= 1e6))
+        throw InputError(p + "/weight", "must lie in [1e-6, 1e6] (weights are relative)");
       if (const json* sw = r.get("self_weight")) {
         if (!sw->is_boolean()) throw InputError(p + "/self_weight", "expected true or false");
         lc.self_weight = sw->get<bool>();

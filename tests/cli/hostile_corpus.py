@@ -218,6 +218,11 @@ sem_case = {
     "box smaller than l0": (set_at(CASE, "/lattice/boxes/0/max", [-0.0159, 0.0001, 0.0001]),
                             "/lattice"),
     "unstable alpha": (set_at(CASE, "/solver/alpha", 5.0), "/solver/alpha"),
+    "force of 1e300 N": (set_at(CASE, "/loads/0/force", [0, 0, -1e300]), "/loads"),
+    "E of 1e300 Pa": (set_at(CASE, "/material/E", 1e300), "/material/E"),
+    "E of 1e-300 Pa": (set_at(CASE, "/material/E", 1e-300), "/material/E"),
+    "density of 1e-300": (set_at(CASE, "/material/density", 1e-300), "/material/density"),
+    "poisson 0.4999999": (set_at(CASE, "/material/poisson", 0.4999999), "/material/poisson"),
     "load point far away": (set_at(CASE, "/loads/0/region", {"point": [1, 1, 1]}),
                             "/loads/0/region"),
 }
@@ -229,6 +234,13 @@ sem_domain = {
     "load selects nothing": (set_at(DOMAIN, "/load_cases/0/loads/0/region", {"point": [
         9, 9, 9]}), "/load_cases/0/loads/0/region"),
     "zero force": (set_at(DOMAIN, "/load_cases/0/loads/0/force", [0, 0, 0]), "/load_cases/0"),
+    "force of 1e300 N": (set_at(DOMAIN, "/load_cases/0/loads/0/force", [0, 0, -1e300]),
+                         "/load_cases/0/loads"),
+    "force in kN read as N x 1e6": (set_at(DOMAIN, "/load_cases/0/loads/0/force",
+                                           [0, 0, -1e15]), "/load_cases/0/loads"),
+    "weight of 1e308": (set_at(DOMAIN, "/load_cases/0/weight", 1e308), "/load_cases/0/weight"),
+    "E of 1e300 Pa": (set_at(DOMAIN, "/material/E", 1e300), "/material/E"),
+    "E of 1e-300 Pa": (set_at(DOMAIN, "/material/E", 1e-300), "/material/E"),
     "rigid motion free": (set_at(DOMAIN, "/supports/0/fix", ["z"]), "/supports"),
     "no supports": (set_at(DOMAIN, "/supports", []), "/supports"),
     "no load cases": (set_at(DOMAIN, "/load_cases", []), "/load_cases"),
@@ -494,6 +506,20 @@ for name, args in [
     add("faults", name + " onto a full disk", args, expect_exit=1,
         expect="No space left on device", no_output=False,
         setup=("FULLDISK", "8k" if name == "analyze" else "48k"))
+
+# a read-only file system as --out (a tmpfs mounted read-only): bad input, exit 2
+for name, args in [("voxelize", ["voxelize", "{data}/small_domain.json", "--out", "{full}/out"]),
+                   ("formfind", ["formfind", "{data}/small_domain.json", "--out", "{full}/out",
+                                 "--quiet"]),
+                   ("analyze", ["analyze", "{data}/small_cantilever.json", "--out",
+                                "{full}/out"])]:
+    add("faults", name + " onto a read-only file system", args, expect_exit=2,
+        expect="Read-only file system", no_output=False, setup=("FULLDISK", "64k,ro"))
+# a domain file whose name is not UTF-8 and which has no "name": its name is made safe
+BAD_NAME = b"domain\xff\xfe.json".decode("utf-8", "surrogateescape")
+add("syntax", "a file name that is not UTF-8 (exit 0 voxelize)",
+    ["voxelize", "{tmp}/" + BAD_NAME, "--out", "{out}"], expect_exit=0, expect="",
+    no_output=False, files={BAD_NAME: set_at(DOMAIN, "/name", DELETE)})
 
 # --- running the corpus
 def materialise(e, d):
