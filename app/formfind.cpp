@@ -31,6 +31,10 @@ int run_formfind(const FormFindArgs& a) {
   o.incremental = !a.rebuild_all;
   o.max_particles = a.max_particles;
   std::string domain_file = a.domain_file;
+  if (!a.resume_dir.empty() && (!a.domain_file.empty() || !a.out_dir.empty())) {
+    std::fprintf(stderr, "hmps formfind: give DOMAIN --out DIR, or --resume DIR, not both\n");
+    return 2;
+  }
   if (!a.resume_dir.empty()) {
     o.out_dir = a.resume_dir;
     o.resume = true;

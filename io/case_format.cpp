@@ -119,6 +119,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     if (!(c.stabilisation >= 0 && c.stabilisation <= 100))
       throw InputError("/lattice/stabilisation", "must lie in [0, 100]");
     const json& boxes = l.array("boxes");
+    check_count(boxes, 10000, "/lattice/boxes");
     for (size_t k = 0; k < boxes.size(); ++k) {
       const std::string p = "/lattice/boxes/" + std::to_string(k);
       ObjectReader b(boxes[k], p);
@@ -134,6 +135,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   }
   if (const json* cj = root.get("constraints")) {
     if (!cj->is_array()) throw InputError("/constraints", "expected an array");
+    check_count(*cj, 10000, "/constraints");
     for (size_t k = 0; k < cj->size(); ++k) {
       const std::string p = "/constraints/" + std::to_string(k);
       ObjectReader r((*cj)[k], p);
@@ -151,6 +153,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   }
   if (const json* lj = root.get("loads")) {
     if (!lj->is_array()) throw InputError("/loads", "expected an array");
+    check_count(*lj, 10000, "/loads");
     for (size_t k = 0; k < lj->size(); ++k) {
       const std::string p = "/loads/" + std::to_string(k);
       ObjectReader r((*lj)[k], p);
@@ -202,6 +205,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     c.output.vtu_interval = o.integer("vtu_interval", 0);
     if (const json* pj = o.get("probes")) {
       if (!pj->is_array()) throw InputError("/output/probes", "expected an array");
+      check_count(*pj, 1000, "/output/probes");
       for (size_t k = 0; k < pj->size(); ++k) {
         const std::string p = "/output/probes/" + std::to_string(k);
         ObjectReader r((*pj)[k], p);

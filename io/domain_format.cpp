@@ -103,6 +103,7 @@ Domain load_domain(const std::filesystem::path& file) {
     d.material = parse_material(*mj, "/material");
   }
   const json& bodies = root.array("bodies");
+  check_count(bodies, 10000, "/bodies");
   if (bodies.empty()) throw InputError("/bodies", "the domain has no body");
   for (size_t k = 0; k < bodies.size(); ++k) {
     const std::string p = "/bodies/" + std::to_string(k);
@@ -163,6 +164,7 @@ Domain load_domain(const std::filesystem::path& file) {
   }
   if (const json* sj = root.get("supports")) {
     if (!sj->is_array()) throw InputError("/supports", "expected an array");
+    check_count(*sj, 10000, "/supports");
     for (size_t k = 0; k < sj->size(); ++k) {
       const std::string p = "/supports/" + std::to_string(k);
       ObjectReader r((*sj)[k], p);
@@ -182,6 +184,7 @@ Domain load_domain(const std::filesystem::path& file) {
   }
   if (const json* lj = root.get("load_cases")) {
     if (!lj->is_array()) throw InputError("/load_cases", "expected an array");
+    check_count(*lj, 64, "/load_cases");  // each is a solve per iteration
     for (size_t k = 0; k < lj->size(); ++k) {
       const std::string p = "/load_cases/" + std::to_string(k);
       ObjectReader r((*lj)[k], p);
@@ -203,6 +206,7 @@ Domain load_domain(const std::filesystem::path& file) {
       }
       if (const json* ls = r.get("loads")) {
         if (!ls->is_array()) throw InputError(p + "/loads", "expected an array");
+        check_count(*ls, 10000, p + "/loads");
         for (size_t q = 0; q < ls->size(); ++q) {
           const std::string lp = p + "/loads/" + std::to_string(q);
           ObjectReader lr((*ls)[q], lp);

@@ -178,6 +178,12 @@ json read_json_file(const std::string& file) {
   }
 }
 
+void check_count(const nlohmann::json& value, std::size_t most, const std::string& path) {
+  if (value.is_array() && value.size() > most)
+    throw InputError(path, "has " + std::to_string(value.size()) + " entries, more than the " +
+                               std::to_string(most) + " a run handles");
+}
+
 std::string json_text(const nlohmann::json& value, int indent) {
   return value.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }

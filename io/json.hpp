@@ -73,11 +73,15 @@ void check_name(const std::string& name, const std::string& path);
 /// replaced by '_' (a default name made from a file name).
 std::string safe_name(const std::string& text);
 
+/// Throws InputError at `path` when the array `value` has more than `most` entries (each entry
+/// costs a pass over the particles: the count bounds the work).
+void check_count(const nlohmann::json& value, std::size_t most, const std::string& path);
+
 /// Deepest nesting of arrays and objects read (the formats need 6).
 constexpr std::size_t kMaxJsonDepth = 64;
 
-/// Largest JSON input read [bytes].
-constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(256) << 20;
+/// Largest JSON input read [bytes] (a domain is a few kB).
+constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(16) << 20;
 
 /// Reads a regular file of at most kMaxJsonBytes as JSON (comments allowed); throws InputError
 /// for unreadable, oversized or non-regular files, syntax errors (with the byte position) and

@@ -317,7 +317,7 @@ VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& 
       throw bad("has points that are not 3 Float64 components");
     if (is_points || (!array_name.empty() && array == array_name && type == "Float64")) {
       Eigen::MatrixXd m(comps, n);
-      std::memcpy(m.data(), data.data() + first, size_t(n) * size_t(comps) * 8);
+      if (n > 0) std::memcpy(m.data(), data.data() + first, size_t(n) * size_t(comps) * 8);
       if (!m.allFinite()) throw bad("array \"" + array + "\" has a value that is not finite");
       if (is_points && !have_points)
         out.points = m, have_points = true;

@@ -377,9 +377,14 @@ limits_case = {
                                                            "max": [1e300] * 3}),
     "ten thousand boxes": set_at(CASE, "/lattice/boxes", [
         {"min": [-0.016, 0, 0], "max": [10.0, 10.0, 10.0]}] * 10000),
+    "a hundred thousand loads": set_at(CASE, "/loads", [CASE["loads"][0]] * 100000),
 }
 for name, doc in limits_case.items():
-    case("limits", name, doc, "--max-particles")
+    case("limits", name, doc, "/loads: has 100000 entries" if "loads" in name
+         else "--max-particles")
+domain("limits", "a thousand load cases", set_at(DOMAIN, "/load_cases", [
+    dict(DOMAIN["load_cases"][0], name="c%d" % k) for k in range(1000)]),
+    "/load_cases: has 1000 entries")
 limits_domain = {
     "l0 1e-4": set_at(DOMAIN, "/l0", 1e-4),
     "box to 1e30": set_at(DOMAIN, "/bodies/0/box/max", [1e30, 1, 1]),
@@ -409,8 +414,8 @@ add("limits", "case is a directory", ["analyze", "{tmp}", "--out", "{out}"],
 add("limits", "stl is /dev/zero", ["formfind", "{tmp}/in.json", "--out", "{out}"],
     expect="not a regular file", files={"in.json": set_at(DOMAIN, "/bodies/0", {
         "name": "z", "stl": "/dev/zero"})})
-add("limits", "huge sparse domain file", ["analyze", "{tmp}/big.json", "--out", "{out}"],
-    expect="larger than", setup="truncate -s 300M {tmp}/big.json")
+add("limits", "a 20 MB sparse case file", ["analyze", "{tmp}/big.json", "--out", "{out}"],
+    expect="larger than", setup="truncate -s 20M {tmp}/big.json")
 
 # --- the command line
 for args, expect in [
@@ -425,6 +430,8 @@ for args, expect in [
      "--stop-after"),
     (["formfind", "{data}/small_domain.json"], "--out"),
     (["formfind", "--out", "{out}"], "DOMAIN"),
+    (["formfind", "{data}/small_domain.json", "--out", "{out}", "--resume", "{out}"],
+     "not both"),
     (["analyze", "{data}/small_cantilever.json"], "--out"),
     (["analyze", "{tmp}/nothing.json", "--out", "{out}"], "nothing.json"),
     (["analyze", "{data}/small_cantilever.json", "--out", "{out}", "--bogus"], "--bogus"),
