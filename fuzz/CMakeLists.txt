@@ -14,8 +14,10 @@ foreach(t ${HMPS_FUZZ_TARGETS})
   endif()
   target_link_libraries(fuzz_${t} PRIVATE hmps_fuzz_input hmps::formfinding hmps::analysis
                                           hmps::geometry hmps::io hmps::solver)
+  # libFuzzer adds what it finds to the first folder: a scratch one, never the committed seeds
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/grown/${t})
   add_test(NAME fuzz_replay_${t}
            COMMAND fuzz_${t} -runs=${HMPS_FUZZ_CI_RUNS} -seed=1
-                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+                   ${CMAKE_CURRENT_BINARY_DIR}/grown/${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
   set_tests_properties(fuzz_replay_${t} PROPERTIES LABELS quick)
 endforeach()
