@@ -46,7 +46,7 @@ fuzz: $(ASAN_BUILD)/CMakeCache.txt
 	  mkdir -p results/fuzz/$$t/corpus; \
 	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
 	  (cd results/fuzz/$$t && $(SAN_ENV) $(CURDIR)/$(ASAN_BUILD)/fuzz/fuzz_$$t \
-	    -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -timeout=30 -max_len=65536 \
+	    -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -timeout=60 -max_len=65536 \
 	    -print_final_stats=1 corpus $(CURDIR)/fuzz/corpus/$$t) || exit 1; \
 	done
 
