@@ -42,7 +42,11 @@ struct MeshArgs {
   std::string out;     ///< STL file
   bool ascii = false;  ///< ASCII instead of binary STL
   std::string units;   ///< "m" or "mm" for the STL; "": the result's summary.json, else m
-  int smoothing = 0;   ///< level-set smoothing steps
+  int smoothing = 16;  ///< mean-curvature smoothing steps (smooth surface)
+  bool staircase = false;  ///< the cube union instead of the smooth surface
+  double adaptivity = 0;   ///< volumeToMesh adaptivity in [0, 1]
+  int refinement = 0;      ///< meshing voxels per particle and axis; 0: the default
+  double max_offset = -1;  ///< smooth surface's largest offset [l0]; < 0: the default
   double l0 = 0;       ///< spacing [m]; 0: inferred from the particles
   double remesh = 0;   ///< isotropic remeshing target edge [m]; 0: off
 };
@@ -62,12 +66,13 @@ struct FormFindArgs {
 };
 int run_formfind(const FormFindArgs& args);
 
-/// `hmps picture FRAME.vtu --out PICTURE.png [--field NAME] [--width PX]`.
+/// `hmps picture FRAME.vtu|FORM.stl --out PICTURE.png [--field NAME] [--view V] [--width PX]`.
 struct PictureArgs {
-  std::string vtu_file;
-  std::string out_file;
-  std::string field = "von_mises";
-  int width = 1200;
+  std::string vtu_file;              ///< a VTU written by hmps, or an STL (a shaded view)
+  std::string out_file;              ///< PNG file
+  std::string field = "von_mises";   ///< VTU point array shown
+  std::string view = "iso";          ///< STL: iso, side, plan or front
+  int width = 1200;                  ///< image width [px]
 };
 int run_picture(const PictureArgs& args);
 

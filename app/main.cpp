@@ -128,8 +128,16 @@ void add_mesh(CLI::App& app, Commands& commands) {
   mesh->add_flag("--ascii", a->ascii, "ASCII STL (default binary)");
   mesh->add_option("--units", a->units, "STL units (default: the domain's, else m)")
       ->check(CLI::IsMember({"m", "mm"}));
-  mesh->add_option("--smooth", a->smoothing, "level-set smoothing steps")
+  mesh->add_option("--smooth", a->smoothing, "mean-curvature smoothing steps (default 16)")
       ->check(CLI::Range(0, 1000));
+  mesh->add_flag("--staircase", a->staircase, "the particles' cube union, not smoothed");
+  mesh->add_option("--refinement", a->refinement, "meshing voxels per particle and axis")
+      ->check(CLI::Range(1, 8));
+  mesh->add_option("--max-offset", a->max_offset,
+                   "largest distance of the smooth surface from the particles' [l0]")
+      ->check(within(0.0, 0.49));
+  mesh->add_option("--adaptivity", a->adaptivity, "merge flat polygons, 0 to 1 (default 0)")
+      ->check(within(0.0, 1.0));
   mesh->add_option("--l0", a->l0, "particle spacing [m] (default: inferred)")
       ->check(within(1e-12, 1e12));
   mesh->add_option("--remesh", a->remesh, "isotropic remeshing to this edge length [m]")
@@ -165,8 +173,11 @@ void add_formfind(CLI::App& app, Commands& commands) {
 
 void add_picture(CLI::App& app, Commands& commands) {
   auto a = std::make_shared<hmps::app::PictureArgs>();
-  CLI::App* picture = app.add_subcommand("picture", "PNG of a particle field of a VTU (headless)");
-  picture->add_option("VTU", a->vtu_file, "a VTU written by hmps")->required();
+  CLI::App* picture = app.add_subcommand(
+      "picture", "PNG of a particle field of a VTU, or a shaded view of an STL (headless)");
+  picture->add_option("FILE", a->vtu_file, "a VTU written by hmps, or an STL")->required();
+  picture->add_option("--view", a->view, "STL: iso, side, plan or front (default iso)")
+      ->check(CLI::IsMember({"iso", "side", "plan", "front"}));
   picture->add_option("--out", a->out_file, "PNG file")->required();
   picture->add_option("--field", a->field, "point array (default von_mises)");
   picture->add_option("--width", a->width, "image width [px]")->check(CLI::Range(16, 8192));

@@ -16,17 +16,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// the particle VTU of a result: the file itself, a folder's particles.vtu, or its last frame
+// the particle VTU of a result: the file itself, a folder's particles.vtu, or the last frame of
+// its particles.pvd (an analysis) or form.pvd (a form-finding run)
 fs::path particle_file(const fs::path& p) {
   if (!fs::is_directory(p)) return p;
   if (fs::exists(p / "particles.vtu")) return p / "particles.vtu";
-  std::ifstream pvd(p / "particles.pvd");
-  std::string line, last;
-  while (std::getline(pvd, line))
-    if (line.find("file=\"") != std::string::npos)
-      last = line.substr(line.find("file=\"") + 6, line.rfind('"') - line.find("file=\"") - 6);
-  if (last.empty()) throw std::runtime_error("no particles.vtu or particles.pvd in " + p.string());
-  return p / last;
+  for (const char* series : {"particles.pvd", "form.pvd"}) {
+    std::ifstream pvd(p / series);
+    std::string line, last;
+    while (std::getline(pvd, line))
+      if (line.find("file=\"") != std::string::npos)
+        last = line.substr(line.find("file=\"") + 6, line.rfind('"') - line.find("file=\"") - 6);
+    if (!last.empty()) return p / last;
+  }
+  throw std::runtime_error("no particles.vtu, particles.pvd or form.pvd in " + p.string());
 }
 
 // lattice spacing: the smallest positive gap between distinct coordinates along an axis
@@ -79,6 +82,10 @@ int run_mesh(const MeshArgs& a) {
   }
   ExportOptions eo;
   eo.surface.smoothing_steps = a.smoothing;
+  eo.surface.adaptivity = a.adaptivity;
+  if (a.refinement > 0) eo.surface.refinement = a.refinement;
+  if (a.max_offset >= 0) eo.surface.max_offset = a.max_offset;
+  if (a.staircase) eo.surface.style = SurfaceStyle::staircase;
   eo.remesh_edge = a.remesh;
   eo.scale = units == "mm" ? 1e3 : 1.0;
   eo.ascii = a.ascii;
@@ -91,7 +98,7 @@ int run_mesh(const MeshArgs& a) {
   }
   const MeshReport& rep = ex.report;
   std::printf("%s\n",
-              io::json_text(mesh_report_json(ex, l0, eo.surface.offset_tolerance), 2).c_str());
+              io::json_text(mesh_report_json(ex, l0, eo.surface), 2).c_str());
   if (!ex.written) {
     std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
     return 1;

@@ -2,15 +2,62 @@
 // particle field from any VTU that hmps writes (analysis frames, form-finding frames, modes).
 #include "io/picture.hpp"
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.hpp"
+#include "geometry/stl.hpp"
 #include "io/output.hpp"
+#include "io/render.hpp"
 
 namespace hmps::app {
 
+namespace {
+
+bool is_stl(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".stl";
+}
+
+// the picture's folder exists and is writable: "" or the reason
+std::string output_folder_problem(const std::string& out_file) {
+  const std::filesystem::path dir = std::filesystem::path(out_file).parent_path();
+  return io::prepare_output_dir(dir.empty() ? "." : dir.string());
+}
+
+int stl_picture(const PictureArgs& a) {
+  geometry::TriangleMesh m;
+  try {
+    m = geometry::read_stl(a.vtu_file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps picture: %s\n", e.what());
+    return 2;
+  }
+  if (const std::string err = output_folder_problem(a.out_file); !err.empty()) {
+    std::fprintf(stderr, "hmps picture: %s\n", err.c_str());
+    return 2;
+  }
+  io::RenderOptions ro;
+  ro.width = a.width;
+  ro.view = io::view_from_name(a.view);
+  try {
+    io::write_file_atomic(a.out_file, io::encode_png(io::surface_picture(m.vertices,
+                                                                         m.triangles, ro)));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hmps picture: %s\n", e.what());
+    return 1;
+  }
+  std::fprintf(stderr, "hmps picture: %s, %zu triangles, view %s -> %s\n", a.vtu_file.c_str(),
+               m.triangles.size(), a.view.c_str(), a.out_file.c_str());
+  return 0;
+}
+
+}  // namespace
+
 int run_picture(const PictureArgs& a) {
+  if (is_stl(a.vtu_file)) return stl_picture(a);
   io::VtuPoints v;
   try {
     v = io::read_vtu_points(a.vtu_file, a.field);
@@ -39,11 +86,7 @@ int run_picture(const PictureArgs& a) {
   if (!std::isfinite(size)) size = 1;
   io::PictureOptions po;
   po.width = a.width;
-  const std::string err =
-      io::prepare_output_dir(std::filesystem::path(a.out_file).parent_path().empty()
-                                 ? "."
-                                 : std::filesystem::path(a.out_file).parent_path().string());
-  if (!err.empty()) {
+  if (const std::string err = output_folder_problem(a.out_file); !err.empty()) {
     std::fprintf(stderr, "hmps picture: %s\n", err.c_str());
     return 2;
   }

@@ -7,6 +7,7 @@
 #include "geometry/surface.hpp"
 #include "io/json.hpp"
 #include "io/output.hpp"
+#include "io/render.hpp"
 
 namespace hmps::formfinding {
 
@@ -155,12 +156,25 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
   // the STL for architects, in the domain's units
   geometry::ExportOptions eo;
   eo.scale = d.units == "mm" ? 1e3 : 1.0;
+  if (!r.settings.smooth_surface) eo.surface.style = geometry::SurfaceStyle::staircase;
   const geometry::SurfaceExport ex =
       geometry::export_surface(r.particles, s->l0, eo, out / "form.stl");
-  sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface.offset_tolerance);
+  sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface);
   if (!ex.written) {
     rr.ok = false;
     rr.message = "the surface of the form fails its checks (see summary.json/mesh); no form.stl";
+  } else {
+    // shaded pictures of the form for a first look (and for reports)
+    json pictures = json::array();
+    for (const char* v : {"iso", "side", "plan"}) {
+      io::RenderOptions ro;
+      ro.view = io::view_from_name(v);
+      const std::string file = std::string("form_") + v + ".png";
+      io::write_file_atomic(out / file, io::encode_png(io::surface_picture(
+                                            ex.mesh.vertices, ex.mesh.triangles, ro)));
+      pictures.push_back(file);
+    }
+    sm["pictures"] = pictures;
   }
 
   // re-analysis of the form through the analysis JSON, per load case (nonlinear, Newton)

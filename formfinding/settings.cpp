@@ -67,6 +67,7 @@ Settings read_settings(const io::Domain& d) {
     if (!(ff.min_moment_ratio >= 0 && ff.min_moment_ratio < 1))
       throw InputError("/form_finding/min_moment_ratio", "must lie in [0, 1)");
     ff.frame_interval = static_cast<int>(r.integer("frame_interval", ff.frame_interval));
+    ff.smooth_surface = r.string("surface", "smooth", {"smooth", "staircase"}) == "smooth";
     const std::string bk = r.string("buckling", "off", {"off", "report", "avoid"});
     ff.buckling = bk == "off" ? 0 : bk == "report" ? 1 : 2;
     ff.buckling_interval = static_cast<int>(r.integer("buckling_interval", ff.buckling_interval));

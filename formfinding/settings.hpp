@@ -35,7 +35,10 @@ struct Settings {
   double nonlinearity_tolerance = 0.01;  ///< automatic: |C_nl − C_lin| / C_nl that switches [-]
   int nonlinearity_interval = 5;         ///< automatic: iterations between nonlinearity checks
   double min_moment_ratio = 0.1;  ///< remove design particles whose λmin/λmax(A_i) is below [-]
-  int frame_interval = 1;         ///< iterations between ParaView frames (0: final only)
+  int frame_interval = 5;         ///< iterations between ParaView frames (0: final only)
+  /// form.stl: the smooth surface (a faired level set within 0.4 l0 of the particles' cube
+  /// union, their volume kept), or the cube union itself (staircase).
+  bool smooth_surface = true;
   double stabilisation =
       solver::kDefaultStabilisation;  ///< c of the inner model's penalty (0: seed)
   /// Buckling pass: 0 off, 1 report (λ1 and the indicator in history and frames), 2 avoid (the

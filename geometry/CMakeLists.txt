@@ -6,6 +6,7 @@ add_library(hmps_geometry STATIC
   mesh_check.cpp
   stl.cpp
   surface_export.cpp
+  surface_extract.cpp
   voxelize.cpp
 )
 add_library(hmps::geometry ALIAS hmps_geometry)

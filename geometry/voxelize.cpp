@@ -4,8 +4,6 @@
 #include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/MeshToVolume.h>
-#include <openvdb/tools/TopologyToLevelSet.h>
-#include <openvdb/tools/VolumeToMesh.h>
 
 #include <algorithm>
 #include <chrono>
@@ -415,70 +413,6 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
     stats->notes = std::move(notes);
   }
   return ps;
-}
-
-}  // namespace hmps::geometry
-
-// ---- surface extraction (kept here: this is the OpenVDB translation unit) ----
-
-namespace hmps::geometry {
-
-TriangleMesh extract_surface(const Eigen::Matrix3Xd& x, double l0, const SurfaceOptions& o) {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-  // occupancy mask in the lattice frame: voxel ijk has its centre at (ijk + ½) l0
-  // each particle's cube as r³ subvoxels of size l0/r: subvoxel c has its centre at
-  // (c + ½) l0/r, so particle ijk covers c = r·ijk … r·ijk + r − 1
-  const int r = std::max(1, o.refinement);
-  const double hv = l0 / r;
-  openvdb::BoolGrid::Ptr mask = openvdb::BoolGrid::create(false);
-  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(hv);
-  xf->postTranslate(openvdb::Vec3d(0.5 * hv));
-  mask->setTransform(xf);
-  auto acc = mask->getAccessor();
-  for (int i = 0; i < x.cols(); ++i) {
-    const Eigen::Vector3d q = x.col(i) / l0 - Eigen::Vector3d::Constant(0.5);
-    const openvdb::Coord base(r * int(std::lround(q[0])), r * int(std::lround(q[1])),
-                              r * int(std::lround(q[2])));
-    for (int a = 0; a < r; ++a)
-      for (int b = 0; b < r; ++b)
-        for (int c = 0; c < r; ++c) acc.setValueOn(base.offsetBy(a, b, c), true);
-  }
-  openvdb::FloatGrid::Ptr ls;
-  if (o.smoothing_steps > 0 || o.closing_steps > 0) {
-    ls = openvdb::tools::topologyToLevelSet(*mask, 3, o.closing_steps, 0, o.smoothing_steps);
-  } else {
-    // the cube union's signed distance at the voxel centres: −l0/2 inside, +l0/2 in the first
-    // layer outside, so every crossing lies exactly on a cube face
-    const float h = static_cast<float>(0.5 * hv);
-    ls = openvdb::FloatGrid::create(3 * h);
-    ls->setGridClass(openvdb::GRID_LEVEL_SET);
-    auto out = ls->getAccessor();
-    for (auto it = mask->cbeginValueOn(); it; ++it) {
-      const openvdb::Coord c = it.getCoord();
-      out.setValueOn(c, -h);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const openvdb::Coord q = c.offsetBy(dx, dy, dz);
-            if (!acc.isValueOn(q) && !out.isValueOn(q)) out.setValueOn(q, h);
-          }
-    }
-  }
-  ls->setTransform(xf->copy());
-  std::vector<openvdb::Vec3s> pts;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*ls, pts, tris, quads, 0.0, 0.0);
-  TriangleMesh m;
-  for (const auto& p : pts) m.vertices.emplace_back(p[0], p[1], p[2]);
-  // OpenVDB's polygons wind the other way round from counter-clockwise-outward
-  for (const auto& t : tris) m.triangles.push_back({int(t[0]), int(t[2]), int(t[1])});
-  for (const auto& q : quads) {
-    m.triangles.push_back({int(q[0]), int(q[2]), int(q[1])});
-    m.triangles.push_back({int(q[0]), int(q[3]), int(q[2])});
-  }
-  return m;
 }
 
 }  // namespace hmps::geometry

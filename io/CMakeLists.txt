@@ -1,11 +1,12 @@
 # hmps::io: the file formats (analysis case, design domain, JSON reading) and the writers (VTU,
-# PVD, SVG, PNG, atomic writes).
+# PVD, SVG, PNG, shaded surface pictures, atomic writes).
 add_library(hmps_io STATIC
   case_format.cpp
   domain_format.cpp
   json.cpp
   output.cpp
   picture.cpp
+  render.cpp
 )
 add_library(hmps::io ALIAS hmps_io)
 target_include_directories(hmps_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

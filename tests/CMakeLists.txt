@@ -60,3 +60,8 @@ add_test(NAME cli_resume_kill
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_kill.sh $<TARGET_FILE:hmps>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(cli_resume_kill PROPERTIES LABELS corpus TIMEOUT 1200)
+# under ASan (10-20 times slower) the corpus and the kill-and-resume test get hours, not minutes
+if(HMPS_SANITIZE)
+  set_tests_properties(cli_hostile_corpus PROPERTIES ENVIRONMENT HMPS_SANITIZED=1 TIMEOUT 14400)
+  set_tests_properties(cli_resume_kill PROPERTIES TIMEOUT 7200)
+endif()

@@ -25,8 +25,16 @@ import time
 
 HMPS, DATA = sys.argv[1], sys.argv[2]
 ONLY = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else ""
-TIMEOUT_S = 60       # a hang: no entry may run longer
+# a sanitizer build (HMPS_SANITIZED=1, set by ctest in build-asan) reserves terabytes of address
+# space for its shadow memory and runs 10-20 times slower: there the memory cap is ASan's own
+# resident-memory limit (an abort, so a failure) and a hang is five times longer
+SANITIZED = os.environ.get("HMPS_SANITIZED") == "1"
+TIMEOUT_S = 300 if SANITIZED else 60  # a hang: no entry may run longer
 MEMORY_CAP = 8 << 30  # [bytes] of address space per run: "eats memory without a word" fails
+if SANITIZED:
+    os.environ["ASAN_OPTIONS"] = (os.environ.get("ASAN_OPTIONS", "") +
+                                  ":hard_rss_limit_mb=%d:allocator_may_return_null=1" %
+                                  (MEMORY_CAP >> 20)).lstrip(":")
 TMP = tempfile.mkdtemp(prefix="hmps-corpus-")
 
 CASE = json.load(open(os.path.join(DATA, "small_cantilever.json")))
@@ -592,7 +600,8 @@ def run_setup(e, d):
 
 
 def limit_memory():
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
+    if not SANITIZED:
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
     os.setsid()
 
 

@@ -311,6 +311,10 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).buckling_interval); }},
       {"/form_finding/buckling_weight", In::both,
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).buckling_weight); }},
+      {"/form_finding/surface", In::both,
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).smooth_surface ? "smooth" : "staircase");
+       }},
       {"/form_finding/sensitivity", In::both,
        [](const Domain& d) {
          return json(hmps::formfinding::read_settings(d).removal_energy ? "removal_energy"
