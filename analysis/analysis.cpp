@@ -221,6 +221,11 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
 
   compute_stress(m, st);
   res.probes = evaluate_probes(pc, st);
+  if (ro.keep_fields) {
+    res.positions = m.X;
+    res.displacement = st.u;
+    res.von_mises = von_mises(m, st);
+  }
   if (ro.keep_history && (res.history.empty() || res.history.back().info.step != st.step))
     res.history.push_back({res.solve.last, res.probes});
   if (!files) return res;

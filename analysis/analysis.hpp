@@ -40,6 +40,7 @@ struct RunOptions {
   int threads = 0;                ///< 0: the case's setting (0 there: all cores)
   bool progress = false;          ///< progress line on stderr
   bool keep_history = false;      ///< keep the history rows in the result
+  bool keep_fields = false;       ///< keep the final per-particle fields in the result
 };
 
 /// One history row: step measures plus the probe values.
@@ -57,6 +58,10 @@ struct AnalysisResult {
   double wall_s = 0;                ///< wall time of the solve [s]
   int threads = 1;                  ///< threads used
   long cg_iterations = 0;           ///< newton: conjugate-gradient iterations in all
+  /// With keep_fields: the reference positions X [m] (3×n), the final displacements u [m]
+  /// (3×n) and von Mises stresses [Pa] (n) of the model's particles.
+  Eigen::Matrix3Xd positions, displacement;
+  Eigen::VectorXd von_mises;
 };
 
 /// Probe values (region means of displacement [m] or Cauchy stress [Pa]) for the state.

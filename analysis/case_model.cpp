@@ -71,16 +71,10 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   if (c.loads.empty()) throw InputError("/loads", "no load given: the static solution is zero");
   if (load.isZero(0))
     throw InputError("/loads", "every force is zero: the static solution is zero");
-  // a force per particle of E l0² strains it by about 100 %: beyond any elastic model
-  if (const double q = load.colwise().norm().maxCoeff() / (c.material.youngs_modulus * c.l0 * c.l0);
-      !(q < 1)) {
-    char msg[240];
-    std::snprintf(msg, sizeof msg,
-                  "the force on a particle reaches %.3g E l0^2, a strain of the order of %.0f %%: "
-                  "no elastic structure carries it (check the force's unit, N)",
-                  q, 100 * q);
-    throw InputError("/loads", msg);
-  }
+  if (const std::string why =
+          solver::excessive_particle_force(load, c.material.youngs_modulus, c.l0);
+      !why.empty())
+    throw InputError("/loads", why);
   CaseModel cm;
   for (const ProbeSpec& p : c.output.probes) {
     std::vector<int> sel = select(X, p.region, c.l0);

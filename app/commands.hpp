@@ -47,8 +47,8 @@ struct MeshArgs {
   double adaptivity = 0;   ///< volumeToMesh adaptivity in [0, 1]
   int refinement = 0;      ///< meshing voxels per particle and axis; 0: the default
   double max_offset = -1;  ///< smooth surface's largest offset [l0]; < 0: the default
-  double l0 = 0;       ///< spacing [m]; 0: inferred from the particles
-  double remesh = 0;   ///< isotropic remeshing target edge [m]; 0: off
+  double l0 = 0;       ///< spacing [file unit]; 0: inferred from the particles
+  double remesh = 0;   ///< isotropic remeshing target edge [file unit]; 0: off
 };
 int run_mesh(const MeshArgs& args);
 

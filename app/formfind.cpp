@@ -71,8 +71,9 @@ int run_formfind(const FormFindArgs& a) {
       const std::string n = e.path().filename().string();
       const bool stale_temporary = n.rfind(".", 0) == 0 && n.find(".tmp") != std::string::npos;
       const bool earlier_output = n.rfind("frame_", 0) == 0 || n == "checkpoint.bin" ||
-                                  n == "form.stl" || n == "summary.json" ||
-                                  n.rfind("form_", 0) == 0;
+                                  n.rfind("form.", 0) == 0 || n == "summary.json" ||
+                                  n.rfind("form_", 0) == 0 || n == "particles.csv" ||
+                                  n == "history.csv" || n == "history.svg" || n == "report.html";
       if (stale_temporary || (!o.resume && earlier_output)) fs::remove(e.path());
     }
   }
@@ -119,7 +120,17 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s\n", rep.message.c_str());
     return 1;
   }
-  return r.status == Status::converged || r.status == Status::stationary ? 0 : 1;
+  // 0: a form and every output, also at max_iterations once the volume target is met (the
+  // status in summary.json says which); 1: the target volume was not reached
+  const double vf = r.history.back().volume_fraction, target = r.settings.target_volume_fraction;
+  if (r.status == Status::max_iterations && std::abs(vf - target) > 0.02 * target) {
+    std::fprintf(stderr,
+                 "hmps formfind: max_iterations reached at volume fraction %.4f, before the "
+                 "target %.4f\n",
+                 vf, target);
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace hmps::app

@@ -2,6 +2,7 @@
 // options; main only parses and runs the chosen one.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <sstream>
@@ -10,6 +11,7 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+#include <unistd.h>
 
 #include "app/commands.hpp"
 #include "bench/bench.hpp"
@@ -34,17 +36,25 @@ CLI::Validator within(double lo, double hi) {
       "FLOAT in [" + range.str() + "]");
 }
 
+// --max-particles of a command that reads a case or a domain; `what` is "case" or "domain"
+void add_max_particles(CLI::App* command, double& limit, const std::string& what,
+                       bool memory_default = true) {
+  command
+      ->add_option("--max-particles", limit,
+                   "refuse a " + what + " with more particles" +
+                       (memory_default ? std::string(" (default: what the memory holds at about "
+                                                     "12 kB per particle, at most 2e7)")
+                                       : std::string(" (default 2e7)")))
+      ->check(within(1.0, 1e12));
+}
+
 void add_analyze(CLI::App& app, Commands& commands) {
   auto a = std::make_shared<hmps::app::AnalyzeArgs>();
   CLI::App* analyze = app.add_subcommand("analyze", "run the static analysis of a case JSON");
   analyze->add_option("case", a->case_file, "analysis JSON")->required();
   analyze->add_option("--out", a->out_dir, "output folder (created)")->required();
   analyze->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
-  analyze
-      ->add_option("--max-particles", a->max_particles,
-                   "refuse a case with more particles (default: what the memory holds at about "
-                   "12 kB per particle, at most 2e7)")
-      ->check(within(1.0, 1e12));
+  add_max_particles(analyze, a->max_particles, "case");
   commands.emplace_back(analyze, [a] { return hmps::app::run_analyze(*a); });
 }
 
@@ -100,11 +110,7 @@ void add_buckle(CLI::App& app, Commands& commands) {
                    "free length L [m] of a clamped-free column: add its post-buckling elastica "
                    "at the same P / lambda1 to path.csv, path.svg and stdout")
       ->check(within(0.0, 1e6));
-  buckle
-      ->add_option("--max-particles", a->max_particles,
-                   "refuse a case with more particles (default: what the memory holds at about "
-                   "12 kB per particle, at most 2e7)")
-      ->check(within(1.0, 1e12));
+  add_max_particles(buckle, a->max_particles, "case");
   commands.emplace_back(buckle, [a] { return hmps::app::run_buckle(*a); });
 }
 
@@ -113,10 +119,7 @@ void add_voxelize(CLI::App& app, Commands& commands) {
   CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");
   voxelize->add_option("domain", a->domain_file, "design-domain JSON")->required();
   voxelize->add_option("--out", a->out_dir, "output folder (created)")->required();
-  voxelize
-      ->add_option("--max-particles", a->max_particles,
-                   "refuse a domain whose bodies' bounding boxes hold more particles")
-      ->check(within(1.0, 1e12));
+  add_max_particles(voxelize, a->max_particles, "domain", false);
   commands.emplace_back(voxelize, [a] { return hmps::app::run_voxelize(*a); });
 }
 
@@ -126,7 +129,7 @@ void add_mesh(CLI::App& app, Commands& commands) {
   mesh->add_option("result", a->result, "particle VTU or result folder")->required();
   mesh->add_option("--out", a->out, "STL file")->required();
   mesh->add_flag("--ascii", a->ascii, "ASCII STL (default binary)");
-  mesh->add_option("--units", a->units, "STL units (default: the domain's, else m)")
+  mesh->add_option("--units", a->units, "STL units (default: the file's, else the domain's, else m)")
       ->check(CLI::IsMember({"m", "mm"}));
   mesh->add_option("--smooth", a->smoothing, "mean-curvature smoothing steps (default 16)")
       ->check(CLI::Range(0, 1000));
@@ -138,9 +141,9 @@ void add_mesh(CLI::App& app, Commands& commands) {
       ->check(within(0.0, 0.49));
   mesh->add_option("--adaptivity", a->adaptivity, "merge flat polygons, 0 to 1 (default 0)")
       ->check(within(0.0, 1.0));
-  mesh->add_option("--l0", a->l0, "particle spacing [m] (default: inferred)")
+  mesh->add_option("--l0", a->l0, "particle spacing in the file's unit (default: inferred)")
       ->check(within(1e-12, 1e12));
-  mesh->add_option("--remesh", a->remesh, "isotropic remeshing to this edge length [m]")
+  mesh->add_option("--remesh", a->remesh, "isotropic remeshing to this edge length (file's unit)")
       ->check(within(1e-12, 1e12));
   commands.emplace_back(mesh, [a] { return hmps::app::run_mesh(*a); });
 }
@@ -155,11 +158,7 @@ void add_formfind(CLI::App& app, Commands& commands) {
   formfind->add_option("--threads", a->threads, "threads (0: all cores)")
       ->check(CLI::Range(0, 256));
   formfind->add_flag("--quiet", a->quiet, "no progress lines");
-  formfind
-      ->add_option("--max-particles", a->max_particles,
-                   "refuse a domain with more particles (default: what the memory holds at "
-                   "about 12 kB per particle, at most 2e7)")
-      ->check(within(1.0, 1e12));
+  add_max_particles(formfind, a->max_particles, "domain");
   formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)")
       ->check(CLI::Range(0, 1000000));
   formfind->add_flag("--whole", a->whole,
@@ -238,7 +237,18 @@ void add_bench(CLI::App& app, Commands& commands) {
 
 }  // namespace
 
+// OpenMP threads wait passively at barriers unless the user chose a policy: on a machine that
+// does other work, the runtime's spinning waits made runs 7-8 times slower than one thread
+// (bench/threads.md). libgomp reads OMP_WAIT_POLICY while it loads, before main, so the process
+// restarts itself once with the variable set (HMPS_KEEP_WAIT_POLICY=1 keeps the runtime's own).
+void prefer_passive_waits(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("HMPS_KEEP_WAIT_POLICY")) return;
+  setenv("OMP_WAIT_POLICY", "passive", 1);
+  execv("/proc/self/exe", argv);  // returns only when it fails: go on as we are
+}
+
 int main(int argc, char** argv) {
+  prefer_passive_waits(argv);
 #if defined(__GLIBC__)
   // the solvers allocate and free the same large arrays every solve (models, multigrid levels,
   // states); keeping freed memory in the process instead of returning it to the kernel saves
@@ -247,6 +257,7 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #endif
   CLI::App app{"hmps: Hamiltonian MPS structural analysis and form finding"};
+  app.set_version_flag("--version", std::string("hmps ") + HMPS_VERSION);
   app.require_subcommand(1);
   Commands commands;
   add_analyze(app, commands);

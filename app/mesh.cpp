@@ -64,7 +64,12 @@ int run_mesh(const MeshArgs& a) {
     std::fprintf(stderr, "hmps mesh: %s has no particles\n", a.result.c_str());
     return 2;
   }
-  const double l0 = a.l0 > 0 ? a.l0 : infer_spacing(x);
+  // the file's length unit: its field data, else (files before units) metres; --l0 and
+  // --remesh are in that unit
+  const double mpu = vp.metres_per_unit > 0 ? vp.metres_per_unit : 1.0;
+  const std::string file_unit = std::abs(mpu - 1e-3) < 1e-12 ? "mm" : "m";
+  x *= mpu;
+  const double l0 = a.l0 > 0 ? a.l0 * mpu : infer_spacing(x);
   if (!(l0 > 0) || !(x.cwiseAbs().maxCoeff() / l0 < 1e9)) {
     std::fprintf(stderr,
                  "hmps mesh: %s: the particles do not lie on a lattice of a usable spacing "
@@ -72,22 +77,26 @@ int run_mesh(const MeshArgs& a) {
                  a.result.c_str(), l0, x.cwiseAbs().maxCoeff());
     return 2;
   }
-  // STL in the domain's units (from the result's summary.json) unless given
+  // STL in the file's unit, else the domain's (the result's summary.json), unless given
   std::string units = a.units;
+  if (units.empty() && vp.metres_per_unit > 0) units = file_unit;
   if (units.empty() && fs::is_directory(a.result) &&
       fs::exists(fs::path(a.result) / "summary.json")) {
     std::ifstream sj(fs::path(a.result) / "summary.json");
     const nlohmann::json s = nlohmann::json::parse(sj, nullptr, false);
     if (s.is_object() && s.contains("units") && s["units"].is_string()) units = s["units"];
   }
+  if (units != "mm") units = "m";
+  const io::LengthUnit unit = io::length_unit(units);
   ExportOptions eo;
   eo.surface.smoothing_steps = a.smoothing;
   eo.surface.adaptivity = a.adaptivity;
   if (a.refinement > 0) eo.surface.refinement = a.refinement;
   if (a.max_offset >= 0) eo.surface.max_offset = a.max_offset;
   if (a.staircase) eo.surface.style = SurfaceStyle::staircase;
-  eo.remesh_edge = a.remesh;
-  eo.scale = units == "mm" ? 1e3 : 1.0;
+  eo.remesh_edge = a.remesh * mpu;
+  eo.scale = unit.per_metre;
+  eo.unit = unit.name;
   eo.ascii = a.ascii;
   SurfaceExport ex;
   try {
@@ -98,13 +107,13 @@ int run_mesh(const MeshArgs& a) {
   }
   const MeshReport& rep = ex.report;
   std::printf("%s\n",
-              io::json_text(mesh_report_json(ex, l0, eo.surface), 2).c_str());
+              io::json_text(mesh_report_json(ex, l0, eo.surface, unit), 2).c_str());
   if (!ex.written) {
     std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
     return 1;
   }
   std::fprintf(stderr, "hmps mesh: wrote %s (%ld triangles, %s, %s)\n", a.out.c_str(),
-               rep.triangles, a.ascii ? "ASCII" : "binary", units == "mm" ? "mm" : "m");
+               rep.triangles, a.ascii ? "ASCII" : "binary", unit.name.c_str());
   return 0;
 }
 

@@ -80,7 +80,7 @@ int run_picture(const PictureArgs& a) {
     for (Eigen::Index i = 0; i < v.points.cols(); ++i) c[i] = v.points(a2, i);
     std::sort(c.begin(), c.end());
     for (size_t i = 1; i < c.size(); ++i)
-      if (c[i] - c[i - 1] > 1e-9 * std::abs(c.back() - c.front()) + 1e-300)
+      if (c[i] - c[i - 1] > 1e-4 * std::abs(c.back() - c.front()) + 1e-300)
         size = std::min(size, c[i] - c[i - 1]);
   }
   if (!std::isfinite(size)) size = 1;

@@ -47,19 +47,22 @@ int run_voxelize(const VoxelizeArgs& a) {
   for (size_t k = 0; k < ps.loads.size(); ++k) fields.push_back({names[k], 3, ps.loads[k].data()});
   try {
     io::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
-                          io::vtu_points(ps.x, fields));
+                          io::vtu_points(ps.x, fields, io::length_unit(d.units)));
+    // lengths in the domain's unit
+    const double k = 1 / d.unit_scale;
     nlohmann::json s;
     s["domain"] = d.name;
     s["file"] = a.domain_file;
     s["units"] = d.units;
-    s["l0"] = d.l0;
+    s["l0"] = d.l0 * k;
     s["particles"] = n;
     s["design"] = st.design;
     s["non_design"] = st.non_design;
     s["void_voxels"] = st.void_voxels;
-    s["bbox_min"] = {st.lo[0], st.lo[1], st.lo[2]};
-    s["bbox_max"] = {st.hi[0], st.hi[1], st.hi[2]};
-    s["volume"] = st.volume;
+    s["bbox_min"] = {st.lo[0] * k, st.lo[1] * k, st.lo[2] * k};
+    s["bbox_max"] = {st.hi[0] * k, st.hi[1] * k, st.hi[2] * k};
+    s["volume"] = st.volume * k * k * k;
+    s["volume_unit"] = d.units + "^3";
     s["grid_bytes"] = st.grid_bytes;
     s["particle_bytes"] = double(n) * (3 * 8 + 3 * 4 + 2 + 24 * ps.loads.size());
     s["seconds"] = st.seconds;
@@ -72,8 +75,10 @@ int run_voxelize(const VoxelizeArgs& a) {
     if (!existed) std::filesystem::remove_all(a.out_dir, ec);
     return 1;
   }
-  std::printf("%s: %d particles (%ld design, %ld non-design), volume %.6g m^3, %.3f s\n",
-              d.name.c_str(), n, st.design, st.non_design, st.volume, st.seconds);
+  const double k = 1 / d.unit_scale;
+  std::printf("%s: %d particles (%ld design, %ld non-design), volume %.6g %s^3, %.3f s\n",
+              d.name.c_str(), n, st.design, st.non_design, st.volume * k * k * k, d.units.c_str(),
+              st.seconds);
   std::printf("  results in %s (particles.vtu, summary.json)\n", a.out_dir.c_str());
   return 0;
 }

@@ -1,13 +1,17 @@
 #include "report.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
 
 #include "analysis/analysis.hpp"
 #include "geometry/surface.hpp"
 #include "io/json.hpp"
 #include "io/output.hpp"
+#include "io/mesh_formats.hpp"
 #include "io/render.hpp"
+#include "report_html.hpp"
 
 namespace hmps::formfinding {
 
@@ -92,19 +96,113 @@ json form_analysis_json(const io::Domain& d, const FormFindResult& r, int c) {
   return doc;
 }
 
+namespace {
+
+// the surface beside form.stl (OBJ, PLY with von Mises per vertex, GLB coloured by it), the
+// particle cloud as CSV with load case 0's re-analysed fields, and shaded pictures; returns
+// the files written
+json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
+                   const analysis::AnalysisResult* case0, double l0, const fs::path& out,
+                   std::vector<double>& vertex_vm) {
+  const io::LengthUnit unit = io::length_unit(d.units);
+  const std::vector<Eigen::Vector3d>& V = ex.mesh.vertices;  // in the domain's unit
+  const std::vector<std::array<int, 3>>& T = ex.mesh.triangles;
+  io::VertexScalar vm{"von_mises", "Pa", {}};
+  if (case0 && case0->von_mises.size() > 0) {
+    std::vector<Eigen::Vector3d> vm_metres(V.size());
+    for (size_t i = 0; i < V.size(); ++i) vm_metres[i] = V[i] / unit.per_metre;
+    vm.values = geometry::nearest_particle_values(vm_metres, case0->positions, case0->von_mises, l0);
+  }
+  const std::string what = "hmps form of " + d.name + ", units " + unit.name;
+  json files = json::array();
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    io::write_file_atomic(out / name, bytes);
+    files.push_back(name);
+  };
+  write("form.obj", io::obj_text(V, T, what));
+  write("form.ply", io::ply_binary(V, T, vm.values.empty() ? std::vector<io::VertexScalar>{}
+                                                           : std::vector<io::VertexScalar>{vm},
+                                   what + (vm.values.empty() ? "" : ", von_mises of load case " +
+                                                                        d.load_cases[0].name)));
+  write("form.glb", io::glb(V, T, vm, 1 / unit.per_metre, "hmps"));
+  if (case0 && case0->von_mises.size() > 0) {
+    const auto& X = case0->positions;
+    std::vector<io::VertexScalar> cols(4);
+    cols[0] = {"u_x", unit.name, {}}, cols[1] = {"u_y", unit.name, {}},
+    cols[2] = {"u_z", unit.name, {}}, cols[3] = {"von_mises", "Pa", {}};
+    for (Eigen::Index i = 0; i < X.cols(); ++i) {
+      for (int a = 0; a < 3; ++a) cols[a].values.push_back(case0->displacement(a, i) * unit.per_metre);
+      cols[3].values.push_back(case0->von_mises[i]);
+    }
+    write("particles.csv", io::csv_points(X * unit.per_metre, unit.name, cols));
+  }
+  // shaded pictures of the form for a first look (and for reports)
+  for (const char* v : {"iso", "side", "plan"}) {
+    io::RenderOptions ro;
+    ro.view = io::view_from_name(v);
+    write(std::string("form_") + v + ".png", io::encode_png(io::surface_picture(V, T, ro)));
+  }
+  vertex_vm = vm.values;
+  return files;
+}
+
+// report.html: the form with its supports and loads (the final form's particles), the summary
+std::string report_page(const io::Domain& d, const FormFindResult& r,
+                        const geometry::SurfaceExport& ex, const std::vector<double>& vertex_vm,
+                        const json& summary, const fs::path& out) {
+  const Sites& s = *r.sites;
+  const double k = io::length_unit(d.units).per_metre;
+  HtmlReport h;
+  h.summary = summary;
+  h.vertices = ex.mesh.vertices;
+  h.triangles = ex.mesh.triangles;
+  h.von_mises = vertex_vm;
+  auto centres = [&](auto&& keep) {
+    std::vector<int> at;
+    for (int i = 0; i < s.n; ++i)
+      if (r.solid[i] && keep(i)) at.push_back(i);
+    Eigen::Matrix3Xd p(3, at.size());
+    for (size_t j = 0; j < at.size(); ++j) p.col(j) = s.x.col(at[j]) * k;
+    return p;
+  };
+  h.supported = centres([&](int i) { return s.fixed[i] != 0; });
+  for (size_t c = 0; c < s.loads.size(); ++c) {
+    HtmlReport::Load L;
+    L.name = d.load_cases[c].name;
+    L.points = centres([&](int i) { return s.loads[c].col(i).squaredNorm() > 0; });
+    for (int i = 0; i < s.n; ++i)
+      if (r.solid[i]) L.force += s.loads[c].col(i);
+    h.loads.push_back(std::move(L));
+  }
+  for (const char* v : {"iso", "side", "plan"}) {
+    std::ifstream png(out / (std::string("form_") + v + ".png"), std::ios::binary);
+    h.pictures.emplace_back(v, std::string(std::istreambuf_iterator<char>(png),
+                                           std::istreambuf_iterator<char>()));
+  }
+  std::ifstream svg(out / "history.svg");
+  h.history_svg.assign(std::istreambuf_iterator<char>(svg), std::istreambuf_iterator<char>());
+  return report_html(h);
+}
+
+}  // namespace
+
 ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs::path& out) {
   ReportResult rr;
   json& sm = rr.summary;
   sm["name"] = d.name;
   sm["domain"] = fs::absolute(d.file).lexically_normal().string();
+  // lengths, areas and volumes in the domain's unit; compliances (the loads' work) in J = N m,
+  // stresses in Pa, forces in N
+  const io::LengthUnit unit = io::length_unit(d.units);
   sm["units"] = d.units;
+  sm["compliance_unit"] = "J";
   sm["status"] = status_name(r.status);
   sm["message"] = r.message;
   sm["iterations"] = r.history.size();
   sm["wall_s"] = r.wall_s;
   const Sites* s = r.sites.get();
   if (s) {
-    sm["l0"] = s->l0;
+    sm["l0"] = s->l0 * unit.per_metre;
     sm["sites"] = s->n;
     sm["design_sites"] = s->design_sites;
   }
@@ -112,7 +210,7 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
   if (s) {
     nlohmann::json planes = nlohmann::json::array();
     for (const auto& p : s->planes)
-      planes.push_back({{"axis", std::string(1, "xyz"[p.axis])}, {"at", p.at}});
+      planes.push_back({{"axis", std::string(1, "xyz"[p.axis])}, {"at", p.at * unit.per_metre}});
     sm["symmetry"] = {{"planes", planes}, {"detected", s->planes_detected}};
   }
   if (!r.history.empty()) {
@@ -155,29 +253,20 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
 
   // the STL for architects, in the domain's units
   geometry::ExportOptions eo;
-  eo.scale = d.units == "mm" ? 1e3 : 1.0;
+  eo.scale = unit.per_metre;
+  eo.unit = unit.name;
   if (!r.settings.smooth_surface) eo.surface.style = geometry::SurfaceStyle::staircase;
   const geometry::SurfaceExport ex =
       geometry::export_surface(r.particles, s->l0, eo, out / "form.stl");
-  sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface);
+  sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface, unit);
   if (!ex.written) {
     rr.ok = false;
     rr.message = "the surface of the form fails its checks (see summary.json/mesh); no form.stl";
-  } else {
-    // shaded pictures of the form for a first look (and for reports)
-    json pictures = json::array();
-    for (const char* v : {"iso", "side", "plan"}) {
-      io::RenderOptions ro;
-      ro.view = io::view_from_name(v);
-      const std::string file = std::string("form_") + v + ".png";
-      io::write_file_atomic(out / file, io::encode_png(io::surface_picture(
-                                            ex.mesh.vertices, ex.mesh.triangles, ro)));
-      pictures.push_back(file);
-    }
-    sm["pictures"] = pictures;
   }
 
   // re-analysis of the form through the analysis JSON, per load case (nonlinear, Newton)
+  analysis::AnalysisResult case0;
+  bool have_case0 = false;
   json re = json::array();
   for (int c = 0; c < static_cast<int>(d.load_cases.size()); ++c) {
     const std::string file = "form_" + d.load_cases[c].name + ".json";
@@ -187,13 +276,17 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
                 {"optimiser_compliance", r.history.back().compliance[c]}};
     try {
       const analysis::PreparedCase pc = analysis::prepare_case(io::load_case(out / file));
-      const analysis::AnalysisResult ar = analysis::run_analysis(pc, analysis::RunOptions{});
-      row["stop"] = analysis::stop_name(ar.solve.stop);
-      row["reanalysed_compliance"] = ar.solve.last.external_work;
-      row["relative_difference"] = ar.solve.last.external_work / r.history.back().compliance[c] - 1;
-      if (ar.solve.stop != solver::Stop::converged) {
+      analysis::RunOptions ro;
+      ro.keep_fields = c == 0;  // the exports' fields: load case 0's re-analysis
+      analysis::AnalysisResult ar = analysis::run_analysis(pc, ro);
+      if (c == 0) case0 = std::move(ar), have_case0 = true;
+      const analysis::AnalysisResult& ar0 = c == 0 ? case0 : ar;
+      row["stop"] = analysis::stop_name(ar0.solve.stop);
+      row["reanalysed_compliance"] = ar0.solve.last.external_work;
+      row["relative_difference"] = ar0.solve.last.external_work / r.history.back().compliance[c] - 1;
+      if (ar0.solve.stop != solver::Stop::converged) {
         rr.ok = false;
-        rr.message = "the re-analysis of " + file + " did not converge: " + ar.solve.message;
+        rr.message = "the re-analysis of " + file + " did not converge: " + ar0.solve.message;
       }
     } catch (const std::exception& e) {
       rr.ok = false;
@@ -203,6 +296,12 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
     re.push_back(row);
   }
   sm["reanalysis"] = re;
+  if (ex.written) {
+    std::vector<double> vertex_vm;
+    sm["exports"] = write_exports(d, ex, have_case0 ? &case0 : nullptr, s->l0, out, vertex_vm);
+    sm["exports"].push_back("report.html");
+    io::write_file_atomic(out / "report.html", report_page(d, r, ex, vertex_vm, sm, out));
+  }
   io::write_file_atomic(out / "summary.json", io::json_text(sm, 2) + "\n");
   return rr;
 }

@@ -37,8 +37,9 @@ InnerOptions inner_options(const Run& run, bool linear) {
 std::string history_csv(const std::vector<IterationRecord>& h, const io::Domain& d) {
   std::ostringstream os;
   os.precision(10);
-  os << "iteration,objective";
-  for (const auto& lc : d.load_cases) os << ",compliance_" << lc.name;
+  // units in the column names: J (the loads' work), s; the rest are counts and ratios
+  os << "iteration,objective_J";
+  for (const auto& lc : d.load_cases) os << ",compliance_" << lc.name << "_J";
   os << ",volume_fraction,particles,removed,added,cleaned,newton,cg,linear,nonlinearity,"
         "build_s,solve_s,update_s,io_s,buckling_factor,buckling_s\n";
   for (const IterationRecord& r : h) {
@@ -308,12 +309,15 @@ void write_frame(const Run& run, LoopState& state, int k, const InnerResult& ir,
     role[p] = s.frozen[i] ? (s.role[i] ? 2 : 1) : 0;
     buck[p] = state.buckling_indicator.size() == s.n ? state.buckling_indicator[i] : 0.0;
   }
-  const std::string vtu = io::vtu_points(x, {{"displacement", 3, u.data()},
-                                             {"sensitivity", 1, sens.data()},
-                                             {"energy_density", 1, psi.data()},
-                                             {"von_mises", 1, vm.data()},
-                                             {"frozen", 1, role.data()},
-                                             {"buckling_indicator", 1, buck.data()}});
+  // in the domain's length unit (stresses and energy densities in Pa)
+  const std::string vtu = io::vtu_points(x,
+                                         {{"displacement", 3, u.data(), true},
+                                          {"sensitivity", 1, sens.data()},
+                                          {"energy_density", 1, psi.data()},
+                                          {"von_mises", 1, vm.data()},
+                                          {"frozen", 1, role.data()},
+                                          {"buckling_indicator", 1, buck.data()}},
+                                         io::length_unit(run.domain.units));
   char name[32];
   std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
   io::write_file_atomic(run.options.out_dir / name, vtu);

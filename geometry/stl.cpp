@@ -1,6 +1,7 @@
 #include "stl.hpp"
 
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -118,9 +119,10 @@ void write_stl_binary(const std::string& file, const TriangleMesh& mesh) {
   io::write_file_atomic(file, stl_binary(mesh));
 }
 
-std::string stl_binary(const TriangleMesh& mesh) {
+std::string stl_binary(const TriangleMesh& mesh, const std::string& title) {
   std::ostringstream out;
-  char header[80] = "hmps binary STL";
+  char header[80] = {};
+  std::snprintf(header, sizeof header, "%s", title.c_str());
   out.write(header, 80);
   const std::uint32_t n = static_cast<std::uint32_t>(mesh.triangles.size());
   out.write(reinterpret_cast<const char*>(&n), 4);
@@ -139,10 +141,10 @@ std::string stl_binary(const TriangleMesh& mesh) {
   return out.str();
 }
 
-std::string stl_ascii(const TriangleMesh& mesh) {
+std::string stl_ascii(const TriangleMesh& mesh, const std::string& title) {
   std::ostringstream os;
   os.precision(9);
-  os << "solid hmps\n";
+  os << "solid " << title << "\n";
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3d& a = mesh.vertices[t[0]];
     const Eigen::Vector3d& b = mesh.vertices[t[1]];
@@ -153,7 +155,7 @@ std::string stl_ascii(const TriangleMesh& mesh) {
       os << "vertex " << (*v)[0] << " " << (*v)[1] << " " << (*v)[2] << "\n";
     os << "endloop\nendfacet\n";
   }
-  os << "endsolid hmps\n";
+  os << "endsolid " << title << "\n";
   return os.str();
 }
 

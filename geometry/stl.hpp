@@ -27,11 +27,11 @@ TriangleMesh read_stl(const std::string& file);
 /// Writes a binary STL (atomically; throws std::runtime_error with the system's reason).
 void write_stl_binary(const std::string& file, const TriangleMesh& mesh);
 
-/// Serialises a binary STL (80-byte header, float32 normals and vertices).
-std::string stl_binary(const TriangleMesh& mesh);
+/// Serialises a binary STL (80-byte header holding `title`, float32 normals and vertices).
+std::string stl_binary(const TriangleMesh& mesh, const std::string& title = "hmps binary STL");
 
-/// Serialises an ASCII STL (9 significant digits), with facet normals.
-std::string stl_ascii(const TriangleMesh& mesh);
+/// Serialises an ASCII STL (9 significant digits), with facet normals; `title` names the solid.
+std::string stl_ascii(const TriangleMesh& mesh, const std::string& title = "hmps");
 
 /// Edges used by other than exactly two triangles, or twice in the same direction (0: the mesh
 /// is closed and consistently oriented).

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "io/output.hpp"
 #include "stl.hpp"
 
 namespace hmps::geometry {
@@ -112,6 +113,7 @@ struct ExportOptions {
   SurfaceOptions surface;  ///< extraction settings
   double remesh_edge = 0;  ///< isotropic remeshing target edge [m]; 0: off
   double scale = 1;        ///< STL units per metre (1000 for mm)
+  std::string unit = "m";  ///< the STL's length unit, named in its header
   bool ascii = false;      ///< ASCII instead of binary STL
 };
 
@@ -121,7 +123,15 @@ struct ExportOptions {
 SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportOptions& options,
                              const std::filesystem::path& file);
 
-/// The export's checks as a JSON object (particles, l0, mesh counts, checks, volumes, offsets).
-nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, const SurfaceOptions& options);
+/// For each vertex v [m], the value of the nearest particle of the lattice (centres x [m] at
+/// (ijk + ½) l0); NaN where no particle lies within 2 l0 in any axis.
+std::vector<double> nearest_particle_values(const std::vector<Eigen::Vector3d>& vertices,
+                                            const Eigen::Matrix3Xd& x, const Eigen::VectorXd& value,
+                                            double l0);
+
+/// The export's checks as a JSON object (particles, l0, mesh counts, checks, volumes, offsets),
+/// lengths, areas and volumes in `unit` (l0 in metres as given).
+nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, const SurfaceOptions& options,
+                                const io::LengthUnit& unit = {});
 
 }  // namespace hmps::geometry

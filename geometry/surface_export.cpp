@@ -1,4 +1,6 @@
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 
 #include "io/output.hpp"
 #include "surface.hpp"
@@ -29,16 +31,51 @@ SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportO
   ex.mesh = mesh;
   if (!ex.ok()) return ex;
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
-  io::write_file_atomic(file, o.ascii ? stl_ascii(mesh) : stl_binary(mesh));
+  const std::string title = "hmps form, units " + o.unit;
+  io::write_file_atomic(file, o.ascii ? stl_ascii(mesh, "hmps_form_units_" + o.unit)
+                                      : stl_binary(mesh, title));
   ex.written = true;
   return ex;
 }
 
-nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, const SurfaceOptions& o) {
+std::vector<double> nearest_particle_values(const std::vector<Eigen::Vector3d>& V,
+                                            const Eigen::Matrix3Xd& x, const Eigen::VectorXd& value,
+                                            double l0) {
+  // lattice index → particle
+  auto key = [](long i, long j, long k) {
+    return (std::uint64_t(i + (1 << 20)) << 42) | (std::uint64_t(j + (1 << 20)) << 21) |
+           std::uint64_t(k + (1 << 20));
+  };
+  std::unordered_map<std::uint64_t, int> at;
+  at.reserve(size_t(x.cols()));
+  for (int p = 0; p < x.cols(); ++p)
+    at[key(std::lround(x(0, p) / l0 - 0.5), std::lround(x(1, p) / l0 - 0.5),
+           std::lround(x(2, p) / l0 - 0.5))] = p;
+  std::vector<double> out(V.size(), std::nan(""));
+  for (size_t v = 0; v < V.size(); ++v) {
+    const long i0 = std::lround(V[v][0] / l0 - 0.5), j0 = std::lround(V[v][1] / l0 - 0.5),
+               k0 = std::lround(V[v][2] / l0 - 0.5);
+    double best = INFINITY;
+    for (long di = -2; di <= 2; ++di)
+      for (long dj = -2; dj <= 2; ++dj)
+        for (long dk = -2; dk <= 2; ++dk) {
+          const auto it = at.find(key(i0 + di, j0 + dj, k0 + dk));
+          if (it == at.end()) continue;
+          const double d = (x.col(it->second) - V[v]).squaredNorm();
+          if (d < best) best = d, out[v] = value[it->second];
+        }
+  }
+  return out;
+}
+
+nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, const SurfaceOptions& o,
+                                const io::LengthUnit& unit) {
   const MeshReport& rep = ex.report;
+  const double k = unit.per_metre;
   nlohmann::json r;
   r["particles"] = std::lround(ex.particle_volume / (l0 * l0 * l0));
-  r["l0"] = l0;
+  r["length_unit"] = unit.name;
+  r["l0"] = l0 * k;
   r["vertices"] = rep.vertices;
   r["triangles"] = rep.triangles;
   r["closed"] = rep.closed;
@@ -47,9 +84,9 @@ nlohmann::json mesh_report_json(const SurfaceExport& ex, double l0, const Surfac
   r["self_intersecting"] = rep.self_intersecting;
   r["shells"] = rep.shells;
   r["genus"] = rep.genus;
-  r["mesh_volume"] = rep.volume;
-  r["particle_volume"] = ex.particle_volume;
-  r["area"] = rep.area;
+  r["mesh_volume"] = rep.volume * k * k * k;
+  r["particle_volume"] = ex.particle_volume * k * k * k;
+  r["area"] = rep.area * k * k;
   r["volume_error"] = ex.volume_error;
   r["mean_offset_l0"] = ex.mean_offset_l0;
   r["offset_tolerance_l0"] = o.offset_tolerance;

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "io/json.hpp"
+#include "solver/model.hpp"
 #include "stl.hpp"
 #include "surface.hpp"
 
@@ -388,16 +389,10 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
     if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * 9.81;
     if (f.isZero(0))
       throw InputError(lc.path, "every force of the load case is zero: nothing to carry");
-    // a force per particle of E l0² strains it by about 100 %: beyond any elastic model
-    if (const double q = f.colwise().norm().maxCoeff() / (d.material.youngs_modulus * l0 * l0);
-        !(q < 1)) {
-      char msg[240];
-      std::snprintf(msg, sizeof msg,
-                    "the force on a particle reaches %.3g E l0^2, a strain of the order of "
-                    "%.0f %%: no elastic structure carries it (check the force's unit, N)",
-                    q, 100 * q);
-      throw InputError(lc.path + "/loads", msg);
-    }
+    if (const std::string why =
+            solver::excessive_particle_force(f, d.material.youngs_modulus, l0);
+        !why.empty())
+      throw InputError(lc.path + "/loads", why);
     ps.loads.push_back(std::move(f));
   }
 

@@ -89,22 +89,46 @@ void append_block(std::string& blob, const void* data, std::uint64_t bytes) {
 }
 }  // namespace
 
-std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields) {
+LengthUnit length_unit(const std::string& name) {
+  if (name == "m") return {"m", 1.0};
+  if (name == "mm") return {"mm", 1e3};
+  throw std::invalid_argument("unknown length unit \"" + name + "\" (m or mm)");
+}
+
+std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields,
+                       const LengthUnit& unit) {
   const std::uint64_t n = static_cast<std::uint64_t>(points.cols());
   std::ostringstream xml;
+  xml.precision(17);
   std::string blob;
   xml << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
          "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n"
+      << "<!-- lengths (points, displacements) in " << unit.name << " -->\n"
+      << "<FieldData>\n<DataArray type=\"Float64\" Name=\"metres_per_unit\" "
+         "NumberOfTuples=\"1\" format=\"ascii\">"
+      << 1.0 / unit.per_metre << "</DataArray>\n</FieldData>\n"
       << "<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n<PointData>\n";
+  std::vector<double> scaled;
   for (const VtuField& f : fields) {
     xml << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" NumberOfComponents=\""
         << f.components << "\" format=\"appended\" offset=\"" << blob.size() << "\"/>\n";
-    append_block(blob, f.data, n * f.components * sizeof(double));
+    const double* data = f.data;
+    if (f.length && unit.per_metre != 1) {
+      scaled.assign(f.data, f.data + n * f.components);
+      for (double& v : scaled) v *= unit.per_metre;
+      data = scaled.data();
+    }
+    append_block(blob, data, n * f.components * sizeof(double));
   }
   xml << "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
          "format=\"appended\" offset=\""
       << blob.size() << "\"/>\n</Points>\n";
-  append_block(blob, points.data(), n * 3 * sizeof(double));
+  if (unit.per_metre != 1) {
+    const Eigen::Matrix3Xd p = points * unit.per_metre;
+    append_block(blob, p.data(), n * 3 * sizeof(double));
+  } else {
+    append_block(blob, points.data(), n * 3 * sizeof(double));
+  }
   std::vector<std::int64_t> conn(n), offs(n);
   std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
   for (std::uint64_t i = 0; i < n; ++i) conn[i] = static_cast<std::int64_t>(i), offs[i] = i + 1;
@@ -298,11 +322,25 @@ VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& 
   VtuPoints out;
   bool have_points = false;
   const size_t pts_open = header.find("<Points>"), pts_close = header.find("</Points>");
+  const size_t fd_open = header.find("<FieldData>"), fd_close = header.find("</FieldData>");
   for (size_t at = header.find("<DataArray"); at != std::string::npos;
        at = header.find("<DataArray", at + 1)) {
     const size_t end = header.find('>', at);
     if (end == std::string::npos) throw bad("has an unterminated <DataArray>");
     const std::string tag = header.substr(at, end - at);
+    if (fd_open != std::string::npos && at > fd_open && at < fd_close) {
+      // field data: the length unit, an ascii number
+      if (attribute(tag, "Name") != "metres_per_unit") continue;
+      const size_t close = header.find("</DataArray>", end);
+      if (close == std::string::npos) throw bad("has an unterminated <DataArray>");
+      const std::string text = header.substr(end + 1, close - end - 1);
+      char* stop = nullptr;
+      const double v = std::strtod(text.c_str(), &stop);
+      if (stop == text.c_str() || !(v >= 1e-9 && v <= 1e9))
+        throw bad("has a metres_per_unit that is not a number in [1e-9, 1e9]");
+      out.metres_per_unit = v;
+      continue;
+    }
     const std::string type = attribute(tag, "type");
     const size_t per = type == "Float64" || type == "Int64" ? 8 : type == "UInt8" ? 1 : 0;
     if (per == 0) throw bad("has an array of type \"" + type + "\" (hmps writes Float64)");

@@ -28,11 +28,23 @@ struct VtuField {
   std::string name;
   int components = 1;
   const double* data = nullptr;
+  bool length = false;  ///< a length [m] (a displacement): written in the file's length unit
 };
 
+/// The length unit of an output file (the design domain's "units").
+struct LengthUnit {
+  std::string name = "m";  ///< "m" or "mm"
+  double per_metre = 1;    ///< file units per metre (1000 for mm)
+};
+
+/// The unit named "m" or "mm"; throws std::invalid_argument otherwise.
+LengthUnit length_unit(const std::string& name);
+
 /// Serialises points [m] and point fields as a VTK UnstructuredGrid (vertex cells) with raw
-/// binary appended data (little-endian, UInt64 headers).
-std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields);
+/// binary appended data (little-endian, UInt64 headers). Points and length fields are written
+/// in `unit`, which the file states as field data `metres_per_unit` (Float64, ascii).
+std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields,
+                       const LengthUnit& unit = {});
 
 /// Serialises a ParaView collection of (time [s], relative file name) frames.
 std::string pvd_collection(const std::vector<std::pair<double, std::string>>& frames);
@@ -60,10 +72,13 @@ namespace hmps::io {
 /// Largest VTU file read [bytes].
 constexpr std::uintmax_t kMaxVtuBytes = std::uintmax_t(4) << 30;
 
-/// Points [m] and one optional point array of a VTU written by vtu_points (raw appended data).
+/// Points and one optional point array of a VTU written by vtu_points (raw appended data).
 struct VtuPoints {
-  Eigen::Matrix3Xd points;  ///< 3×n
+  Eigen::Matrix3Xd points;  ///< 3×n [file units]
   Eigen::MatrixXd array;    ///< components×n of the requested array (empty when absent)
+  /// The file's field data metres_per_unit (0.001: millimetres); 0 when the file has none
+  /// (files of hmps before units: metres).
+  double metres_per_unit = 0;
 };
 
 /// Reads the points (and the array named `array_name`, if present) of a VTU file written by

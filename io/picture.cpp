@@ -1,10 +1,13 @@
 #include "picture.hpp"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <stdexcept>
 
 namespace hmps::io {
 
@@ -21,16 +24,6 @@ constexpr std::array<std::array<double, 3>, 9> kViridis = {{{68, 1, 84},
                                                             {109, 205, 89},
                                                             {253, 231, 37}}};
 
-std::array<std::uint8_t, 3> colour(double t) {
-  t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * 8;
-  const int k = std::min(7, static_cast<int>(t));
-  const double f = t - k;
-  std::array<std::uint8_t, 3> c;
-  for (int a = 0; a < 3; ++a)
-    c[a] =
-        static_cast<std::uint8_t>(std::lround(kViridis[k][a] * (1 - f) + kViridis[k + 1][a] * f));
-  return c;
-}
 
 // a 3×5 pixel font for numbers: rows top to bottom, 3 bits each (MSB left)
 int glyph_row(char ch, int row) {
@@ -90,6 +83,17 @@ void chunk(std::string& png, const char* type, const std::string& data) {
 
 }  // namespace
 
+std::array<std::uint8_t, 3> viridis(double t) {
+  t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * 8;
+  const int k = std::min(7, static_cast<int>(t));
+  const double f = t - k;
+  std::array<std::uint8_t, 3> c;
+  for (int a = 0; a < 3; ++a)
+    c[a] =
+        static_cast<std::uint8_t>(std::lround(kViridis[k][a] * (1 - f) + kViridis[k + 1][a] * f));
+  return c;
+}
+
 Image particle_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, double size,
                        const PictureOptions& o) {
   const int n = static_cast<int>(X.cols());
@@ -129,7 +133,7 @@ Image particle_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, 
   for (int i : order) {
     const int cx = margin + static_cast<int>((X(ax, i) - lo[ax]) * scale);
     const int cy = y0 + view_h - static_cast<int>((X(ay, i) - lo[ay]) * scale);
-    const auto c = colour((value[i] - vlo) / (vhi - vlo));
+    const auto c = viridis((value[i] - vlo) / (vhi - vlo));
     for (int py = std::max(0, cy - half); py < std::min(im.height, cy + half); ++py)
       for (int px = std::max(0, cx - half); px < std::min(im.width, cx + half); ++px) {
         std::uint8_t* p = &im.rgb[3 * (static_cast<size_t>(py) * im.width + px)];
@@ -141,7 +145,7 @@ Image particle_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, 
   // colour bar: hi at the top, lo at the bottom, five labels
   const int bx = im.width - margin - labels - bar, by = margin, bh = im.height - 2 * margin;
   for (int py = 0; py < bh; ++py) {
-    const auto c = colour(1.0 - static_cast<double>(py) / std::max(1, bh - 1));
+    const auto c = viridis(1.0 - static_cast<double>(py) / std::max(1, bh - 1));
     for (int px = 0; px < bar; ++px) {
       std::uint8_t* p = &im.rgb[3 * (static_cast<size_t>(by + py) * im.width + bx + px)];
       p[0] = c[0], p[1] = c[1], p[2] = c[2];
@@ -172,23 +176,14 @@ std::string encode_png(const Image& im) {
     raw.append(reinterpret_cast<const char*>(&im.rgb[3 * static_cast<size_t>(y) * im.width]),
                3 * static_cast<size_t>(im.width));
   }
-  // zlib stream of stored deflate blocks, then Adler-32
-  std::string z("\x78\x01", 2);
-  for (size_t pos = 0; pos < raw.size() || pos == 0;) {
-    const size_t len = std::min<size_t>(65535, raw.size() - pos);
-    const bool last = pos + len == raw.size();
-    z.push_back(last ? 1 : 0);
-    z.push_back(static_cast<char>(len & 0xFF));
-    z.push_back(static_cast<char>(len >> 8));
-    z.push_back(static_cast<char>(~len & 0xFF));
-    z.push_back(static_cast<char>((~len >> 8) & 0xFF));
-    z.append(raw, pos, len);
-    pos += len;
-    if (last) break;
-  }
-  std::uint32_t a = 1, b = 0;
-  for (unsigned char ch : raw) a = (a + ch) % 65521, b = (b + a) % 65521;
-  put32(z, b << 16 | a);
+  // the zlib stream (deflate, level 6: a shaded form compresses about tenfold)
+  uLongf zn = compressBound(static_cast<uLong>(raw.size()));
+  std::string z(zn, '\0');
+  if (compress2(reinterpret_cast<Bytef*>(z.data()), &zn,
+                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
+                6) != Z_OK)
+    throw std::runtime_error("PNG: zlib compression failed");
+  z.resize(zn);
   chunk(png, "IDAT", z);
   chunk(png, "IEND", "");
   return png;

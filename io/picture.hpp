@@ -3,6 +3,7 @@
 /// squares with a colour bar, written as PNG (no dependencies).
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,7 +31,10 @@ struct Image {
 Image particle_picture(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& value, double size,
                        const PictureOptions& options = {});
 
-/// The image as a PNG file's bytes (8-bit RGB, stored deflate blocks).
+/// The viridis colour map at t in [0, 1] (clamped; NaN → 0) as 8-bit RGB.
+std::array<std::uint8_t, 3> viridis(double t);
+
+/// The image as a PNG file's bytes (8-bit RGB, zlib-compressed).
 std::string encode_png(const Image& image);
 
 }  // namespace hmps::io

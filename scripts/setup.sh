@@ -3,7 +3,8 @@
 # Called by `make demo`, `make test` and `make bench`; safe to run any number of times.
 set -euo pipefail
 packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libopenvdb-dev libcgal-dev
-          libboost-iostreams-dev calculix-ccx python3)
+          libboost-iostreams-dev calculix-ccx python3 python3-meshio
+          libjs-three chromium-headless-shell)
 # `setup.sh --sanitizers` (make test-asan, make fuzz): clang with libFuzzer and its OpenMP
 if [ "${1:-}" = "--sanitizers" ]; then packages+=(clang libclang-rt-dev libomp-dev); fi
 missing=()

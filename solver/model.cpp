@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "neighbors.hpp"
@@ -339,6 +340,22 @@ std::string free_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::
   int k;
   es.eigenvectors().col(0).cwiseAbs().maxCoeff(&k);
   return names[k];
+}
+
+}  // namespace hmps::solver
+
+namespace hmps::solver {
+
+std::string excessive_particle_force(const Eigen::Matrix3Xd& f, double E, double l0) {
+  if (f.cols() == 0) return "";
+  const double q = f.colwise().norm().maxCoeff() / (E * l0 * l0);
+  if (q < 1) return "";
+  char msg[240];
+  std::snprintf(msg, sizeof msg,
+                "the force on a particle reaches %.3g E l0^2, a strain of the order of %.0f %%: "
+                "no elastic structure carries it (check the force's unit, N)",
+                q, 100 * q);
+  return msg;
 }
 
 }  // namespace hmps::solver

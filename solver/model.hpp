@@ -136,6 +136,10 @@ struct Model {
 /// z", …, the largest component of the free motion).
 std::string free_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_t>& fixed);
 
+/// "" when every particle's force f_i [N] (3×n) stays below E l0² (E [Pa], l0 [m]), else why
+/// not: a force of E l0² strains a particle by about 100 %, beyond any elastic model.
+std::string excessive_particle_force(const Eigen::Matrix3Xd& f, double E, double l0);
+
 /// Sets the fixed components (model.fixed) of a 3×n field x to zero.
 void zero_fixed(const Model& model, Eigen::Matrix3Xd& x);
 

@@ -1,3 +1,4 @@
+find_package(ZLIB REQUIRED)  # the PNG test decodes the image
 add_executable(hmps_tests
   main.cpp
   formfinding/test_filter.cpp
@@ -9,7 +10,9 @@ add_executable(hmps_tests
   geometry/test_surface.cpp
   geometry/test_voxelize.cpp
   io/test_case_format.cpp
+  io/test_output.cpp
   io/test_picture.cpp
+  io/test_render.cpp
   io/test_schema.cpp
   io/test_schema_defaults.cpp
   solver/test_beams.cpp
@@ -31,7 +34,7 @@ target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SO
                                               HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
                                               HMPS_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 target_link_libraries(hmps_tests PRIVATE hmps::studies hmps::formfinding hmps::analysis hmps::geometry hmps::io
-                                         hmps::solver Catch2::Catch2)
+                                         hmps::solver Catch2::Catch2 ZLIB::ZLIB)
 include(Catch)
 # The runner (main.cpp) fails a test case without assertions and a filter that matches no test
 # case, so a ctest entry cannot pass empty. Labels: `ctest -L quick` runs the fast subset (about
@@ -46,6 +49,17 @@ set_tests_properties(cli_bad_input PROPERTIES LABELS quick)
 
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/layering.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS quick)
+
+# the exports (STL, OBJ, PLY, GLB, CSV, VTU) read back by independent readers (Debian's
+# python3-meshio, so Debian's python3 rather than whatever python3 comes first on the PATH)
+find_program(HMPS_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT HMPS_DEBIAN_PYTHON)
+  set(HMPS_DEBIAN_PYTHON python3)
+endif()
+add_test(NAME cli_exports
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/exports_check.py
+                 $<TARGET_FILE:hmps> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(cli_exports PROPERTIES LABELS quick)
 
 # the bad-input corpus (tests/cli/hostile_corpus.py): hundreds of hostile inputs to every
 # command that reads a file, each with its expected exit code, message and "nothing written"

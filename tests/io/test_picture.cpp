@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <string>
+#include <zlib.h>
 
 #include "io/picture.hpp"
 
@@ -54,6 +55,20 @@ TEST_CASE("particle pictures are valid PNG files with the field's colours", "[pi
     REQUIRE(p + 12 + len <= png.size());
     REQUIRE(crc(png, p + 4, p + 8 + len) == be32(png, p + 8 + len));
     types += png.substr(p + 4, 4) + " ";
+    if (png.compare(p + 4, 4, "IDAT") == 0) {
+      // the scanlines come back: a filter byte 0 and the pixels, row by row
+      uLongf n = uLongf(im.height) * (3 * im.width + 1);
+      std::string raw(n, '\0');
+      REQUIRE(uncompress(reinterpret_cast<Bytef*>(raw.data()), &n,
+                         reinterpret_cast<const Bytef*>(png.data() + p + 8), len) == Z_OK);
+      REQUIRE(n == raw.size());
+      for (int y = 0; y < im.height; ++y) {
+        REQUIRE(raw[size_t(y) * (3 * im.width + 1)] == 0);
+        REQUIRE(raw.compare(size_t(y) * (3 * im.width + 1) + 1, 3 * im.width,
+                            reinterpret_cast<const char*>(&im.rgb[3 * size_t(y) * im.width]),
+                            3 * im.width) == 0);
+      }
+    }
     if (png.compare(p + 4, 4, "IHDR") == 0) {
       REQUIRE(be32(png, p + 8) == std::uint32_t(im.width));
       REQUIRE(be32(png, p + 12) == std::uint32_t(im.height));

@@ -1,0 +1,187 @@
+#!/usr/bin/env python3
+"""The exports of a form-finding run, read back by independent readers: meshio (Debian's
+python3-meshio) for STL, OBJ, PLY and the VTU frames; the glTF 2.0 binary checked against the
+specification by hand (chunks, views, accessors, bounds, indices). The same small domain in
+metres and in millimetres: every length of the mm run is 1000 times the m run's.
+
+Usage: exports_check.py HMPS DATA_DIR (exit 0: all checks pass; the failures on stderr)
+"""
+import csv
+import json
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+
+HMPS, DATA = sys.argv[1], sys.argv[2]
+problems = []
+
+
+def check(ok, what):
+    if not ok:
+        problems.append(what)
+    return ok
+
+
+def run(domain, out):
+    p = subprocess.run([HMPS, "formfind", domain, "--out", out, "--quiet", "--threads", "2"],
+                       capture_output=True, text=True)
+    check(p.returncode == 0, "formfind %s: exit %d: %s" % (domain, p.returncode, p.stderr[-400:]))
+
+
+def read_glb(path):
+    b = open(path, "rb").read()
+    magic, version, length = struct.unpack_from("<III", b, 0)
+    check(magic == 0x46546C67 and version == 2, "glb: magic/version")
+    check(length == len(b), "glb: header length %d, file %d" % (length, len(b)))
+    jlen, jtype = struct.unpack_from("<II", b, 12)
+    check(jtype == 0x4E4F534A and jlen % 4 == 0, "glb: JSON chunk")
+    doc = json.loads(b[20:20 + jlen].decode("utf-8"))
+    blen, btype = struct.unpack_from("<II", b, 20 + jlen)
+    check(btype == 0x004E4942 and blen % 4 == 0, "glb: BIN chunk")
+    binary = b[28 + jlen:28 + jlen + blen]
+    check(len(binary) == blen == doc["buffers"][0]["byteLength"], "glb: buffer length")
+    check(doc["asset"]["version"] == "2.0", "glb: asset version")
+    sizes = {5126: 4, 5125: 4}
+    comps = {"VEC3": 3, "SCALAR": 1}
+    arrays = []
+    for a in doc["accessors"]:
+        v = doc["bufferViews"][a["bufferView"]]
+        n = a["count"] * comps[a["type"]]
+        check(v["byteOffset"] % 4 == 0, "glb: view alignment")
+        check(v["byteOffset"] + n * sizes[a["componentType"]] <= len(binary) and
+              n * sizes[a["componentType"]] <= v["byteLength"], "glb: accessor beyond its view")
+        fmt = "<%d%s" % (n, "f" if a["componentType"] == 5126 else "I")
+        arrays.append(struct.unpack_from(fmt, binary, v["byteOffset"]))
+    prim = doc["meshes"][0]["primitives"][0]
+    pos = arrays[prim["attributes"]["POSITION"]]
+    idx = arrays[prim["indices"]]
+    acc = doc["accessors"][prim["attributes"]["POSITION"]]
+    nv = len(pos) // 3
+    check(max(idx) < nv and min(idx) >= 0, "glb: an index beyond the vertices")
+    for axis in range(3):
+        c = pos[axis::3]
+        check(abs(min(c) - acc["min"][axis]) < 1e-6 and abs(max(c) - acc["max"][axis]) < 1e-6,
+              "glb: POSITION min/max differ from the data")
+    if "COLOR_0" in prim["attributes"]:
+        col = arrays[prim["attributes"]["COLOR_0"]]
+        check(len(col) == len(pos) and 0 <= min(col) and max(col) <= 1, "glb: COLOR_0")
+    return nv, len(idx) // 3, acc["min"], acc["max"]
+
+
+def browse(out):
+    """report.html in headless Chromium (Debian's chromium-headless-shell, software WebGL): the
+    page loads from the file alone, its viewer reports no error and draws the form."""
+    page = os.path.join(out, "report.html")
+    html = open(page, encoding="utf-8").read()
+    check(re.search(r'<script[^>]+src=|<link[^>]+href=["\']http', html) is None,
+          "report.html loads something from outside")
+    exe = shutil.which("chromium-headless-shell") or shutil.which("chromium")
+    if not check(exe is not None, "no headless Chromium (scripts/setup.sh installs it)"):
+        return
+    p = subprocess.run([exe, "--headless", "--no-sandbox", "--disable-dev-shm-usage",
+                        "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                        "--window-size=1200,900", "--virtual-time-budget=30000", "--dump-dom",
+                        "file://" + os.path.abspath(page)],
+                       capture_output=True, text=True, timeout=180)
+    tag = re.search(r'<div id="status"[^>]*>', p.stdout)
+    if not check(tag is not None, "report.html: no status in the page (%s)" % p.stderr[-300:]):
+        return
+    drawn = int(re.search(r'data-drawn="(\d+)"', tag.group(0)).group(1))
+    errors = int(re.search(r'data-errors="(\d+)"', tag.group(0)).group(1))
+    check(errors == 0, "report.html: %d viewer errors: %s" %
+          (errors, re.findall(r'viewer errors: [^<]*', p.stdout)))
+    check(drawn > 0.05 * 1100 * 560, "report.html: the 3-D view drew only %d pixels" % drawn)
+    return drawn
+
+
+def examine(out, unit_factor):
+    """Reads every export of the run in `out`; returns the bounds of form.obj."""
+    import meshio
+    s = json.load(open(os.path.join(out, "summary.json")))
+    tris = s["mesh"]["triangles"]
+    check(s["mesh"]["length_unit"] == s["units"], "summary: mesh length_unit")
+    for f in s["exports"]:
+        check(os.path.exists(os.path.join(out, f)), "summary names %s, which is missing" % f)
+    bounds = {}
+    for f in ("form.stl", "form.obj", "form.ply"):
+        m = meshio.read(os.path.join(out, f))
+        t = sum(len(c.data) for c in m.cells if c.type == "triangle")
+        check(t == tris, "%s: %d triangles, summary.json says %d" % (f, t, tris))
+        bounds[f] = (m.points.min(axis=0), m.points.max(axis=0))
+        if f == "form.ply":
+            vm = m.point_data.get("von_mises")
+            if check(vm is not None, "form.ply: no von_mises per vertex"):
+                check(len(vm) == len(m.points) and float(vm.min()) >= 0 and
+                      float(vm.max()) > 0, "form.ply: von_mises values")
+    for f in ("form.obj", "form.ply"):
+        d = abs(bounds[f][0] - bounds["form.stl"][0]).max() + \
+            abs(bounds[f][1] - bounds["form.stl"][1]).max()
+        check(d < 1e-4 * unit_factor, "%s and form.stl differ in their bounds by %g" % (f, d))
+    nv, nt, lo, hi = read_glb(os.path.join(out, "form.glb"))
+    check(nt == tris, "form.glb: %d triangles, summary.json says %d" % (nt, tris))
+    # glTF is in metres
+    for a in range(3):
+        check(abs(lo[a] * unit_factor - bounds["form.stl"][0][a]) < 1e-3 * unit_factor and
+              abs(hi[a] * unit_factor - bounds["form.stl"][1][a]) < 1e-3 * unit_factor,
+              "form.glb: not in metres")
+    with open(os.path.join(out, "particles.csv")) as f:
+        rows = list(csv.DictReader(f))
+    unit = s["units"]
+    check(list(rows[0].keys())[:3] == ["x_" + unit, "y_" + unit, "z_" + unit] and
+          "von_mises_Pa" in rows[0], "particles.csv: header %s" % list(rows[0].keys()))
+    check(len(rows) == s["particles"], "particles.csv: %d rows for %d particles" %
+          (len(rows), s["particles"]))
+    frames = sorted(f for f in os.listdir(out) if f.startswith("frame_"))
+    v = meshio.read(os.path.join(out, frames[-1]))
+    check(len(v.points) == s["particles"], "last frame: %d points" % len(v.points))
+    # the frame (deformed positions) lies inside the form's bounds, a displacement aside
+    u = v.point_data["displacement"]
+    ref = v.points - u
+    l0 = s["l0"]
+    check(ref.min(axis=0).min() > bounds["form.stl"][0].min() - l0 and
+          ref.max(axis=0).max() < bounds["form.stl"][1].max() + l0,
+          "last frame and form.stl do not overlay")
+    return bounds["form.obj"]
+
+
+def main():
+    tmp = tempfile.mkdtemp(prefix="hmps-exports-")
+    dom = json.load(open(os.path.join(DATA, "small_domain.json")))
+    dom["units"] = "m"
+
+    # the same domain in millimetres: every box corner, l0 and the filter radius × 1000
+    def scale(x):
+        if isinstance(x, dict):
+            return {k: [1000 * c for c in v] if k in ("min", "max") else scale(v)
+                    for k, v in x.items()}
+        if isinstance(x, list):
+            return [scale(v) for v in x]
+        return x
+    mm = scale(dom)
+    mm["units"] = "mm"
+    mm["l0"] = dom["l0"] * 1000
+    if "filter_radius" in dom.get("form_finding", {}):
+        mm["form_finding"]["filter_radius"] = dom["form_finding"]["filter_radius"] * 1000
+    for name, d in (("m", dom), ("mm", mm)):
+        json.dump(d, open(os.path.join(tmp, name + ".json"), "w"))
+        run(os.path.join(tmp, name + ".json"), os.path.join(tmp, name))
+    if problems:
+        print("\n".join(problems), file=sys.stderr)
+        sys.exit(1)
+    bm = examine(os.path.join(tmp, "m"), 1.0)
+    bmm = examine(os.path.join(tmp, "mm"), 1000.0)
+    drawn = browse(os.path.join(tmp, "mm"))
+    check(abs(bmm[0] - 1000 * bm[0]).max() < 1e-3 and abs(bmm[1] - 1000 * bm[1]).max() < 1e-3,
+          "the mm run's form.obj is not 1000 x the m run's")
+    if problems:
+        print("\n".join(problems), file=sys.stderr)
+        sys.exit(1)
+    print("exports: STL, OBJ, PLY, GLB, CSV and VTU read back in m and mm; report.html drew %s "
+          "pixels in headless Chromium; all checks pass" % drawn)
+
+
+main()
