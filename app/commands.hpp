@@ -33,6 +33,7 @@ struct VoxelizeArgs {
   std::string domain_file;
   std::string out_dir;
   double max_particles = 2e7;  ///< refuse domains beyond this many particles (estimate)
+  double particles = 0;        ///< choose l0 for about this many particles; 0: the domain's l0
 };
 int run_voxelize(const VoxelizeArgs& args);
 

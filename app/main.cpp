@@ -120,6 +120,9 @@ void add_voxelize(CLI::App& app, Commands& commands) {
   voxelize->add_option("domain", a->domain_file, "design-domain JSON")->required();
   voxelize->add_option("--out", a->out_dir, "output folder (created)")->required();
   add_max_particles(voxelize, a->max_particles, "domain", false);
+  voxelize->add_option("--particles", a->particles,
+                       "choose l0 for about this many particles (printed; the domain's l0 stays)")
+      ->check(within(1.0, 1e9));
   commands.emplace_back(voxelize, [a] { return hmps::app::run_voxelize(*a); });
 }
 

@@ -1,6 +1,7 @@
 // `hmps voxelize DOMAIN --out DIR`: the particle set of a design domain, as VTU and a summary.
 #include "geometry/voxelize.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -12,15 +13,72 @@
 
 namespace hmps::app {
 
+namespace {
+
+// what a form finding of this particle set selects, holds and costs, before running it
+void print_preview(const io::Domain& d, const geometry::ParticleSet& ps,
+                   const geometry::VoxelizeStats& st, const formfinding::Settings& s) {
+  const double k = 1 / d.unit_scale;
+  const char* u = d.units.c_str();
+  const Eigen::Vector3d ext = (st.hi - st.lo) * k;
+  std::printf("  l0 %.6g %s; particles span %.6g x %.6g x %.6g %s (%.0f x %.0f x %.0f l0)\n",
+              d.l0 * k, u, ext[0], ext[1], ext[2], u, ext[0] / (d.l0 * k), ext[1] / (d.l0 * k),
+              ext[2] / (d.l0 * k));
+  for (size_t i = 0; i < st.supports.size() && i < d.supports.size(); ++i) {
+    std::string fix;
+    for (int a = 0; a < 3; ++a)
+      if (d.supports[i].fix >> a & 1) fix += std::string(fix.empty() ? "" : " ") + "xyz"[a];
+    std::printf("  support %s (%s): %ld particles, fixed %s\n", d.supports[i].name.c_str(),
+                st.supports[i].path.c_str(), st.supports[i].particles, fix.c_str());
+  }
+  for (const auto& l : st.loads) {
+    const Eigen::Vector3d f = l.force_per_particle;
+    std::printf("  load %s: %ld particles, (%.4g, %.4g, %.4g) N each\n", l.path.c_str(),
+                l.particles, f[0], f[1], f[2]);
+  }
+  for (const auto& lc : d.load_cases)
+    if (lc.self_weight)
+      std::printf("  load case %s: self-weight %.4g N per particle\n", lc.name.c_str(),
+                  d.material.density * std::pow(d.l0, 3) * 9.81);
+  // the cost model of the bundled cantilevers (2 cores): about 11 µs per solid particle and
+  // iteration with the symmetric half solved; the solid design shrinks geometrically by the
+  // evolution rate to the target, then about 15 iterations settle the objective
+  const double design = double(st.design), fixed = double(st.non_design);
+  const double vf = s.target_volume_fraction, er = s.evolution_rate;
+  const double iterations = std::min(double(s.max_iterations), std::log(vf) / std::log(1 - er) + 15);
+  const double work = design * (1 - vf) / er + design * vf * 15 + fixed * iterations;
+  const double seconds = 11e-6 * work;
+  std::printf("  formfind estimate: about %.0f iterations, %.3g GB (12 kB per particle), "
+              "%.2g s on 2 cores if the domain is symmetric (half solved), %.2g s if not\n",
+              iterations, 12e3 * ps.size() / 1e9, seconds, 2 * seconds);
+}
+
+}  // namespace
+
 int run_voxelize(const VoxelizeArgs& a) {
   using namespace hmps::geometry;
   io::Domain d;
+  formfinding::Settings settings;
   ParticleSet ps;
   VoxelizeStats st;
   try {
     d = io::load_domain(a.domain_file);
-    formfinding::read_settings(d);  // validates the form_finding object too
-    ps = voxelize(d, &st, a.max_particles);
+    settings = formfinding::read_settings(d);  // validates the form_finding object too
+    if (a.particles > 0) {
+      // l0 for about that many particles: from the bounding-box estimate, then once more from
+      // the count of a first voxelisation (n ∝ l0⁻³)
+      const double l0_given = d.l0;
+      d.l0 *= std::cbrt(estimate_particles(d) / a.particles);
+      for (int pass = 0; pass < 2; ++pass) {
+        ps = voxelize(d, &st, a.max_particles);
+        if (pass == 0) d.l0 *= std::cbrt(double(ps.size()) / a.particles);
+      }
+      std::printf("l0 %.6g %s gives %d particles (the domain's l0 is %.6g %s)\n",
+                  d.l0 / d.unit_scale, d.units.c_str(), ps.size(), l0_given / d.unit_scale,
+                  d.units.c_str());
+    } else {
+      ps = voxelize(d, &st, a.max_particles);
+    }
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "hmps voxelize: %s: %s\n", a.domain_file.c_str(), e.what());
     return 2;
@@ -79,6 +137,7 @@ int run_voxelize(const VoxelizeArgs& a) {
   std::printf("%s: %d particles (%ld design, %ld non-design), volume %.6g %s^3, %.3f s\n",
               d.name.c_str(), n, st.design, st.non_design, st.volume * k * k * k, d.units.c_str(),
               st.seconds);
+  print_preview(d, ps, st, settings);
   std::printf("  results in %s (particles.vtu, summary.json)\n", a.out_dir.c_str());
   return 0;
 }

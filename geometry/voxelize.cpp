@@ -244,6 +244,7 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
   const auto t0 = std::chrono::steady_clock::now();
+  if (stats) *stats = VoxelizeStats{};
   const double l0 = d.l0;
   double bytes = 0;
   if (const double est = estimate_particles(d); !(est <= max_particles))
@@ -378,6 +379,7 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
     const std::vector<int> sel = select(s.region);
     if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
     for (int i : sel) ps.fixed[i] |= s.fix;
+    if (stats) stats->supports.push_back({s.path, long(sel.size()), Eigen::Vector3d::Zero()});
   }
   for (const io::LoadCase& lc : d.load_cases) {
     Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, n);
@@ -385,6 +387,7 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
       const std::vector<int> sel = select(l.region);
       if (sel.empty()) throw InputError(l.path + "/region", "selects no particle");
       for (int i : sel) f.col(i) += l.force / double(sel.size());
+      if (stats) stats->loads.push_back({l.path, long(sel.size()), l.force / double(sel.size())});
     }
     if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * 9.81;
     if (f.isZero(0))

@@ -36,6 +36,14 @@ struct VoxelizeStats {
   double volume = 0;      ///< particle volume n l0³ [m³]
   double grid_bytes = 0;  ///< peak memory of the OpenVDB masks [bytes]
   double seconds = 0;     ///< wall time [s]
+  /// What a support or load region selected.
+  struct Selection {
+    std::string path;  ///< JSON path of the support or load
+    long particles = 0;
+    Eigen::Vector3d force_per_particle = Eigen::Vector3d::Zero();  ///< loads [N]
+  };
+  std::vector<Selection> supports;  ///< per support, in the domain's order
+  std::vector<Selection> loads;     ///< per load of every load case, in order
   /// What was repaired on the way, one line each (welded seams, dropped zero-area facets, an
   /// inside-out STL turned, shells united): for the user, on stderr.
   std::vector<std::string> notes;

@@ -148,6 +148,24 @@ def examine(out, unit_factor):
     return bounds["form.obj"]
 
 
+def preview(domain, tmp):
+    """hmps voxelize's preview: what each support and load selects, and l0 for a count."""
+    p = subprocess.run([HMPS, "voxelize", domain, "--out", os.path.join(tmp, "vox")],
+                       capture_output=True, text=True)
+    check(p.returncode == 0, "voxelize: exit %d" % p.returncode)
+    # the small domain: 16 x 8 x 8 particles, the wall one layer of 8 x 8, the edge load 8
+    check("support wall (/supports/0): 64 particles, fixed x y z" in p.stdout,
+          "voxelize preview lacks the support's count: %s" % p.stdout)
+    check("load /load_cases/0/loads/0: 8 particles, (0, 0, -1.25e+05) N each" in p.stdout,
+          "voxelize preview lacks the load's count and force: %s" % p.stdout)
+    check("formfind estimate: about" in p.stdout, "voxelize preview lacks the estimate")
+    p = subprocess.run([HMPS, "voxelize", domain, "--out", os.path.join(tmp, "vox2"),
+                        "--particles", "50000"], capture_output=True, text=True)
+    m = re.search(r"gives (\d+) particles", p.stdout)
+    check(m is not None and abs(int(m.group(1)) / 50000 - 1) < 0.1,
+          "voxelize --particles 50000: %s" % p.stdout[:300])
+
+
 def main():
     tmp = tempfile.mkdtemp(prefix="hmps-exports-")
     dom = json.load(open(os.path.join(DATA, "small_domain.json")))
@@ -169,6 +187,7 @@ def main():
     for name, d in (("m", dom), ("mm", mm)):
         json.dump(d, open(os.path.join(tmp, name + ".json"), "w"))
         run(os.path.join(tmp, name + ".json"), os.path.join(tmp, name))
+    preview(os.path.join(tmp, "m.json"), tmp)
     if problems:
         print("\n".join(problems), file=sys.stderr)
         sys.exit(1)

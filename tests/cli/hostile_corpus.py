@@ -54,7 +54,7 @@ RICH["form_finding"].update({
     "analysis": "auto", "nonlinearity_tolerance": 0.01, "nonlinearity_interval": 5,
     "min_moment_ratio": 0.1, "min_member_size": 0, "stabilisation": 3.5, "buckling": "off",
     "buckling_interval": 5, "buckling_weight": 1, "sensitivity": "removal_energy",
-    "freeze_supports": False, "frame_interval": 1,
+    "freeze_supports": False, "frame_interval": 1, "surface": "smooth",
     "keep_out": [{"box": {"min": [0.5, 0, 0.8], "max": [0.8, 1, 1]}}]})
 
 entries = []
@@ -177,7 +177,7 @@ ranges_domain = [("/l0", 0), ("/l0", -1), ("/material/E", 0), ("/material/poisso
                  ("/form_finding/stabilisation", -1), ("/form_finding/buckling", "maybe"),
                  ("/form_finding/buckling_interval", 0), ("/form_finding/buckling_weight", -1),
                  ("/form_finding/sensitivity", "energy"), ("/form_finding/frame_interval", -1),
-                 ("/form_finding/frame_interval", 2 ** 31)]
+                 ("/form_finding/frame_interval", 2 ** 31), ("/form_finding/surface", "round")]
 for ptr, v in ranges_domain:
     base = RICH if ptr.startswith("/form_finding") else DOMAIN
     domain("ranges", "range%s=%s" % (ptr, json.dumps(v)), set_at(base, ptr, v),
@@ -508,7 +508,8 @@ for name in ["truncated", "huge offset", "points count huge", "field missing"]:
         expect="p.vtu", setup=("VTU_MANGLE", name)) if name != "field missing" else None
 
 
-# --- faults: a full disk (a 48 kB tmpfs mounted for the entry; skipped where mounting is not
+# --- faults: a full disk (a 48 kB tmpfs mounted for the entry, 8 kB for the small outputs of
+# analyze and the zlib-compressed picture of about 40 kB; skipped where mounting is not
 # allowed). The run fails (exit 1) saying why, and leaves no temporary file behind.
 for name, args in [
     ("voxelize", ["voxelize", "{data}/small_domain.json", "--out", "{full}/out"]),
@@ -520,7 +521,7 @@ for name, args in [
 ]:
     add("faults", name + " onto a full disk", args, expect_exit=1,
         expect="No space left on device", no_output=False,
-        setup=("FULLDISK", "8k" if name == "analyze" else "48k"))
+        setup=("FULLDISK", "8k" if name in ("analyze", "picture") else "48k"))
 
 # a read-only file system as --out (a tmpfs mounted read-only): bad input, exit 2
 for name, args in [("voxelize", ["voxelize", "{data}/small_domain.json", "--out", "{full}/out"]),
