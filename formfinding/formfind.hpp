@@ -46,7 +46,9 @@ struct FormFindResult {
   std::vector<std::uint8_t> solid;  ///< final solid mask over the sites
   Eigen::Matrix3Xd particles;       ///< final particle centres [m], 3×n
   double solid_objective = 0;       ///< objective of the full design domain [J]
-  double baseline_objective = 0;    ///< uniform thinning to the final volume (E × mass ratio) [J]
+  /// Uniform thinning to the final mass: the full domain with E and the self-weight times the
+  /// mass ratio, the other loads unchanged [J].
+  double baseline_objective = 0;
   double final_objective = 0;       ///< objective of the final form [J]
   double wall_s = 0;                ///< wall time of this call [s]
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)

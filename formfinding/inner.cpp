@@ -173,8 +173,12 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.max_cg = o.max_cg;
   no.linear = o.linear;
   for (int c = 0; c < cases; ++c) {
+    const Eigen::Vector3d added = o.added_particle_force.empty()
+                                      ? Eigen::Vector3d::Zero()
+                                      : o.added_particle_force[c];
     for (int p = 0; p < n; ++p)
-      model.load.col(p) = (r.mirrored ? model.mirror.weight[p] : 1.0) * s.loads[c].col(site[p]);
+      model.load.col(p) = (r.mirrored ? model.mirror.weight[p] : 1.0) *
+                          (s.loads[c].col(site[p]) + added);
     // warm start; sites new to the form take their solid face neighbours' mean
     for (int p = 0; p < n; ++p) {
       const int i = site[p];

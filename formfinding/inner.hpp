@@ -20,6 +20,9 @@ struct InnerOptions {
   /// a message instead of running on (multigrid-preconditioned solves of forms take 20–300).
   long max_cg = 5000;
   double stiffness_scale = 1;  ///< factor on E (the uniform-thinning baseline) [-]
+  /// Per load case, a force added to every solid particle's load [N] (empty: none): the
+  /// uniform-thinning baseline thins the self-weight together with the material.
+  std::vector<Eigen::Vector3d> added_particle_force;
   double stabilisation = 0;    ///< c of the non-affine penalty (solver::Model::stabilisation) [-]
   /// Solve only the symmetric part (mirror images across the planes, solver::Mirror) when the
   /// domain has symmetry planes, its supports and loads are symmetric and so is the form;

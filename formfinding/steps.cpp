@@ -374,8 +374,17 @@ std::string stop_message(const Run& run, const StopDecision& d, long design) {
 double thinning_baseline(const Run& run, const LoopState& state, long particles) {
   const Sites& s = run.sites;
   InnerOptions io = inner_options(run, state.linear);
-  io.stiffness_scale = double(particles) / double(s.n);
+  // the same mass spread uniformly over the full domain: E and the density (so the
+  // self-weight) times the mass ratio, the other loads as they are
+  const double ratio = double(particles) / double(s.n);
+  io.stiffness_scale = ratio;
   io.removal_energy = true;
+  for (const io::LoadCase& lc : run.domain.load_cases)
+    io.added_particle_force.push_back(
+        lc.self_weight ? Eigen::Vector3d(0, 0,
+                                         (1 - ratio) * run.domain.material.density *
+                                             std::pow(s.l0, 3) * 9.81)
+                       : Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3Xd> w(run.domain.load_cases.size(), Eigen::Matrix3Xd::Zero(3, s.n));
   const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), run.domain.material, io, w);
   return b.ok ? b.objective : NAN;

@@ -100,6 +100,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
   ObjectReader root(doc, "");
   c.name = root.string("name", file.stem().string());
   root.string("description", "");
+  root.string("$schema", "");  // the schema an editor validates the file against
 
   {  // material
     const json* mj = root.get("material");

@@ -93,6 +93,7 @@ Domain load_domain(const std::filesystem::path& file) {
   d.name = root.string("name", safe_name(file.stem().string()));
   check_name(d.name, "/name");
   root.string("description", "");
+  root.string("$schema", "");  // the schema an editor validates the file against
   d.units = root.string("units", "m", {"m", "mm"});
   const double s = d.units == "mm" ? 1e-3 : 1.0;
   d.unit_scale = s;

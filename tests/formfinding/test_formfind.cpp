@@ -103,3 +103,23 @@ TEST_CASE("the buckling pass reports λ1 every interval and steers the form unde
   REQUIRE(b.status == Status::converged);
   REQUIRE(b.solid != a.solid);
 }
+
+TEST_CASE("uniform thinning spreads the same mass: E and the self-weight scale together",
+          "[formfinding]") {
+  // linear analysis: a load P gives C_thin = C_full / r, a self-weight W (∝ r) gives
+  // C_thin = r C_full, for the mass ratio r = particles / sites
+  for (const bool self_weight : {false, true}) {
+    json dj = cantilever(16, 0.5, {{"analysis", "linear"}, {"max_iterations", 6}});
+    if (self_weight)
+      dj["load_cases"] = {{{"name", "own_weight"}, {"self_weight", true}, {"loads", json::array()}}};
+    const io::Domain d = write_domain(dj, self_weight ? "thin_weight" : "thin_point");
+    const FormFindResult r = form_find(d, read_settings(d), FormFindOptions{});
+    const double ratio = double(r.particles.cols()) / double(r.sites->n);
+    INFO((self_weight ? "self-weight" : "point load") << ": mass ratio " << ratio
+                                                      << ", thinning / full "
+                                                      << r.baseline_objective / r.solid_objective);
+    REQUIRE(ratio < 0.95);
+    const double expected = self_weight ? ratio : 1 / ratio;
+    REQUIRE(r.baseline_objective / r.solid_objective == Approx(expected).epsilon(1e-3));
+  }
+}
