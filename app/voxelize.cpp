@@ -39,7 +39,7 @@ void print_preview(const io::Domain& d, const geometry::ParticleSet& ps,
   for (const auto& lc : d.load_cases)
     if (lc.self_weight)
       std::printf("  load case %s: self-weight %.4g N per particle\n", lc.name.c_str(),
-                  d.material.density * std::pow(d.l0, 3) * 9.81);
+                  d.material.density * std::pow(d.l0, 3) * io::kGravity);
   // the cost model of the bundled cantilevers (2 cores): about 11 µs per solid particle and
   // iteration with the symmetric half solved; the solid design shrinks geometrically by the
   // evolution rate to the target, then about 15 iterations settle the objective

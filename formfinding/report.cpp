@@ -100,10 +100,11 @@ namespace {
 
 // the surface beside form.stl (OBJ, PLY with von Mises per vertex, GLB coloured by it), the
 // particle cloud as CSV with load case 0's re-analysed fields, and shaded pictures; returns
-// the files written
+// the files written, the von Mises per vertex and the pictures (view, PNG bytes)
 json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
                    const analysis::AnalysisResult* case0, double l0, const fs::path& out,
-                   std::vector<double>& vertex_vm) {
+                   std::vector<double>& vertex_vm,
+                   std::vector<std::pair<std::string, std::string>>& pictures) {
   const io::LengthUnit unit = io::length_unit(d.units);
   const std::vector<Eigen::Vector3d>& V = ex.mesh.vertices;  // in the domain's unit
   const std::vector<std::array<int, 3>>& T = ex.mesh.triangles;
@@ -140,7 +141,8 @@ json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
   for (const char* v : {"iso", "side", "plan"}) {
     io::RenderOptions ro;
     ro.view = io::view_from_name(v);
-    write(std::string("form_") + v + ".png", io::encode_png(io::surface_picture(V, T, ro)));
+    pictures.emplace_back(v, io::encode_png(io::surface_picture(V, T, ro)));
+    write(std::string("form_") + v + ".png", pictures.back().second);
   }
   vertex_vm = vm.values;
   return files;
@@ -149,6 +151,7 @@ json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
 // report.html: the form with its supports and loads (the final form's particles), the summary
 std::string report_page(const io::Domain& d, const FormFindResult& r,
                         const geometry::SurfaceExport& ex, const std::vector<double>& vertex_vm,
+                        std::vector<std::pair<std::string, std::string>> pictures,
                         const json& summary, const fs::path& out) {
   const Sites& s = *r.sites;
   const double k = io::length_unit(d.units).per_metre;
@@ -174,11 +177,7 @@ std::string report_page(const io::Domain& d, const FormFindResult& r,
       if (r.solid[i]) L.force += s.loads[c].col(i);
     h.loads.push_back(std::move(L));
   }
-  for (const char* v : {"iso", "side", "plan"}) {
-    std::ifstream png(out / (std::string("form_") + v + ".png"), std::ios::binary);
-    h.pictures.emplace_back(v, std::string(std::istreambuf_iterator<char>(png),
-                                           std::istreambuf_iterator<char>()));
-  }
+  h.pictures = std::move(pictures);
   std::ifstream svg(out / "history.svg");
   h.history_svg.assign(std::istreambuf_iterator<char>(svg), std::istreambuf_iterator<char>());
   return report_html(h);
@@ -279,15 +278,14 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
       analysis::RunOptions ro;
       ro.keep_fields = c == 0;  // the exports' fields: load case 0's re-analysis
       analysis::AnalysisResult ar = analysis::run_analysis(pc, ro);
-      if (c == 0) case0 = std::move(ar), have_case0 = true;
-      const analysis::AnalysisResult& ar0 = c == 0 ? case0 : ar;
-      row["stop"] = analysis::stop_name(ar0.solve.stop);
-      row["reanalysed_compliance"] = ar0.solve.last.external_work;
-      row["relative_difference"] = ar0.solve.last.external_work / r.history.back().compliance[c] - 1;
-      if (ar0.solve.stop != solver::Stop::converged) {
+      row["stop"] = analysis::stop_name(ar.solve.stop);
+      row["reanalysed_compliance"] = ar.solve.last.external_work;
+      row["relative_difference"] = ar.solve.last.external_work / r.history.back().compliance[c] - 1;
+      if (ar.solve.stop != solver::Stop::converged) {
         rr.ok = false;
-        rr.message = "the re-analysis of " + file + " did not converge: " + ar0.solve.message;
+        rr.message = "the re-analysis of " + file + " did not converge: " + ar.solve.message;
       }
+      if (c == 0) case0 = std::move(ar), have_case0 = true;
     } catch (const std::exception& e) {
       rr.ok = false;
       rr.message = "the re-analysis of " + file + " failed: " + e.what();
@@ -298,9 +296,12 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
   sm["reanalysis"] = re;
   if (ex.written) {
     std::vector<double> vertex_vm;
-    sm["exports"] = write_exports(d, ex, have_case0 ? &case0 : nullptr, s->l0, out, vertex_vm);
+    std::vector<std::pair<std::string, std::string>> pictures;
+    sm["exports"] =
+        write_exports(d, ex, have_case0 ? &case0 : nullptr, s->l0, out, vertex_vm, pictures);
     sm["exports"].push_back("report.html");
-    io::write_file_atomic(out / "report.html", report_page(d, r, ex, vertex_vm, sm, out));
+    io::write_file_atomic(out / "report.html",
+                          report_page(d, r, ex, vertex_vm, std::move(pictures), sm, out));
   }
   io::write_file_atomic(out / "summary.json", io::json_text(sm, 2) + "\n");
   return rr;

@@ -78,7 +78,7 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
 
   // frozen: non-design, carrying an explicit load (self-weight does not freeze), or supported
   // when supports are frozen (otherwise a support region is an attachment zone)
-  const double sw = d.material.density * 9.81 * std::pow(s.l0, 3);
+  const double sw = d.material.density * io::kGravity * std::pow(s.l0, 3);
   s.frozen.assign(s.n, 0);
   for (int i = 0; i < s.n; ++i) {
     bool f = s.role[i] != 0 || (settings.freeze_supports && s.fixed[i] != 0);

@@ -383,7 +383,7 @@ double thinning_baseline(const Run& run, const LoopState& state, long particles)
     io.added_particle_force.push_back(
         lc.self_weight ? Eigen::Vector3d(0, 0,
                                          (1 - ratio) * run.domain.material.density *
-                                             std::pow(s.l0, 3) * 9.81)
+                                             std::pow(s.l0, 3) * io::kGravity)
                        : Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3Xd> w(run.domain.load_cases.size(), Eigen::Matrix3Xd::Zero(3, s.n));
   const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), run.domain.material, io, w);

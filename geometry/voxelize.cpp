@@ -389,7 +389,7 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
       for (int i : sel) f.col(i) += l.force / double(sel.size());
       if (stats) stats->loads.push_back({l.path, long(sel.size()), l.force / double(sel.size())});
     }
-    if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * 9.81;
+    if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * io::kGravity;
     if (f.isZero(0))
       throw InputError(lc.path, "every force of the load case is zero: nothing to carry");
     if (const std::string why =

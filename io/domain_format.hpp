@@ -72,11 +72,14 @@ struct Load {
   std::string path;
 };
 
+/// Standard gravity g [m/s²] of a load case's self-weight.
+constexpr double kGravity = 9.81;
+
 /// A named set of loads with a weight in the objective.
 struct LoadCase {
   std::string name;
   double weight = 1;
-  bool self_weight = false;  ///< add gravity ρ g V per particle, g = 9.81 m/s² in −z
+  bool self_weight = false;  ///< add gravity ρ g V per particle (g = kGravity) in −z
   std::vector<Load> loads;
   std::string path;
 };
