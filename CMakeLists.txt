@@ -13,6 +13,18 @@ option(HMPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
        OFF)
 option(HMPS_FUZZ "Build the fuzz targets for libFuzzer (clang; implies HMPS_SANITIZE)" OFF)
 set(HMPS_FUZZ_CI_RUNS 20000 CACHE STRING "mutated inputs per fuzz target in the ctest replay")
+# the Python module (python/, docs/python.md): on by default where pybind11 is installed, for
+# Debian's python3 (whose NumPy and pybind11 the set-up installs) unless -DPython_EXECUTABLE=…
+set(PYBIND11_FINDPYTHON ON)
+if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(pybind11 CONFIG QUIET)
+set(HMPS_PYTHON_DEFAULT OFF)
+if(pybind11_FOUND AND NOT HMPS_FUZZ)
+  set(HMPS_PYTHON_DEFAULT ON)
+endif()
+option(HMPS_PYTHON "Build the Python module hmps (pybind11, NumPy)" ${HMPS_PYTHON_DEFAULT})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -54,6 +66,12 @@ add_subdirectory(formfinding)
 add_subdirectory(studies)
 add_subdirectory(bench)
 add_subdirectory(app)
+if(HMPS_PYTHON)
+  # the module links the static libraries into a shared object
+  set_target_properties(hmps_solver hmps_io hmps_geometry hmps_analysis hmps_formfinding
+                        PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_subdirectory(python)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

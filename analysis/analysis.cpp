@@ -115,12 +115,9 @@ std::string frame_vtu(const Model& m, State& st) {
   const Eigen::VectorXd vm = von_mises(m, st);
   const TensorField sig = cauchy_stress(m, st);
   const Eigen::VectorXd hg = hourglass_indicator(m, st);
-  Eigen::VectorXd det(m.n), fixed(m.n);
-  for (int i = 0; i < m.n; ++i) {
-    const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * i);
-    det[i] = (Eigen::Matrix3d::Identity() + H).determinant();
-    fixed[i] = m.fixed[i];
-  }
+  const Eigen::VectorXd det = deformation_determinant(m, st);
+  Eigen::VectorXd fixed(m.n);
+  for (int i = 0; i < m.n; ++i) fixed[i] = m.fixed[i];
   const Eigen::Matrix3Xd x = m.X + st.u;
   return vtu_points(x, {{"displacement", 3, st.u.data()},
                         {"velocity", 3, st.v.data()},
@@ -180,6 +177,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
       for (double v : pv) csv << "," << v;
       csv << "\n";
       if (ro.keep_history) res.history.push_back({info, pv});
+      if (ro.on_step && so.strategy != Strategy::newton && !ro.on_step(info)) return false;
     }
     if (files && vtu > 0 && info.step % vtu == 0) write_frame(const_cast<State&>(s));
     if (tty && info.step % 64 == 0) {
@@ -213,6 +211,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
     res.solve = solve_newton(m, st, no, &stats);
     res.cg_iterations = stats.cg_iterations;
     observer(res.solve.last, st);
+    if (ro.on_step) ro.on_step(res.solve.last);
   } else {
     res.solve = solve_dynamic(m, st, so, observer);
   }
@@ -221,10 +220,13 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
 
   compute_stress(m, st);
   res.probes = evaluate_probes(pc, st);
+  res.compliance = (m.load.array() * st.u.array()).sum();
   if (ro.keep_fields) {
     res.positions = m.X;
     res.displacement = st.u;
     res.von_mises = von_mises(m, st);
+    res.stress = cauchy_stress(m, st);
+    res.det_F = deformation_determinant(m, st);
   }
   if (ro.keep_history && (res.history.empty() || res.history.back().info.step != st.step))
     res.history.push_back({res.solve.last, res.probes});
@@ -257,6 +259,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   s["residual"] = res.solve.last.residual;
   s["kinetic_ratio"] = res.solve.last.kinetic_ratio;
   s["min_det_F"] = res.solve.last.min_det;
+  s["compliance_J"] = res.compliance;  // f_ext · u, the loads' work at full load
   for (size_t k = 0; k < res.probes.size(); ++k) s["probes"][res.probe_names[k]] = res.probes[k];
   write_file_atomic(ro.out_dir / "summary.json", io::json_text(s, 2) + "\n");
   return res;

@@ -2,6 +2,7 @@
 /// \file One analysis run from a case: time step, static solve, history, ParaView output.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct RunOptions {
   bool progress = false;          ///< progress line on stderr
   bool keep_history = false;      ///< keep the history rows in the result
   bool keep_fields = false;       ///< keep the final per-particle fields in the result
+  /// Called with every history row's step (each history_interval steps; a Newton solve once at
+  /// its end); returning false stops the run there (stop step_limit, "aborted by observer").
+  std::function<bool(const solver::StepInfo&)> on_step;
 };
 
 /// One history row: step measures plus the probe values.
@@ -62,6 +66,9 @@ struct AnalysisResult {
   /// (3×n) and von Mises stresses [Pa] (n) of the model's particles.
   Eigen::Matrix3Xd positions, displacement;
   Eigen::VectorXd von_mises;
+  solver::TensorField stress;  ///< with keep_fields: Cauchy stress [Pa], column-major 3×3, 9×n
+  Eigen::VectorXd det_F;       ///< with keep_fields: det F per particle [-]
+  double compliance = 0;       ///< f_ext · u of the final state [J]
 };
 
 /// Probe values (region means of displacement [m] or Cauchy stress [Pa]) for the state.

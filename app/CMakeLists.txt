@@ -4,3 +4,4 @@ target_include_directories(hmps PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hmps PRIVATE hmps::studies hmps::bench hmps::formfinding hmps::geometry
                                    hmps::analysis CLI11::CLI11)
 target_compile_definitions(hmps PRIVATE HMPS_VERSION="${PROJECT_VERSION}")
+install(TARGETS hmps RUNTIME DESTINATION bin)

@@ -58,24 +58,12 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s: %s\n", domain_file.c_str(), e.what());
     return 2;
   }
-  if (fs::exists(o.out_dir) && !fs::is_directory(o.out_dir)) {
-    std::fprintf(stderr, "hmps formfind: --out %s names a file, not a folder\n",
-                 o.out_dir.string().c_str());
-    return 2;
-  }
   if (a.threads > 0) omp_set_num_threads(a.threads);
-  if (fs::exists(o.out_dir)) {
-    // a fresh run replaces the files of an earlier one in the folder; any run removes the
-    // temporary files a killed one left (".NAME.tmpPID", io::write_file_atomic)
-    for (const auto& e : fs::directory_iterator(o.out_dir)) {
-      const std::string n = e.path().filename().string();
-      const bool stale_temporary = n.rfind(".", 0) == 0 && n.find(".tmp") != std::string::npos;
-      const bool earlier_output = n.rfind("frame_", 0) == 0 || n == "checkpoint.bin" ||
-                                  n.rfind("form.", 0) == 0 || n == "summary.json" ||
-                                  n.rfind("form_", 0) == 0 || n == "particles.csv" ||
-                                  n == "history.csv" || n == "history.svg" || n == "report.html";
-      if (stale_temporary || (!o.resume && earlier_output)) fs::remove(e.path());
-    }
+  try {
+    clean_output_dir(o.out_dir, o.resume);
+  } catch (const io::InputError& e) {
+    std::fprintf(stderr, "hmps formfind: %s\n", e.what());
+    return 2;
   }
   o.interrupt = &g_interrupt;
   std::signal(SIGINT, on_sigint);

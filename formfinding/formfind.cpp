@@ -55,6 +55,16 @@ double particle_limit(const FormFindOptions& o) {
   return o.max_particles > 0 ? o.max_particles : solver::default_particle_limit();
 }
 
+// the centres of the solid sites [m], 3×n
+Eigen::Matrix3Xd solid_centres(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  long n = 0;
+  for (auto v : solid) n += v;
+  Eigen::Matrix3Xd x(3, n);
+  for (int i = 0, p = 0; i < s.n; ++i)
+    if (solid[i]) x.col(p++) = s.x.col(i);
+  return x;
+}
+
 // the result of a finished loop: the final form, the uniform-thinning baseline, its buckling
 void finish_result(const Run& run, const LoopState& state, FormFindResult& res) {
   const Sites& s = run.sites;
@@ -68,12 +78,8 @@ void finish_result(const Run& run, const LoopState& state, FormFindResult& res) 
   res.wall_s = since(run.start);
   if (res.status == Status::failed) return;
   res.final_objective = state.history.back().objective;
-  long n = 0;
-  for (auto v : state.solid) n += v;
-  res.particles.resize(3, n);
-  for (int i = 0, p = 0; i < s.n; ++i)
-    if (state.solid[i]) res.particles.col(p++) = s.x.col(i);
-  res.baseline_objective = thinning_baseline(run, state, n);
+  res.particles = solid_centres(s, state.solid);
+  res.baseline_objective = thinning_baseline(run, state, res.particles.cols());
   if (run.settings.buckling > 0) {
     const BucklingPass bp =
         buckling_pass(s, state.solid, run.domain.material, run.settings.stabilisation);
@@ -83,6 +89,23 @@ void finish_result(const Run& run, const LoopState& state, FormFindResult& res) 
 }
 
 }  // namespace
+
+void clean_output_dir(const fs::path& out_dir, bool resume) {
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+    throw io::InputError("--out", out_dir.string() + " names a file, not a folder");
+  if (!fs::exists(out_dir, ec)) return;
+  // not removable (a read-only folder): the run's first write says so, with the OS's reason
+  for (const auto& e : fs::directory_iterator(out_dir, ec)) {
+    const std::string n = e.path().filename().string();
+    const bool stale_temporary = n.rfind(".", 0) == 0 && n.find(".tmp") != std::string::npos;
+    const bool earlier_output = n.rfind("frame_", 0) == 0 || n == "checkpoint.bin" ||
+                                n.rfind("form.", 0) == 0 || n == "summary.json" ||
+                                n.rfind("form_", 0) == 0 || n == "particles.csv" ||
+                                n == "history.csv" || n == "history.svg" || n == "report.html";
+    if (stale_temporary || (!resume && earlier_output)) fs::remove(e.path(), ec);
+  }
+}
 
 FormFindResult form_find(const io::Domain& d, const Settings& settings, const FormFindOptions& o) {
   const auto t_start = Clock::now();
@@ -172,17 +195,19 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
     if (run.write()) write_history(run, st);
     ++iterations_this_call;
     if (o.progress) report_progress(run, st, rec, iterations_this_call);
+    const bool go_on = !o.on_iteration || o.on_iteration(st.history.back(), s, st.solid);
     if (stop.stop) {
       finish(stop.status, stop_message(run, stop, design));
       break;
     }
     if (run.write()) save_checkpoint(o.out_dir / "checkpoint.bin", st);
-    if ((o.interrupt && o.interrupt->load()) ||
+    if (!go_on || (o.interrupt && o.interrupt->load()) ||
         (o.stop_after > 0 && iterations_this_call >= o.stop_after)) {
       res.status = Status::interrupted;
       res.message = "interrupted after iteration " + std::to_string(k) +
-                    "; continue with --resume " + o.out_dir.string();
+                    (run.write() ? "; continue with --resume " + o.out_dir.string() : "");
       res.history = st.history, res.solid = st.solid, res.wall_s = since(t_start);
+      res.particles = solid_centres(s, st.solid);
       return res;
     }
   }

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ struct FormFindOptions {
   double max_particles = 0;
   /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.
   const std::atomic<bool>* interrupt = nullptr;
+  /// Called on the calling thread after every iteration, with its record, the sites and the
+  /// solid mask over them after its update (a live plot, the Python module's callback);
+  /// returning false stops the loop as an interrupt does, after the iteration's checkpoint.
+  std::function<bool(const IterationRecord&, const Sites&, const std::vector<std::uint8_t>& solid)>
+      on_iteration;
 };
 
 /// The result of form_find.
@@ -44,13 +50,13 @@ struct FormFindResult {
   std::string message;
   std::vector<IterationRecord> history;
   std::vector<std::uint8_t> solid;  ///< final solid mask over the sites
-  Eigen::Matrix3Xd particles;       ///< final particle centres [m], 3×n
+  Eigen::Matrix3Xd particles;       ///< final particle centres [m], 3×n (also when interrupted)
   double solid_objective = 0;       ///< objective of the full design domain [J]
   /// Uniform thinning to the final mass: the full domain with E and the self-weight times the
   /// mass ratio, the other loads unchanged [J].
   double baseline_objective = 0;
-  double final_objective = 0;       ///< objective of the final form [J]
-  double wall_s = 0;                ///< wall time of this call [s]
+  double final_objective = 0;          ///< objective of the final form [J]
+  double wall_s = 0;                   ///< wall time of this call [s]
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
   Settings settings;                   ///< the settings of the run
   bool linear = true;                  ///< the last inner analysis was linear
@@ -65,6 +71,12 @@ struct FormFindResult {
 /// see report.hpp). Throws io::InputError for an unusable domain or checkpoint.
 FormFindResult form_find(const io::Domain& domain, const Settings& settings,
                          const FormFindOptions& options);
+
+/// Prepares `out_dir` for a run: removes the temporary files a killed run left
+/// (".NAME.tmpPID") and, unless `resume`, the outputs of an earlier run (frames, checkpoint,
+/// form.*, summary, history, report); other files stay. Throws io::InputError (path "--out")
+/// when out_dir names a file.
+void clean_output_dir(const std::filesystem::path& out_dir, bool resume);
 
 /// Sums over a run's history (summary.json's time split, the benches' tables).
 struct RunTotals {

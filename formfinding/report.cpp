@@ -8,8 +8,8 @@
 #include "analysis/analysis.hpp"
 #include "geometry/surface.hpp"
 #include "io/json.hpp"
-#include "io/output.hpp"
 #include "io/mesh_formats.hpp"
+#include "io/output.hpp"
 #include "io/render.hpp"
 #include "report_html.hpp"
 
@@ -112,7 +112,8 @@ json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
   if (case0 && case0->von_mises.size() > 0) {
     std::vector<Eigen::Vector3d> vm_metres(V.size());
     for (size_t i = 0; i < V.size(); ++i) vm_metres[i] = V[i] / unit.per_metre;
-    vm.values = geometry::nearest_particle_values(vm_metres, case0->positions, case0->von_mises, l0);
+    vm.values =
+        geometry::nearest_particle_values(vm_metres, case0->positions, case0->von_mises, l0);
   }
   const std::string what = "hmps form of " + d.name + ", units " + unit.name;
   json files = json::array();
@@ -121,10 +122,11 @@ json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
     files.push_back(name);
   };
   write("form.obj", io::obj_text(V, T, what));
-  write("form.ply", io::ply_binary(V, T, vm.values.empty() ? std::vector<io::VertexScalar>{}
-                                                           : std::vector<io::VertexScalar>{vm},
-                                   what + (vm.values.empty() ? "" : ", von_mises of load case " +
-                                                                        d.load_cases[0].name)));
+  write("form.ply",
+        io::ply_binary(
+            V, T,
+            vm.values.empty() ? std::vector<io::VertexScalar>{} : std::vector<io::VertexScalar>{vm},
+            what + (vm.values.empty() ? "" : ", von_mises of load case " + d.load_cases[0].name)));
   write("form.glb", io::glb(V, T, vm, 1 / unit.per_metre, "hmps"));
   if (case0 && case0->von_mises.size() > 0) {
     const auto& X = case0->positions;
@@ -132,7 +134,8 @@ json write_exports(const io::Domain& d, const geometry::SurfaceExport& ex,
     cols[0] = {"u_x", unit.name, {}}, cols[1] = {"u_y", unit.name, {}},
     cols[2] = {"u_z", unit.name, {}}, cols[3] = {"von_mises", "Pa", {}};
     for (Eigen::Index i = 0; i < X.cols(); ++i) {
-      for (int a = 0; a < 3; ++a) cols[a].values.push_back(case0->displacement(a, i) * unit.per_metre);
+      for (int a = 0; a < 3; ++a)
+        cols[a].values.push_back(case0->displacement(a, i) * unit.per_metre);
       cols[3].values.push_back(case0->von_mises[i]);
     }
     write("particles.csv", io::csv_points(X * unit.per_metre, unit.name, cols));
@@ -258,6 +261,7 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
   const geometry::SurfaceExport ex =
       geometry::export_surface(r.particles, s->l0, eo, out / "form.stl");
   sm["mesh"] = geometry::mesh_report_json(ex, s->l0, eo.surface, unit);
+  rr.surface = ex.mesh;
   if (!ex.written) {
     rr.ok = false;
     rr.message = "the surface of the form fails its checks (see summary.json/mesh); no form.stl";

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "formfind.hpp"
+#include "geometry/stl.hpp"
 
 namespace hmps::formfinding {
 
@@ -17,9 +18,10 @@ nlohmann::json form_analysis_json(const io::Domain& domain, const FormFindResult
 
 /// Outcome of write_report.
 struct ReportResult {
-  bool ok = false;         ///< the STL passed its checks and the re-analysis converged
-  std::string message;     ///< what failed
-  nlohmann::json summary;  ///< the summary.json written
+  bool ok = false;                 ///< the STL passed its checks and the re-analysis converged
+  std::string message;             ///< what failed
+  nlohmann::json summary;          ///< the summary.json written
+  geometry::TriangleMesh surface;  ///< the checked surface, in the domain's units (form.stl's)
 };
 
 /// For a converged or iteration-limited run: writes form.stl (in the domain's units, only if the

@@ -84,7 +84,7 @@ Run make_run(const io::Domain& domain, const Settings& settings, const Sites& si
 std::string domain_digest(const io::Domain& d) {
   // FNV-1a (64 bit) of the canonical JSON (keys sorted, no white space): an edit that changes a
   // value changes it, re-indenting or reordering keys does not; an STL body's file counts too
-  std::string text = io::read_json_file(d.file.string()).dump();
+  std::string text = d.document.dump();
   for (const io::Body& b : d.bodies)
     if (b.shape == io::Shape::stl) {
       std::ifstream in(b.stl, std::ios::binary);

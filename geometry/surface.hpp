@@ -118,8 +118,9 @@ struct ExportOptions {
 };
 
 /// Extracts, repairs, orients and checks the surface of the particles (cubes of side l0 at x
-/// [m]) and, only when every check passes, writes it as STL to `file` atomically (vertices
-/// times options.scale). Throws std::runtime_error when the file cannot be written.
+/// [m]) and, only when every check passes and `file` is not empty, writes it as STL to `file`
+/// atomically (vertices times options.scale). Throws std::runtime_error when the file cannot be
+/// written.
 SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportOptions& options,
                              const std::filesystem::path& file);
 

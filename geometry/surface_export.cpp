@@ -29,11 +29,11 @@ SurfaceExport export_surface(const Eigen::Matrix3Xd& x, double l0, const ExportO
                  ex.max_offset_l0 <= o.surface.max_offset_tolerance;
   for (auto& v : mesh.vertices) v *= o.scale;
   ex.mesh = mesh;
-  if (!ex.ok()) return ex;
+  if (!ex.ok() || file.empty()) return ex;
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
   const std::string title = "hmps form, units " + o.unit;
-  io::write_file_atomic(file, o.ascii ? stl_ascii(mesh, "hmps_form_units_" + o.unit)
-                                      : stl_binary(mesh, title));
+  io::write_file_atomic(
+      file, o.ascii ? stl_ascii(mesh, "hmps_form_units_" + o.unit) : stl_binary(mesh, title));
   ex.written = true;
   return ex;
 }

@@ -86,9 +86,13 @@ SelectBox read_select_box(const json& v, const std::string& path, double scale,
 }
 
 Domain load_domain(const std::filesystem::path& file) {
-  const json doc = read_json_file(file.string());
+  return parse_domain(read_json_file(file.string()), file);
+}
+
+Domain parse_domain(const json& doc, const std::filesystem::path& file) {
   Domain d;
   d.file = file;
+  d.document = doc;
   ObjectReader root(doc, "");
   d.name = root.string("name", safe_name(file.stem().string()));
   check_name(d.name, "/name");

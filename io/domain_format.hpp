@@ -111,10 +111,15 @@ struct Domain {
   /// validates it and fills its defaults.
   nlohmann::json form_finding;
   std::string form_finding_path = "/form_finding";  ///< its JSON pointer, for messages
+  nlohmann::json document;  ///< the document as read (its digest identifies the domain on resume)
 };
 
 /// Reads and validates a domain JSON; throws InputError with the JSON path.
 Domain load_domain(const std::filesystem::path& file);
+
+/// Validates a parsed domain document as load_domain does; `file` stands for its file (the
+/// default name is its stem, relative STL paths resolve against its folder).
+Domain parse_domain(const nlohmann::json& document, const std::filesystem::path& file);
 
 /// Reads a region (box, point, plane or face of an earlier box body) at `path`, lengths in units
 /// of `scale` metres; throws InputError.

@@ -121,6 +121,13 @@ json read_json_file(const std::string& file) {
   if (!in) throw InputError("", "cannot read file " + file);
   std::stringstream ss;
   ss << in.rdbuf();
+  return parse_json_text(ss.str(), file);
+}
+
+json parse_json_text(const std::string& text, const std::string& file) {
+  if (text.size() > kMaxJsonBytes)
+    throw InputError("", file + " is larger than " + std::to_string(kMaxJsonBytes >> 20) +
+                             " MiB, the limit of a JSON input");
   // duplicate keys: nlohmann keeps the last silently; a stack of the open containers (their
   // keys seen, or the next array index) names the JSON path of the second occurrence
   struct Frame {
@@ -166,7 +173,7 @@ json read_json_file(const std::string& file) {
     return true;
   };
   try {
-    json j = json::parse(ss.str(), cb, true, true);
+    json j = json::parse(text, cb, true, true);
     if (!duplicate.empty())
       throw InputError(duplicate, "duplicate key in " + file + " (JSON keeps only one of them)");
     return j;

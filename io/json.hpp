@@ -88,4 +88,8 @@ constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(16) << 20;
 /// numbers beyond the range of a double.
 nlohmann::json read_json_file(const std::string& file);
 
+/// Parses `text` (at most kMaxJsonBytes) as read_json_file parses a file's content; `file` names
+/// the source in messages (a file name, or e.g. "the dict passed to hmps.load_domain").
+nlohmann::json parse_json_text(const std::string& text, const std::string& file);
+
 }  // namespace hmps::io

@@ -4,7 +4,8 @@
 set -euo pipefail
 packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev libopenvdb-dev libcgal-dev
           libboost-iostreams-dev calculix-ccx python3 python3-meshio
-          libjs-three chromium-headless-shell)
+          libjs-three chromium-headless-shell pybind11-dev python3-dev python3-numpy python3-pytest
+          python3-matplotlib)
 # `setup.sh --sanitizers` (make test-asan, make fuzz): clang with libFuzzer and its OpenMP
 if [ "${1:-}" = "--sanitizers" ]; then packages+=(clang libclang-rt-dev libomp-dev); fi
 missing=()

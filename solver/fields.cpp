@@ -28,6 +28,15 @@ Eigen::Matrix3d cauchy_at(const Model& m, const State& st, int i) {
   return F * S * F.transpose() / F.determinant();
 }
 
+Eigen::VectorXd deformation_determinant(const Model& model, const State& state) {
+  Eigen::VectorXd det(model.n);
+  for (int i = 0; i < model.n; ++i) {
+    const Eigen::Map<const Eigen::Matrix3d> H(state.H.data() + 9 * i);
+    det[i] = (Eigen::Matrix3d::Identity() + H).determinant();
+  }
+  return det;
+}
+
 TensorField cauchy_stress(const Model& m, const State& st) {
   TensorField sig(9, m.n);
   for (int i = 0; i < m.n; ++i)

@@ -13,6 +13,9 @@ Eigen::VectorXd von_mises(const Model& model, const State& state);
 /// Cauchy stress per particle, column-major 3×3 [Pa] (output only; needs state.H current).
 TensorField cauchy_stress(const Model& model, const State& state);
 
+/// det F = det(I + H) per particle [-] (output only; needs state.H current).
+Eigen::VectorXd deformation_determinant(const Model& model, const State& state);
+
 /// Strain-energy density ψ_i = μ E:E + ½ λ (tr E)² of the St. Venant–Kirchhoff model per
 /// particle from state.H [J/m³] (the form finder's sensitivity; needs state.H current).
 Eigen::VectorXd strain_energy_density(const Model& model, const State& state);

@@ -79,3 +79,18 @@ if(HMPS_SANITIZE)
   set_tests_properties(cli_hostile_corpus PROPERTIES ENVIRONMENT HMPS_SANITIZED=1 TIMEOUT 14400)
   set_tests_properties(cli_resume_kill PROPERTIES TIMEOUT 7200)
 endif()
+
+# the Python module (tests/python, pytest): its contract and the same form as the command line;
+# the examples run as a user runs them
+if(HMPS_PYTHON)
+  set(HMPS_PY_ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "HMPS_CLI=${PROJECT_BINARY_DIR}/app/hmps"
+                  "HMPS_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data" "MPLBACKEND=Agg")
+  add_test(NAME python_module
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES LABELS quick ENVIRONMENT "${HMPS_PY_ENV}")
+  add_test(NAME python_examples
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/run_examples.sh ${Python_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR}/examples)
+  set_tests_properties(python_examples PROPERTIES LABELS quick ENVIRONMENT "${HMPS_PY_ENV}")
+endif()
