@@ -79,7 +79,7 @@ void finish_result(const Run& run, const LoopState& state, FormFindResult& res) 
   if (res.status == Status::failed) return;
   res.final_objective = state.history.back().objective;
   res.particles = solid_centres(s, state.solid);
-  res.baseline_objective = thinning_baseline(run, state, res.particles.cols());
+  res.baseline_objective = thinning_baseline(run, state);
   if (run.settings.buckling > 0) {
     const BucklingPass bp =
         buckling_pass(s, state.solid, run.domain.material, run.settings.stabilisation);

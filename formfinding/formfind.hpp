@@ -52,8 +52,9 @@ struct FormFindResult {
   std::vector<std::uint8_t> solid;  ///< final solid mask over the sites
   Eigen::Matrix3Xd particles;       ///< final particle centres [m], 3×n (also when interrupted)
   double solid_objective = 0;       ///< objective of the full design domain [J]
-  /// Uniform thinning to the final mass: the full domain with E and the self-weight times the
-  /// mass ratio, the other loads unchanged [J].
+  /// Uniform thinning to the final mass: the full domain whose design sites have E and
+  /// self-weight times the final design volume fraction (non-design sites and the other loads
+  /// unchanged) [J].
   double baseline_objective = 0;
   double final_objective = 0;          ///< objective of the final form [J]
   double wall_s = 0;                   ///< wall time of this call [s]

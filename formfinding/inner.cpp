@@ -138,18 +138,22 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
                     const std::vector<std::uint8_t>* warm_valid, InnerCache* cache) {
   InnerResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  solver::Material mat = material;
-  mat.youngs_modulus *= o.stiffness_scale;
+  const bool scaled = !o.site_scale.empty();
   SolidModel sm;
-  r.mirrored = o.mirror && s.symmetric_loads && symmetric_form(s, solid);
+  r.mirrored = o.mirror && !scaled && s.symmetric_loads && symmetric_form(s, solid);
   try {
-    sm = solid_model(s, solid, mat, o.stabilisation, r.mirrored, cache, &r.reused_rows);
+    sm = solid_model(s, solid, material, o.stabilisation, r.mirrored, scaled ? nullptr : cache,
+                     &r.reused_rows);
   } catch (const solver::ModelError& e) {
     r.message = e.message;
     return r;
   }
   solver::Model& model = sm.model;
   const std::vector<int>& site = sm.site;
+  if (scaled) {
+    model.scale.resize(model.n);
+    for (int p = 0; p < model.n; ++p) model.scale[p] = o.site_scale[site[p]];
+  }
   std::vector<int> of_site;  // mirror: the real particle of each low-side site
   if (r.mirrored) {
     of_site.assign(s.n, -1);
@@ -173,12 +177,12 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.max_cg = o.max_cg;
   no.linear = o.linear;
   for (int c = 0; c < cases; ++c) {
-    const Eigen::Vector3d added = o.added_particle_force.empty()
-                                      ? Eigen::Vector3d::Zero()
-                                      : o.added_particle_force[c];
+    const Eigen::Vector3d weight = scaled && c < static_cast<int>(o.self_weight.size())
+                                       ? o.self_weight[c]
+                                       : Eigen::Vector3d::Zero();
     for (int p = 0; p < n; ++p)
-      model.load.col(p) = (r.mirrored ? model.mirror.weight[p] : 1.0) *
-                          (s.loads[c].col(site[p]) + added);
+      model.load.col(p) = (r.mirrored ? model.mirror.weight[p] : 1.0) * s.loads[c].col(site[p]) +
+                          (scaled ? o.site_scale[site[p]] - 1 : 0.0) * weight;
     // warm start; sites new to the form take their solid face neighbours' mean
     for (int p = 0; p < n; ++p) {
       const int i = site[p];
@@ -228,6 +232,13 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
         o.removal_energy ? solver::removal_energy(model, st)
                          : Eigen::VectorXd(model.volume * solver::strain_energy_density(model, st));
     if (o.support_release) add_support_release(model, st, sens);
+    // a design-dependent load: a removed particle takes its self-weight w_i with it, which
+    // lowers the compliance by 2 w_i · u_i to first order; with it, 2 (R_i − w_i · u_i) stays a
+    // lower bound of the compliance change, C' ≥ 2 f'·u − uᵀK'u = C + 2 R_i − 2 w_i · u_i
+    const double sw = c < static_cast<int>(s.self_weight.size()) ? s.self_weight[c] : 0.0;
+    if (sw > 0)
+      for (int p = 0; p < n; ++p)
+        sens[p] += sw * (scaled ? o.site_scale[site[p]] : 1.0) * st.u(2, p);
     const Eigen::VectorXd vm = solver::von_mises(model, st);
     for (int p = 0; p < n; ++p) {
       const int i = site[p];

@@ -8,10 +8,13 @@
 
 // three.js and its OrbitControls, inlined from Debian's libjs-three at build time
 #ifdef HMPS_THREE_JS
-__asm__(".section .rodata\n"
-        ".global hmps_three_js\nhmps_three_js:\n.incbin \"" HMPS_THREE_JS "\"\n.byte 10\n"
-        ".incbin \"" HMPS_ORBIT_JS "\"\n.byte 0\n"
-        ".previous\n");
+__asm__(
+    ".section .rodata\n"
+    ".global hmps_three_js\nhmps_three_js:\n.incbin \"" HMPS_THREE_JS
+    "\"\n.byte 10\n"
+    ".incbin \"" HMPS_ORBIT_JS
+    "\"\n.byte 0\n"
+    ".previous\n");
 extern "C" const char hmps_three_js[];
 #endif
 
@@ -27,7 +30,8 @@ std::string base64(const void* data, size_t n) {
   std::string out;
   out.reserve((n + 2) / 3 * 4);
   for (size_t i = 0; i < n; i += 3) {
-    const std::uint32_t v = std::uint32_t(b[i]) << 16 | (i + 1 < n ? std::uint32_t(b[i + 1]) << 8 : 0) |
+    const std::uint32_t v = std::uint32_t(b[i]) << 16 |
+                            (i + 1 < n ? std::uint32_t(b[i + 1]) << 8 : 0) |
                             (i + 2 < n ? b[i + 2] : 0);
     out += k[v >> 18 & 63];
     out += k[v >> 12 & 63];
@@ -45,11 +49,16 @@ std::string base64_of(const std::vector<T>& v) {
 std::string escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
@@ -217,7 +226,8 @@ std::string report_html(const HtmlReport& r) {
   const std::string unit = s.value("units", "m");
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>hmps: "
-    << escape(s.value("name", "form")) << "</title>\n<style>" << kStyle << "</style></head><body>\n";
+    << escape(s.value("name", "form")) << "</title>\n<style>" << kStyle
+    << "</style></head><body>\n";
   // the message of a converged or stationary run begins with its status already
   const std::string status = s.value("status", ""), message = s.value("message", "");
   h << "<h1>" << escape(s.value("name", "form")) << "</h1>\n<p class=\"note\">"
@@ -243,13 +253,14 @@ std::string report_html(const HtmlReport& r) {
   h << "</p>\n";
   // numbers
   const json& obj = s.value("objective", json::object());
-  h << "<h2>Result</h2>" << table(s, {{"particles", "particles"},
-                                      {"l0", "l0 [" + unit + "]"},
-                                      {"volume_fraction", "volume fraction"},
-                                      {"target_volume_fraction", "target volume fraction"},
-                                      {"iterations", "iterations"},
-                                      {"buckling_load_factor", "buckling load factor λ1"},
-                                      {"wall_s", "wall time [s]"}});
+  h << "<h2>Result</h2>"
+    << table(s, {{"particles", "particles"},
+                 {"l0", "l0 [" + unit + "]"},
+                 {"volume_fraction", "volume fraction"},
+                 {"target_volume_fraction", "target volume fraction"},
+                 {"iterations", "iterations"},
+                 {"buckling_load_factor", "buckling load factor λ1"},
+                 {"wall_s", "wall time [s]"}});
   h << table(obj, {{"form", "compliance of the form [J]"},
                    {"full_domain", "compliance of the full domain [J]"},
                    {"uniform_thinning", "compliance of the uniform thinning [J]"},
@@ -266,17 +277,21 @@ std::string report_html(const HtmlReport& r) {
   h << "</table>\n";
   h << "<h2>History</h2>\n" << r.history_svg << "\n";
   h << "<h2>Surface</h2>"
-    << table(s.value("mesh", json::object()),
-             {{"style", "style"}, {"triangles", "triangles"}, {"closed", "closed"},
-              {"manifold", "manifold"}, {"self_intersecting", "self-intersecting"},
-              {"shells", "shells"}, {"genus", "genus"},
-              {"volume_error", "volume change"}, {"max_offset_l0", "largest offset [l0]"},
-              {"particles_outside", "particle centres outside"}});
-  h << "<h2>Time split [s]</h2>" << table(s.value("time_split_s", json::object()),
-                                          {{"model_build", "model build"},
-                                           {"inner_solves", "inner solves"},
-                                           {"sensitivity_update", "sensitivity update"},
-                                           {"output", "output"}});
+    << table(s.value("mesh", json::object()), {{"style", "style"},
+                                               {"triangles", "triangles"},
+                                               {"closed", "closed"},
+                                               {"manifold", "manifold"},
+                                               {"self_intersecting", "self-intersecting"},
+                                               {"shells", "shells"},
+                                               {"genus", "genus"},
+                                               {"volume_error", "volume change"},
+                                               {"max_offset_l0", "largest offset [l0]"},
+                                               {"particles_outside", "particle centres outside"}});
+  h << "<h2>Time split [s]</h2>"
+    << table(s.value("time_split_s", json::object()), {{"model_build", "model build"},
+                                                       {"inner_solves", "inner solves"},
+                                                       {"sensitivity_update", "sensitivity update"},
+                                                       {"output", "output"}});
   // data and viewer
   if (report_has_3d()) {
     std::vector<float> pos;
@@ -286,8 +301,10 @@ std::string report_html(const HtmlReport& r) {
       for (int a = 0; a < 3; ++a) pos.push_back(float(v[a]));
     for (const auto& t : r.triangles)
       for (int k = 0; k < 3; ++k) idx.push_back(std::uint32_t(t[k]));
-    json data = {{"positions", base64_of(pos)}, {"indices", base64_of(idx)},
-                 {"l0", s.value("l0", 1.0)}, {"loads", json::array()}};
+    json data = {{"positions", base64_of(pos)},
+                 {"indices", base64_of(idx)},
+                 {"l0", s.value("l0", 1.0)},
+                 {"loads", json::array()}};
     if (r.von_mises.size() == r.vertices.size() && !r.von_mises.empty()) {
       std::vector<float> vm(r.von_mises.begin(), r.von_mises.end());
       for (float& v : vm) v = std::isfinite(v) ? v : 0.0f;
@@ -295,8 +312,8 @@ std::string report_html(const HtmlReport& r) {
     }
     if (r.supported.cols() > 0) data["supported"] = base64_of(flat(r.supported));
     for (const auto& L : r.loads) {
-      const Eigen::Vector3d c =
-          L.points.cols() > 0 ? Eigen::Vector3d(L.points.rowwise().mean()) : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d c = L.points.cols() > 0 ? Eigen::Vector3d(L.points.rowwise().mean())
+                                                    : Eigen::Vector3d::Zero();
       data["loads"].push_back({{"name", L.name},
                                {"points", base64_of(flat(L.points))},
                                {"force", {L.force[0], L.force[1], L.force[2]}},

@@ -28,6 +28,9 @@ struct Sites {
   std::vector<std::uint8_t> fixed;      ///< support bits (1 x, 2 y, 4 z)
   std::vector<Eigen::Matrix3Xd> loads;  ///< per load case, force per site [N], 3×n
   std::vector<double> case_weight;      ///< per load case, weight in the objective [-]
+  /// Per load case, the self-weight ρ g V that `loads` includes per particle, in −z [N] (0 for
+  /// a case without self-weight): it leaves with a removed particle.
+  std::vector<double> self_weight;
   std::vector<std::array<int, 6>> face;  ///< face neighbours (−x, +x, −y, +y, −z, +z), −1: none
   /// Sites within re of each site (CSR, ascending), with the lattice offset of each entry.
   std::vector<int> near_offset, near_index;

@@ -371,20 +371,23 @@ std::string stop_message(const Run& run, const StopDecision& d, long design) {
   }
 }
 
-double thinning_baseline(const Run& run, const LoopState& state, long particles) {
+double thinning_baseline(const Run& run, const LoopState& state) {
   const Sites& s = run.sites;
   InnerOptions io = inner_options(run, state.linear);
-  // the same mass spread uniformly over the full domain: E and the density (so the
-  // self-weight) times the mass ratio, the other loads as they are
-  const double ratio = double(particles) / double(s.n);
-  io.stiffness_scale = ratio;
+  // the form's design material spread uniformly over the design sites: their E and density
+  // (so their self-weight) times the design volume fraction; non-design sites and the other
+  // loads as they are, so that the baseline has the form's mass
+  const long design = solid_design(s, state.solid);
+  const double ratio = double(design) / double(s.design_sites);
+  io.site_scale.assign(s.n, 1.0);
+  for (int i = 0; i < s.n; ++i)
+    if (s.role[i] == 0) io.site_scale[i] = ratio;
   io.removal_energy = true;
   for (const io::LoadCase& lc : run.domain.load_cases)
-    io.added_particle_force.push_back(
-        lc.self_weight ? Eigen::Vector3d(0, 0,
-                                         (1 - ratio) * run.domain.material.density *
-                                             std::pow(s.l0, 3) * io::kGravity)
-                       : Eigen::Vector3d::Zero());
+    io.self_weight.push_back(
+        lc.self_weight
+            ? Eigen::Vector3d(0, 0, -run.domain.material.density * std::pow(s.l0, 3) * io::kGravity)
+            : Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3Xd> w(run.domain.load_cases.size(), Eigen::Matrix3Xd::Zero(3, s.n));
   const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), run.domain.material, io, w);
   return b.ok ? b.objective : NAN;

@@ -130,8 +130,9 @@ void report_progress(const Run& run, const LoopState& state, const IterationReco
 /// The final message of a run that stops with `decision` at `design` solid design sites.
 std::string stop_message(const Run& run, const StopDecision& decision, long design);
 
-/// Equal-mass uniform thinning: the objective of the full domain with E scaled by the ratio of
-/// the final form's particles to the sites [J] (NaN when that analysis fails).
-double thinning_baseline(const Run& run, const LoopState& state, long particles);
+/// Equal-mass uniform thinning: the objective of the full domain whose design sites have E and
+/// self-weight times the final form's design volume fraction, non-design sites as they are (the
+/// same mass as the form) [J] (NaN when that analysis fails).
+double thinning_baseline(const Run& run, const LoopState& state);
 
 }  // namespace hmps::formfinding

@@ -57,8 +57,14 @@ std::optional<double> ObjectReader::optional_number(const std::string& key) {
 long ObjectReader::integer(const std::string& key, long fallback) {
   const json* v = get(key);
   if (!v) return fallback;
-  // every integer key fits an int: larger values would be truncated by the settings
+  // every integer key fits an int: larger values would be truncated by the settings; a number
+  // with a zero fractional part (5.0) is an integer, as JSON Schema counts it
   constexpr std::int64_t kMax = 2147483647;
+  if (v->is_number_float()) {
+    const double d = v->get<double>();
+    if (d >= 0 && d <= double(kMax) && d == std::floor(d)) return static_cast<long>(d);
+    throw InputError(at(key), "expected a non-negative integer (at most 2147483647)");
+  }
   const bool in_range = v->is_number_unsigned() ? v->get<std::uint64_t>() <= std::uint64_t(kMax)
                         : v->is_number_integer()
                             ? v->get<std::int64_t>() >= 0 && v->get<std::int64_t>() <= kMax

@@ -106,8 +106,16 @@ std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuFiel
       << "<!-- lengths (points, displacements) in " << unit.name << " -->\n"
       << "<FieldData>\n<DataArray type=\"Float64\" Name=\"metres_per_unit\" "
          "NumberOfTuples=\"1\" format=\"ascii\">"
-      << 1.0 / unit.per_metre << "</DataArray>\n</FieldData>\n"
+      << 1.0 / unit.per_metre
+      << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"hmps_vtu_version\" "
+         "NumberOfTuples=\"1\" format=\"appended\" offset=\"0\"/>\n</FieldData>\n"
       << "<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n<PointData>\n";
+  // a 1-byte first block puts every later block at an offset ≡ 1 (mod 8): meshio's raw-data
+  // reader re-numbers offsets to base64 positions (multiples of 4) as it goes and then looks
+  // arrays up by offset, so a later raw offset equal to an earlier base64 one (it happened:
+  // 1,896 points, the points array at 121,392) made it read the wrong array
+  const std::uint8_t version = 1;
+  append_block(blob, &version, 1);
   std::vector<double> scaled;
   for (const VtuField& f : fields) {
     xml << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" NumberOfComponents=\""

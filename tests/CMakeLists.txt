@@ -61,6 +61,14 @@ add_test(NAME cli_exports
                  $<TARGET_FILE:hmps> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(cli_exports PROPERTIES LABELS quick)
 
+# three domains a new user writes (a footbridge in mm with a deck and a duct, a table under
+# self-weight, an L-bracket from an STL with bolt holes), end to end: preview, smooth STL in their
+# units, exports, pictures, report.html in headless Chromium
+add_test(NAME cli_user_domains
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/user_domains.py
+                 $<TARGET_FILE:hmps> ${PROJECT_SOURCE_DIR}/cases)
+set_tests_properties(cli_user_domains PROPERTIES LABELS slow TIMEOUT 1200)
+
 # the bad-input corpus (tests/cli/hostile_corpus.py): hundreds of hostile inputs to every
 # command that reads a file, each with its expected exit code, message and "nothing written"
 add_test(NAME cli_hostile_corpus

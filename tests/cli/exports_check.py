@@ -16,7 +16,8 @@ import subprocess
 import sys
 import tempfile
 
-HMPS, DATA = sys.argv[1], sys.argv[2]
+# HMPS and DATA from the command line; tests/cli/user_domains.py imports the checks and sets them
+HMPS, DATA = (sys.argv[1], sys.argv[2]) if __name__ == "__main__" else (None, None)
 problems = []
 
 
@@ -96,6 +97,38 @@ def browse(out):
           (errors, re.findall(r'viewer errors: [^<]*', p.stdout)))
     check(drawn > 0.05 * 1100 * 560, "report.html: the 3-D view drew only %d pixels" % drawn)
     return drawn
+
+
+def screenshot_matches(out, reference, tmp):
+    """report.html's first screen in headless Chromium against a stored screenshot: both
+    reduced to 24 x 18 blocks of mean grey, the mean difference below 4 % of full scale (the
+    3-D view, its glyphs and the layout; the text of timings changes from run to run). Writes
+    the reference when HMPS_UPDATE_SCREENSHOT=1 (then check the picture by eye)."""
+    import matplotlib.image as mpimg
+    exe = shutil.which("chromium-headless-shell") or shutil.which("chromium")
+    if exe is None:
+        return None
+    shot = os.path.join(tmp, "report_screenshot.png")
+    subprocess.run([exe, "--headless", "--no-sandbox", "--disable-dev-shm-usage",
+                    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                    "--window-size=1200,900", "--virtual-time-budget=30000", "--hide-scrollbars",
+                    "--screenshot=" + shot, "file://" + os.path.abspath(os.path.join(out, "report.html"))],
+                   capture_output=True, text=True, timeout=180)
+    if not check(os.path.exists(shot), "report.html: no screenshot"):
+        return None
+    if os.environ.get("HMPS_UPDATE_SCREENSHOT") == "1":
+        shutil.copy(shot, reference)
+
+    def blocks(path):
+        img = mpimg.imread(path)[:, :, :3].mean(axis=2)
+        h, w = img.shape
+        img = img[:h - h % 18, :w - w % 24]
+        return img.reshape(18, img.shape[0] // 18, 24, img.shape[1] // 24).mean(axis=(1, 3))
+    a, b = blocks(shot), blocks(reference)
+    diff = float(abs(a - b).mean())
+    check(diff < 0.04, "report.html's screenshot differs from %s by %.3f (mean grey of 24 x 18 "
+          "blocks; the screenshot: %s)" % (reference, diff, shot))
+    return diff
 
 
 def examine(out, unit_factor):
@@ -194,13 +227,17 @@ def main():
     bm = examine(os.path.join(tmp, "m"), 1.0)
     bmm = examine(os.path.join(tmp, "mm"), 1000.0)
     drawn = browse(os.path.join(tmp, "mm"))
+    diff = screenshot_matches(os.path.join(tmp, "mm"), os.path.join(DATA, "report_screenshot.png"),
+                              tmp)
     check(abs(bmm[0] - 1000 * bm[0]).max() < 1e-3 and abs(bmm[1] - 1000 * bm[1]).max() < 1e-3,
           "the mm run's form.obj is not 1000 x the m run's")
     if problems:
         print("\n".join(problems), file=sys.stderr)
         sys.exit(1)
     print("exports: STL, OBJ, PLY, GLB, CSV and VTU read back in m and mm; report.html drew %s "
-          "pixels in headless Chromium; all checks pass" % drawn)
+          "pixels in headless Chromium, its screenshot %s from the stored one; all checks pass" %
+          (drawn, "%.3f" % diff if diff is not None else "not compared"))
 
 
-main()
+if __name__ == "__main__":
+    main()

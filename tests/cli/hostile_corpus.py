@@ -582,7 +582,9 @@ def run_setup(e, d):
         if s[1] == "truncated":
             b = b[: len(b) // 2]
         elif s[1] == "huge offset":
-            b = b.replace(b'offset="0"', b'offset="99999999999"', 1)
+            # the first Float64 array (the version byte of the field data comes first)
+            b = re.sub(rb'(<DataArray type="Float64"[^>]*format="appended" offset=")\d+',
+                       rb'\g<1>99999999999', b, count=1)
         elif s[1] == "points count huge":
             b = b.replace(b'NumberOfPoints="', b'NumberOfPoints="9999999', 1)
         open(os.path.join(d, "p.vtu"), "wb").write(b)

@@ -104,6 +104,27 @@ TEST_CASE("the buckling pass reports λ1 every interval and steers the form unde
   REQUIRE(b.solid != a.solid);
 }
 
+TEST_CASE("uniform thinning keeps the non-design parts and thins the design material only",
+          "[formfinding]") {
+  // a top slab of non-design material: every site's stiffness lies between r and 1 times its
+  // own (r the design volume fraction), so C_full < C_thin < C_full / r under a point load in
+  // linear analysis; thinning everything by the particle-count ratio would make the slab
+  // softer and lighter than in the form
+  json dj = cantilever(16, 0.5, {{"analysis", "linear"}, {"max_iterations", 6}});
+  const double l0 = dj["l0"];
+  dj["bodies"].push_back({{"name", "slab"},
+                          {"role", "non-design"},
+                          {"box", {{"min", {0, 0, 1 - 2 * l0}}, {"max", {2, 1, 1}}}}});
+  const io::Domain d = write_domain(dj, "thin_slab");
+  const FormFindResult r = form_find(d, read_settings(d), FormFindOptions{});
+  const double vf = r.history.back().volume_fraction;
+  INFO("design volume fraction " << vf << ", thinning / full "
+                                 << r.baseline_objective / r.solid_objective);
+  REQUIRE(vf < 0.95);
+  REQUIRE(r.baseline_objective > 1.001 * r.solid_objective);
+  REQUIRE(r.baseline_objective < 0.999 * r.solid_objective / vf);
+}
+
 TEST_CASE("uniform thinning spreads the same mass: E and the self-weight scale together",
           "[formfinding]") {
   // linear analysis: a load P gives C_thin = C_full / r, a self-weight W (∝ r) gives
@@ -111,13 +132,14 @@ TEST_CASE("uniform thinning spreads the same mass: E and the self-weight scale t
   for (const bool self_weight : {false, true}) {
     json dj = cantilever(16, 0.5, {{"analysis", "linear"}, {"max_iterations", 6}});
     if (self_weight)
-      dj["load_cases"] = {{{"name", "own_weight"}, {"self_weight", true}, {"loads", json::array()}}};
+      dj["load_cases"] = {
+          {{"name", "own_weight"}, {"self_weight", true}, {"loads", json::array()}}};
     const io::Domain d = write_domain(dj, self_weight ? "thin_weight" : "thin_point");
     const FormFindResult r = form_find(d, read_settings(d), FormFindOptions{});
     const double ratio = double(r.particles.cols()) / double(r.sites->n);
-    INFO((self_weight ? "self-weight" : "point load") << ": mass ratio " << ratio
-                                                      << ", thinning / full "
-                                                      << r.baseline_objective / r.solid_objective);
+    INFO((self_weight ? "self-weight" : "point load")
+         << ": mass ratio " << ratio << ", thinning / full "
+         << r.baseline_objective / r.solid_objective);
     REQUIRE(ratio < 0.95);
     const double expected = self_weight ? ratio : 1 / ratio;
     REQUIRE(r.baseline_objective / r.solid_objective == Approx(expected).epsilon(1e-3));

@@ -118,8 +118,16 @@ TEST_CASE("the removal energy bounds the re-solved compliance increase of removi
   // by the minimum of the potential energy, taking particle i out raises the compliance by at
   // least twice the energy R_i it removes at fixed displacements (a small hmps verify
   // --sensitivity-study: the full coarse cantilever domain, linear, re-solved without each of a
-  // few random movable particles)
-  const io::Domain d = write_domain(cantilever(12, 0.5), "removal");
+  // few random movable particles). Under self-weight the particle's weight w_i leaves with it:
+  // C' ≥ 2 f'·u − uᵀK'u = C + 2 R_i − 2 w_i·u_i, the sensitivity R_i − w_i·u_i (a steel
+  // cantilever 100 times denser, so that its self-weight matters beside the end load)
+  const bool self_weight = GENERATE(false, true);
+  json dj = cantilever(12, 0.5);
+  if (self_weight) {
+    dj["load_cases"][0]["self_weight"] = true;
+    dj["material"]["density"] = 7850.0 * 100;
+  }
+  const io::Domain d = write_domain(dj, self_weight ? "removal_weight" : "removal");
   const Sites s = sites_of(d);
   const std::vector<std::uint8_t> solid(s.n, 1);
   InnerOptions io;
@@ -139,7 +147,7 @@ TEST_CASE("the removal energy bounds the re-solved compliance increase of removi
   for (int i : cand) {
     if (samples == 12) break;
     const double R2 = 2 * base.sensitivity[i];
-    if (R2 < 1e-6 * base.objective) continue;  // nearly unloaded: ratios of round-off
+    if (std::abs(R2) < 1e-6 * base.objective) continue;  // nearly unloaded: ratios of round-off
     std::vector<std::uint8_t> t = solid;
     t[i] = 0;
     std::vector<Eigen::Matrix3Xd> wt = w0;
@@ -151,11 +159,11 @@ TEST_CASE("the removal energy bounds the re-solved compliance increase of removi
     worst = std::min(worst, delta / R2), best = std::max(best, delta / R2);
     ++samples;
   }
-  INFO("delta C / 2R in [" << worst << ", " << best << "]");
+  INFO((self_weight ? "self-weight: " : "") << "delta C / 2R in [" << worst << ", " << best << "]");
   REQUIRE(samples == 12);
   // and it is close: in the full domain a removal costs less than twice its removal energy
   // (hmps verify --sensitivity-study: 1.12 to 1.57 on the 32 x 16 x 16 demo domain)
-  REQUIRE(best < 2);
+  if (!self_weight) REQUIRE(best < 2);
 }
 
 TEST_CASE("the support-release term: the energy a released support gives up, a lower bound",

@@ -4,7 +4,9 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
+#include "formfinding/settings.hpp"
 #include "io/domain_format.hpp"
 #include "io/json.hpp"
 #include "schema_check.hpp"
@@ -24,7 +26,8 @@ bool loader_accepts(const json& doc, const fs::path& dir) {
   std::ofstream(f) << doc.dump();
   bool ok = true;
   try {
-    hmps::io::load_domain(f);
+    // the program's whole validation: the format, then the form-finding settings
+    hmps::formfinding::read_settings(hmps::io::load_domain(f));
   } catch (const hmps::io::InputError&) {
     ok = false;
   }
@@ -71,5 +74,40 @@ TEST_CASE("schema and loader reject the same bad documents", "[schema]") {
     INFO(d.dump());
     REQUIRE(hmps::test::schema_violation(schema(), schema(), d) != "");
     REQUIRE_FALSE(loader_accepts(d, dir));
+  }
+}
+
+TEST_CASE("what only the loader can check is named in the schema, and integers agree", "[schema]") {
+  const fs::path dir = std::string(HMPS_CASES_DIR) + "/domains";
+  const json base = hmps::io::read_json_file((dir / "bridge.json").string());
+  // a number with a zero fractional part is an integer for both (JSON Schema 2020-12)
+  json d = base;
+  d["form_finding"]["max_iterations"] = 5.0;
+  REQUIRE(hmps::test::schema_violation(schema(), schema(), d) == "");
+  REQUIRE(loader_accepts(d, dir));
+  d["form_finding"]["max_iterations"] = 5.5;
+  REQUIRE(hmps::test::schema_violation(schema(), schema(), d) != "");
+  REQUIRE_FALSE(loader_accepts(d, dir));
+  // rules across members, which JSON Schema cannot state: the loader rejects them and the
+  // schema's description of the member says so
+  struct Rule {
+    std::function<void(json&)> edit;
+    std::string schema_pointer;  // the member whose description names the rule
+  };
+  const std::vector<Rule> rules = {
+      {[](json& j) { j["form_finding"]["filter_radius"] = 0.5 * j["l0"].get<double>(); },
+       "/properties/form_finding/properties/filter_radius"},
+      {[](json& j) { std::swap(j["bodies"][0]["box"]["min"], j["bodies"][0]["box"]["max"]); },
+       "/properties/bodies/items/properties/box"},
+  };
+  for (const Rule& r : rules) {
+    json bad = base;
+    r.edit(bad);
+    INFO(bad.dump());
+    REQUIRE(hmps::test::schema_violation(schema(), schema(), bad) == "");
+    REQUIRE_FALSE(loader_accepts(bad, dir));
+    const std::string text =
+        schema().at(json::json_pointer(r.schema_pointer)).at("description").get<std::string>();
+    REQUIRE(text.find("checked by the loader") != std::string::npos);
   }
 }
