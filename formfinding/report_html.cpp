@@ -6,6 +6,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "io/output.hpp"
+
 // three.js and its OrbitControls, inlined from Debian's libjs-three at build time
 #ifdef HMPS_THREE_JS
 __asm__(
@@ -46,25 +48,9 @@ std::string base64_of(const std::vector<T>& v) {
   return base64(v.data(), v.size() * sizeof(T));
 }
 
-std::string escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
-}
-
 std::string number(const json& v, int digits = 4) {
-  if (!v.is_number()) return v.is_string() ? escape(v.get<std::string>()) : escape(v.dump());
+  if (!v.is_number())
+    return v.is_string() ? io::xml_escape(v.get<std::string>()) : io::xml_escape(v.dump());
   std::ostringstream os;
   os.precision(digits);
   os << v.get<double>();
@@ -76,7 +62,7 @@ std::string table(const json& obj, const std::vector<std::pair<std::string, std:
   std::string t = "<table>";
   for (const auto& [key, label] : rows)
     if (obj.is_object() && obj.contains(key))
-      t += "<tr><th>" + escape(label) + "</th><td>" + number(obj[key]) + "</td></tr>";
+      t += "<tr><th>" + io::xml_escape(label) + "</th><td>" + number(obj[key]) + "</td></tr>";
   return t + "</table>";
 }
 
@@ -226,12 +212,13 @@ std::string report_html(const HtmlReport& r) {
   const std::string unit = s.value("units", "m");
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>hmps: "
-    << escape(s.value("name", "form")) << "</title>\n<style>" << kStyle
+    << io::xml_escape(s.value("name", "form")) << "</title>\n<style>" << kStyle
     << "</style></head><body>\n";
   // the message of a converged or stationary run begins with its status already
   const std::string status = s.value("status", ""), message = s.value("message", "");
-  h << "<h1>" << escape(s.value("name", "form")) << "</h1>\n<p class=\"note\">"
-    << escape(message.rfind(status, 0) == 0 ? message : status + ": " + message) << "</p>\n";
+  h << "<h1>" << io::xml_escape(s.value("name", "form")) << "</h1>\n<p class=\"note\">"
+    << io::xml_escape(message.rfind(status, 0) == 0 ? message : status + ": " + message)
+    << "</p>\n";
   // the 3-D view
   h << "<div id=\"status\" data-drawn=\"0\" data-errors=\"0\"></div>\n";
   if (report_has_3d()) {
@@ -241,14 +228,14 @@ std::string report_html(const HtmlReport& r) {
          "<label><input type=\"checkbox\" id=\"glyphs\" checked> supports (blue) and loads "
          "(red)</label> <span class=\"note\">drag to turn, scroll to zoom, right-drag to "
          "pan; lengths in "
-      << escape(unit) << "</span></p>\n<div id=\"view\"></div>\n";
+      << io::xml_escape(unit) << "</span></p>\n<div id=\"view\"></div>\n";
   } else {
     h << "<p class=\"note\">three.js was not found when hmps was built (Debian's libjs-three): "
          "the shaded pictures only.</p>\n";
   }
   h << "<p>";
   for (const auto& [view, png] : r.pictures)
-    h << "<img alt=\"" << escape(view) << "\" src=\"data:image/png;base64,"
+    h << "<img alt=\"" << io::xml_escape(view) << "\" src=\"data:image/png;base64,"
       << base64(png.data(), png.size()) << "\">";
   h << "</p>\n";
   // numbers

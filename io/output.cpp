@@ -95,6 +95,23 @@ LengthUnit length_unit(const std::string& name) {
   throw std::invalid_argument("unknown length unit \"" + name + "\" (m or mm)");
 }
 
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
+  }
+  return o;
+}
+
 std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields,
                        const LengthUnit& unit) {
   const std::uint64_t n = static_cast<std::uint64_t>(points.cols());
@@ -167,21 +184,6 @@ std::string pvd_collection(const std::vector<std::pair<double, std::string>>& fr
 
 namespace {
 
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else
-      o += c;
-  }
-  return o;
-}
-
 std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -231,7 +233,7 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
      << o.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
      << "<text x=\"" << o.width / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">"
-     << esc(o.title) << "</text>\n";
+     << xml_escape(o.title) << "</text>\n";
   for (double t : ticks(x0, x1, o.log_x)) {
     os << "<line x1=\"" << px(t) << "\" y1=\"" << T << "\" x2=\"" << px(t) << "\" y2=\"" << T + Hh
        << "\" stroke=\"#eee\"/>\n<text x=\"" << px(t) << "\" y=\"" << T + Hh + 16
@@ -245,9 +247,9 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
   os << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W << "\" height=\"" << Hh
      << "\" fill=\"none\" stroke=\"black\"/>\n"
      << "<text x=\"" << L + W / 2 << "\" y=\"" << o.height - 12 << "\" text-anchor=\"middle\">"
-     << esc(o.xlabel) << "</text>\n"
+     << xml_escape(o.xlabel) << "</text>\n"
      << "<text transform=\"translate(16," << T + Hh / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-     << esc(o.ylabel) << "</text>\n";
+     << xml_escape(o.ylabel) << "</text>\n";
   for (size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
     const char* col = colors[k % 8];
@@ -259,7 +261,8 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
     const double ly = T + 16 + 16 * k;
     os << "<line x1=\"" << L + W - 150 << "\" y1=\"" << ly - 4 << "\" x2=\"" << L + W - 130
        << "\" y2=\"" << ly - 4 << "\" stroke=\"" << col << "\" stroke-width=\"2\"/>\n"
-       << "<text x=\"" << L + W - 125 << "\" y=\"" << ly << "\">" << esc(s.label) << "</text>\n";
+       << "<text x=\"" << L + W - 125 << "\" y=\"" << ly << "\">" << xml_escape(s.label)
+       << "</text>\n";
   }
   os << "</svg>\n";
   return os.str();

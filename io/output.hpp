@@ -40,6 +40,9 @@ struct LengthUnit {
 /// The unit named "m" or "mm"; throws std::invalid_argument otherwise.
 LengthUnit length_unit(const std::string& name);
 
+/// `s` with & < > " as XML entities (for text and attribute values of SVG, VTU and HTML).
+std::string xml_escape(const std::string& s);
+
 /// Serialises points [m] and point fields as a VTK UnstructuredGrid (vertex cells) with raw
 /// binary appended data (little-endian, UInt64 headers). Points and length fields are written
 /// in `unit`, which the file states as field data `metres_per_unit` (Float64, ascii).

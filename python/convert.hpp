@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/stl.hpp"
+
 namespace hmps::python {
 
 namespace py = pybind11;
@@ -49,6 +51,20 @@ py::array_t<T> vector_of(const V& v) {
 /// A JSON value as a Python object (through the json module: dicts, lists, floats, ints, str).
 inline py::object to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
+}
+
+/// A surface as {vertices (m, 3), faces (k, 3), ok, checks}: the Surface of python/hmps.
+inline py::dict mesh_dict(const geometry::TriangleMesh& mesh, bool ok, py::object checks) {
+  py::array_t<double> v({static_cast<py::ssize_t>(mesh.vertices.size()), py::ssize_t(3)});
+  auto vr = v.mutable_unchecked<2>();
+  for (size_t i = 0; i < mesh.vertices.size(); ++i)
+    for (int c = 0; c < 3; ++c) vr(i, c) = mesh.vertices[i][c];
+  py::array_t<int> f({static_cast<py::ssize_t>(mesh.triangles.size()), py::ssize_t(3)});
+  auto fr = f.mutable_unchecked<2>();
+  for (size_t i = 0; i < mesh.triangles.size(); ++i)
+    for (int c = 0; c < 3; ++c) fr(i, c) = mesh.triangles[i][c];
+  return py::dict(py::arg("vertices") = v, py::arg("faces") = f, py::arg("ok") = ok,
+                  py::arg("checks") = checks);
 }
 
 /// Runs Python callbacks from a solve that has released the GIL: each call takes the GIL,

@@ -89,20 +89,8 @@ py::dict surface_of(const py::array_t<double, py::array::forcecast>& particles, 
     py::gil_scoped_release nogil;
     ex = geometry::export_surface(x, l0_m, eo, {});
   }
-  py::dict r;
-  py::array_t<double> v({static_cast<py::ssize_t>(ex.mesh.vertices.size()), py::ssize_t(3)});
-  auto vr = v.mutable_unchecked<2>();
-  for (size_t i = 0; i < ex.mesh.vertices.size(); ++i)
-    for (int c = 0; c < 3; ++c) vr(i, c) = ex.mesh.vertices[i][c];
-  py::array_t<int> f({static_cast<py::ssize_t>(ex.mesh.triangles.size()), py::ssize_t(3)});
-  auto fr = f.mutable_unchecked<2>();
-  for (size_t i = 0; i < ex.mesh.triangles.size(); ++i)
-    for (int c = 0; c < 3; ++c) fr(i, c) = ex.mesh.triangles[i][c];
-  r["vertices"] = v;
-  r["faces"] = f;
-  r["ok"] = ex.ok();
-  r["checks"] = to_python(geometry::mesh_report_json(ex, l0_m, eo.surface, unit));
-  return r;
+  return mesh_dict(ex.mesh, ex.ok(),
+                   to_python(geometry::mesh_report_json(ex, l0_m, eo.surface, unit)));
 }
 
 }  // namespace

@@ -205,19 +205,6 @@ py::dict iteration_dict(const formfinding::IterationRecord& r) {
                   py::arg("seconds") = r.build_s + r.solve_s + r.update_s + r.io_s);
 }
 
-py::dict mesh_dict(const geometry::TriangleMesh& mesh, bool ok, py::object checks) {
-  py::array_t<double> v({static_cast<py::ssize_t>(mesh.vertices.size()), py::ssize_t(3)});
-  auto vr = v.mutable_unchecked<2>();
-  for (size_t i = 0; i < mesh.vertices.size(); ++i)
-    for (int c = 0; c < 3; ++c) vr(i, c) = mesh.vertices[i][c];
-  py::array_t<int> f({static_cast<py::ssize_t>(mesh.triangles.size()), py::ssize_t(3)});
-  auto fr = f.mutable_unchecked<2>();
-  for (size_t i = 0; i < mesh.triangles.size(); ++i)
-    for (int c = 0; c < 3; ++c) fr(i, c) = mesh.triangles[i][c];
-  return py::dict(py::arg("vertices") = v, py::arg("faces") = f, py::arg("ok") = ok,
-                  py::arg("checks") = checks);
-}
-
 py::dict formfind(const io::Domain& d, const std::string& out, bool resume, int threads, bool whole,
                   bool rebuild_all, double max_particles, bool verbose,
                   const py::object& callback) {

@@ -4,8 +4,11 @@ L-bracket profile (in the x-z plane: a wall flange 60 mm thick and 200 mm high, 
 long and 60 mm deep) extruded 80 mm in y, as an architect's own part; used by
 cases/domains/l_bracket.json (whose bolt holes are void cylinders). Run from the repository
 root."""
-import math
-import struct
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import stl_binary  # noqa: E402
 
 WIDTH = 80.0  # y extent [mm]
 # the profile, counter-clockwise seen from -y (x right, z up)
@@ -29,24 +32,9 @@ for k in range(n):
     tris.append((front[a], back[b], front[b]))
 
 
-def normal(a, b, c):
-    u = [b[i] - a[i] for i in range(3)]
-    v = [c[i] - a[i] for i in range(3)]
-    m = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-    s = math.sqrt(sum(x * x for x in m)) or 1.0
-    return [x / s for x in m]
-
-
 # outward check: the divergence theorem gives the profile's area times the width
 volume = sum(a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
              a[2] * (b[0] * c[1] - b[1] * c[0]) for a, b, c in tris) / 6
 assert abs(volume - (60 * 200 + 140 * 60) * WIDTH) < 1e-6, volume
 
-with open("cases/domains/l_bracket.stl", "wb") as f:
-    f.write(b"hmps l_bracket, units mm".ljust(80, b" "))
-    f.write(struct.pack("<I", len(tris)))
-    for t in tris:
-        f.write(struct.pack("<3f", *normal(*t)))
-        for p in t:
-            f.write(struct.pack("<3f", *p))
-        f.write(struct.pack("<H", 0))
+stl_binary.write("cases/domains/l_bracket.stl", tris, "hmps l_bracket, units mm")

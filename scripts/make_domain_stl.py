@@ -3,7 +3,11 @@
 annulus in the x-z plane, inner radius 0.6 m, outer 0.8 m, extruded 0.3 m in y), used by
 cases/domains/arch_stl.json. Run from the repository root."""
 import math
-import struct
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import stl_binary  # noqa: E402
 
 R_IN, R_OUT, WIDTH, N = 0.6, 0.8, 0.3, 48
 CX = 0.8  # the arch spans x in [0, 1.6]
@@ -33,19 +37,4 @@ quad(oi[0], oo[0], bo[0], bi[0])               # left foot z = 0
 quad(oi[N], bi[N], bo[N], oo[N])               # right foot z = 0
 
 
-def normal(a, b, c):
-    u = [b[i] - a[i] for i in range(3)]
-    v = [c[i] - a[i] for i in range(3)]
-    n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-    s = math.sqrt(sum(x * x for x in n)) or 1.0
-    return [x / s for x in n]
-
-
-with open("cases/domains/arch.stl", "wb") as f:
-    f.write(b"hmps arch".ljust(80, b" "))
-    f.write(struct.pack("<I", len(tris)))
-    for t in tris:
-        f.write(struct.pack("<3f", *normal(*t)))
-        for p in t:
-            f.write(struct.pack("<3f", *p))
-        f.write(struct.pack("<H", 0))
+stl_binary.write("cases/domains/arch.stl", tris, "hmps arch")

@@ -51,25 +51,26 @@ def _stand_in(document: Mapping[str, Any], base_dir: Optional[PathLike]) -> str:
     return os.path.join(folder, (name or "domain") + ".json")
 
 
+def _load(source, kind, parse, load_file, base_dir):
+    # a parsed object as it is, a dict through the files' parser, else a path
+    if isinstance(source, kind):
+        return source
+    if isinstance(source, Mapping):
+        return parse(_json_text(source), _stand_in(source, base_dir))
+    return load_file(os.fspath(source))
+
+
 def load_domain(source: Union[PathLike, Mapping[str, Any], Domain],
                 base_dir: Optional[PathLike] = None) -> Domain:
     """A validated design domain from a JSON file or a dict of the same content
     (docs/design-domain.md). Raises InputError with the JSON path on bad input."""
-    if isinstance(source, Domain):
-        return source
-    if isinstance(source, Mapping):
-        return _hmps.parse_domain(_json_text(source), _stand_in(source, base_dir))
-    return _hmps.load_domain_file(os.fspath(source))
+    return _load(source, Domain, _hmps.parse_domain, _hmps.load_domain_file, base_dir)
 
 
 def load_case(source: Union[PathLike, Mapping[str, Any], AnalysisCase],
               base_dir: Optional[PathLike] = None) -> AnalysisCase:
     """A validated analysis case from a JSON file or a dict (docs/analysis-format.md)."""
-    if isinstance(source, AnalysisCase):
-        return source
-    if isinstance(source, Mapping):
-        return _hmps.parse_case(_json_text(source), _stand_in(source, base_dir))
-    return _hmps.load_case_file(os.fspath(source))
+    return _load(source, AnalysisCase, _hmps.parse_case, _hmps.load_case_file, base_dir)
 
 
 def voxelize(domain: Union[PathLike, Mapping[str, Any], Domain],
