@@ -177,9 +177,9 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.max_cg = o.max_cg;
   no.linear = o.linear;
   for (int c = 0; c < cases; ++c) {
-    const Eigen::Vector3d weight = scaled && c < static_cast<int>(o.self_weight.size())
-                                       ? o.self_weight[c]
-                                       : Eigen::Vector3d::Zero();
+    // the self-weight a particle carries in this case [N], in −z (thinned with site_scale)
+    const double sw = c < static_cast<int>(s.self_weight.size()) ? s.self_weight[c] : 0.0;
+    const Eigen::Vector3d weight(0, 0, -sw);
     for (int p = 0; p < n; ++p)
       model.load.col(p) = (r.mirrored ? model.mirror.weight[p] : 1.0) * s.loads[c].col(site[p]) +
                           (scaled ? o.site_scale[site[p]] - 1 : 0.0) * weight;
@@ -235,7 +235,6 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     // a design-dependent load: a removed particle takes its self-weight w_i with it, which
     // lowers the compliance by 2 w_i · u_i to first order; with it, 2 (R_i − w_i · u_i) stays a
     // lower bound of the compliance change, C' ≥ 2 f'·u − uᵀK'u = C + 2 R_i − 2 w_i · u_i
-    const double sw = c < static_cast<int>(s.self_weight.size()) ? s.self_weight[c] : 0.0;
     if (sw > 0)
       for (int p = 0; p < n; ++p)
         sens[p] += sw * (scaled ? o.site_scale[site[p]] : 1.0) * st.u(2, p);

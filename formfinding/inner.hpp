@@ -19,13 +19,10 @@ struct InnerOptions {
   /// CG iterations per Newton step: a form that has become a mechanism (or nearly) fails with
   /// a message instead of running on (multigrid-preconditioned solves of forms take 20–300).
   long max_cg = 5000;
-  /// Per site, a factor on the stiffness and on the self-weight of its particle (the
-  /// uniform-thinning baseline: the design sites' material spread thinner); empty: 1. Set, the
-  /// whole form is solved (no mirror images).
+  /// Per site, a factor on the stiffness and on the self-weight (Sites::self_weight) of its
+  /// particle (the uniform-thinning baseline: the design sites' material spread thinner);
+  /// empty: 1. Set, the whole form is solved (no mirror images).
   std::vector<double> site_scale;
-  /// Per load case, the self-weight force per particle that Sites::loads includes [N] (zero for
-  /// a case without self-weight); with site_scale, a particle's self-weight is scaled with it.
-  std::vector<Eigen::Vector3d> self_weight;
   double stabilisation = 0;  ///< c of the non-affine penalty (solver::Model::stabilisation) [-]
   /// Solve only the symmetric part (mirror images across the planes, solver::Mirror) when the
   /// domain has symmetry planes, its supports and loads are symmetric and so is the form;

@@ -383,11 +383,6 @@ double thinning_baseline(const Run& run, const LoopState& state) {
   for (int i = 0; i < s.n; ++i)
     if (s.role[i] == 0) io.site_scale[i] = ratio;
   io.removal_energy = true;
-  for (const io::LoadCase& lc : run.domain.load_cases)
-    io.self_weight.push_back(
-        lc.self_weight
-            ? Eigen::Vector3d(0, 0, -run.domain.material.density * std::pow(s.l0, 3) * io::kGravity)
-            : Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3Xd> w(run.domain.load_cases.size(), Eigen::Matrix3Xd::Zero(3, s.n));
   const InnerResult b = analyse(s, std::vector<std::uint8_t>(s.n, 1), run.domain.material, io, w);
   return b.ok ? b.objective : NAN;
