@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "solver/quadratic.hpp"
+
 namespace hmps::analysis {
 
 using namespace hmps::io;
@@ -84,6 +86,7 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   try {
     cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
     cm.model.stabilisation = c.stabilisation;
+    if (c.fit == solver::Fit::quadratic) solver::make_quadratic(cm.model);
   } catch (const ModelError& e) {
     throw InputError("/lattice", e.message);
   }

@@ -76,6 +76,10 @@ void add_verify(CLI::App& app, Commands& commands) {
       ->check(CLI::IsMember({"relaxation", "newton"}));
   verify->add_option("--model", a->model, "seed (the thesis's plain model), stabilised, or both")
       ->check(CLI::IsMember({"seed", "stabilised", "both"}));
+  verify
+      ->add_option("--fit", a->fit,
+                   "linear, or quadratic: the stabilised rows and the beams with the quadratic fit")
+      ->check(CLI::IsMember({"linear", "quadratic"}));
   verify->add_flag("--stabilisation-study", a->stabilisation_study,
                    "cantilever tip deflection against the penalty coefficient c (Newton)");
   verify->add_flag("--thin-members", a->thin_members,
@@ -120,8 +124,9 @@ void add_voxelize(CLI::App& app, Commands& commands) {
   voxelize->add_option("domain", a->domain_file, "design-domain JSON")->required();
   voxelize->add_option("--out", a->out_dir, "output folder (created)")->required();
   add_max_particles(voxelize, a->max_particles, "domain", false);
-  voxelize->add_option("--particles", a->particles,
-                       "choose l0 for about this many particles (printed; the domain's l0 stays)")
+  voxelize
+      ->add_option("--particles", a->particles,
+                   "choose l0 for about this many particles (printed; the domain's l0 stays)")
       ->check(within(1.0, 1e9));
   commands.emplace_back(voxelize, [a] { return hmps::app::run_voxelize(*a); });
 }
@@ -132,7 +137,8 @@ void add_mesh(CLI::App& app, Commands& commands) {
   mesh->add_option("result", a->result, "particle VTU or result folder")->required();
   mesh->add_option("--out", a->out, "STL file")->required();
   mesh->add_flag("--ascii", a->ascii, "ASCII STL (default binary)");
-  mesh->add_option("--units", a->units, "STL units (default: the file's, else the domain's, else m)")
+  mesh->add_option("--units", a->units,
+                   "STL units (default: the file's, else the domain's, else m)")
       ->check(CLI::IsMember({"m", "mm"}));
   mesh->add_option("--smooth", a->smoothing, "mean-curvature smoothing steps (default 16)")
       ->check(CLI::Range(0, 1000));

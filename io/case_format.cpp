@@ -116,7 +116,12 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     c.re_factor = l.number("re_factor", 2.1);
     if (!(c.re_factor > 1 && c.re_factor < 6))
       throw InputError("/lattice/re_factor", "must lie in (1, 6)");
-    c.stabilisation = l.number("stabilisation", c.stabilisation);
+    c.fit = l.string("fit", "linear", {"linear", "quadratic"}) == "quadratic"
+                ? solver::Fit::quadratic
+                : solver::Fit::linear;
+    c.stabilisation =
+        l.number("stabilisation", c.fit == solver::Fit::quadratic ? solver::kQuadraticStabilisation
+                                                                  : c.stabilisation);
     if (!(c.stabilisation >= 0 && c.stabilisation <= 100))
       throw InputError("/lattice/stabilisation", "must lie in [0, 100]");
     const json& boxes = l.array("boxes");

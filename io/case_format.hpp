@@ -75,8 +75,11 @@ struct AnalysisCase {
   double l0 = 0;                   ///< particle spacing [m]
   std::vector<solver::Box> boxes;  ///< lattice boxes [m]
   double re_factor = 2.1;          ///< re / l0
-  double stabilisation =
-      solver::kDefaultStabilisation;  ///< c of the non-affine penalty [-]; 0: seed model
+  /// The gradient fit: linear (the seed's) or quadratic (solver/quadratic.hpp).
+  solver::Fit fit = solver::Fit::linear;
+  /// c of the non-affine penalty [-]; 0: seed model. Default kDefaultStabilisation, or
+  /// kQuadraticStabilisation for the quadratic fit.
+  double stabilisation = solver::kDefaultStabilisation;
   std::vector<ConstraintSpec> constraints;
   std::vector<LoadSpec> loads;
   SolverSpec solver;

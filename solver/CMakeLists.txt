@@ -14,6 +14,7 @@ add_library(hmps_solver STATIC
   multigrid.cpp
   neighbors.cpp
   newton.cpp
+  quadratic.cpp
   stress.cpp
   tangent.cpp
   time_step.cpp

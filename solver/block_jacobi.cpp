@@ -3,10 +3,12 @@
 #include <Eigen/Dense>
 
 #include "kernels.hpp"
+#include "quadratic.hpp"
 
 namespace hmps::solver {
 
 Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& m) {
+  if (m.quadratic()) return quadratic_diagonal_blocks(m);
   Eigen::Matrix<double, 9, Eigen::Dynamic> D =
       Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, m.n);
   auto alpha = [&](int k) { return m.scale.empty() ? 1.0 : m.scale[k]; };

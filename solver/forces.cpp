@@ -1,6 +1,7 @@
 #include "forces.hpp"
 
 #include "kernel_rows.hpp"
+#include "quadratic.hpp"
 
 namespace hmps::solver {
 
@@ -8,6 +9,12 @@ using namespace detail;
 
 void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
   f.resize(3, m.n);
+  if (m.quadratic()) {
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < m.n; ++i) quadratic_force_at(m, st, i, f.data() + 3 * i);
+    weight_rows(m, f);
+    return;
+  }
   const double* Q = st.Q.data();
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
@@ -32,11 +39,15 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   const double* g = st.g.cols() == m.n ? st.g.data() : nullptr;
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double f[3], lv[3] = {0, 0, 0};
-    if (p.visc != 0)
+    if (m.quadratic()) {
+      quadratic_force_at(m, st, i, f);  // the penalty's direct force included
+      if (p.visc != 0) laplacian_row(m, v, i, lv);
+    } else if (p.visc != 0) {
       force_at<true>(m, Q, i, f, lv);
-    else
+    } else {
       force_at<false>(m, Q, i, f, lv);
-    if (g)
+    }
+    if (g && !m.quadratic())
       for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
     const std::uint8_t fx = m.fixed[i];
     // a mirrored model's load is ω-weighted: the particle's own load is load / ω

@@ -18,6 +18,12 @@ namespace hmps::solver {
 /// 0.08, 0.16 (the thesis's plain model c = 0: up to 62 %).
 constexpr double kDefaultStabilisation = 3.5;
 
+/// Default coefficient c of the quadratic-fit model's bond-averaged penalty (Fit::quadratic),
+/// chosen by `hmps verify --thin-members` and `--stabilisation-study` against continuum FE:
+/// members two to six particles thick within 1.6 % in tension, 10 % (two particles) and 2 %
+/// (three and more) in bending; at c = 30 two-particle members are 11 % too stiff.
+constexpr double kQuadraticStabilisation = 20.0;
+
 /// The non-affine residual d_ij of the stabilisation penalty (c E V / 2S) Σ_i Σ_j w |d_ij|².
 enum class Penalty {
   /// d_ij = u_j − u_i − H_i r0_ij: the residual of particle i's own least-squares fit (after
@@ -28,6 +34,31 @@ enum class Penalty {
   /// bending is not penalised while the zero-energy patterns (H = 0, u ≠ 0) still are (the
   /// bond-associated idea of correspondence peridynamics).
   bond,
+};
+
+/// The least-squares fit that gives a particle's displacement gradient from its neighbours.
+enum class Fit {
+  /// First order (the seed's): H_i = [Σ_j w (u_j − u_i) ⊗ r0] A_i⁻¹, exact for linear fields;
+  /// at a free surface its one-sided stencil averages a bending strain over the stencil.
+  linear,
+  /// Second order (solver/quadratic.hpp): gradient and Hessian from one fit, exact for
+  /// quadratic fields at every particle (surfaces included); the energy integrates the strain's
+  /// variation over the particle's voxel, and the penalty is the bond-averaged one.
+  quadratic,
+};
+
+/// Per-entry weights of the quadratic fit (Fit::quadratic), set by make_quadratic().
+struct QuadraticFit {
+  /// Per entry e = (i, j): rows 0–2 g_e [1/m], H_i = Σ_e (u_j − u_i) g_eᵀ; rows 3–8 y_e [1/m²],
+  /// the coefficients of x², y², z², xy, xz, yz (relative to particle i) of the fitted
+  /// displacement, c_i = Σ_e (u_j − u_i) y_eᵀ. 9×E.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> w;
+  Eigen::Matrix<double, 9, Eigen::Dynamic> sum;  ///< Σ_e of w over particle i's row, 9×n
+  /// Per entry (i, j), the index of the entry (j, i); for a ghost j (which has no row), the
+  /// entry (source of j, image of i) of its source's row, whose weights reflect by rflip[e].
+  std::vector<int> reverse;
+  std::vector<std::uint8_t> rflip;  ///< per entry, the reflected axes of the reverse weights
+  long unresolved = 0;  ///< quadratic directions the stencils cannot resolve, over all particles
 };
 
 /// Bit flags of fixed displacement components of a particle.
@@ -109,6 +140,11 @@ struct Model {
   std::vector<double> scale;
 
   Mirror mirror;  ///< mirror images (a model of the symmetric part of a body); usually none
+
+  Fit fit = Fit::linear;  ///< the gradient fit; quadratic after make_quadratic()
+  QuadraticFit quad;      ///< the quadratic fit's weights (empty for Fit::linear)
+  /// Whether the model is the quadratic-fit model.
+  bool quadratic() const { return fit == Fit::quadratic; }
 
   std::vector<std::uint8_t> fixed;  ///< FixedBits per particle
   Eigen::Matrix3Xd load;            ///< external force per particle at full load [N], 3×n

@@ -199,7 +199,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       }
     }
     if (!cm) break;  // this level is the coarsest
-    cm->stabilisation = m.stabilisation;
+    // a quadratic-fit fine level keeps first-order coarse levels, with their default penalty
+    cm->stabilisation = m.quadratic() ? kDefaultStabilisation : m.stabilisation;
     const int nc = cm->n;
     // trilinear prolongation from the coarse cell centres (weights ¾ and ¼ along a coarsened
     // axis, 1 along a kept one), over the coarse sites that exist

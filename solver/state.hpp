@@ -33,6 +33,13 @@ struct State {
   /// Penalty Laplacian 2 (cE/S) Σ_j w (u_j − u_i) of the stress pass [N/m³], 3×n; empty when the
   /// model has no stabilisation.
   Eigen::Matrix3Xd g;
+  /// Quadratic-fit models only: per particle ∂ψ/∂H [Pa] (rows 0–8, column-major 3×3, the
+  /// penalty's ∂/∂H included) and ∂ψ/∂c [Pa·m²] (rows 9–26, column-major 3×6, c the fitted
+  /// Hessian coefficients), 27×n; empty otherwise.
+  Eigen::Matrix<double, 27, Eigen::Dynamic> PR;
+  /// Quadratic-fit models only: the fitted Hessian coefficients c [1/m] (column-major 3×6 per
+  /// particle, see QuadraticFit), 18×n; empty otherwise.
+  Eigen::Matrix<double, 18, Eigen::Dynamic> Hc;
   std::vector<BlockSums> blocks;  ///< reduction scratch, one per particle block
   double time = 0;                ///< simulated time [s]
   long step = 0;                  ///< completed steps

@@ -1,6 +1,7 @@
 #include "stress.hpp"
 
 #include "kernel_rows.hpp"
+#include "quadratic.hpp"
 
 namespace hmps::solver {
 
@@ -15,11 +16,13 @@ State make_state(const Model& model) {
   s.Q.setZero(kQStride, model.n);
   s.f.setZero(3, model.n);
   if (model.stabilisation > 0) s.g.setZero(3, model.n);
+  if (model.quadratic()) s.PR.setZero(27, model.n), s.Hc.setZero(18, model.n);
   s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
   return s;
 }
 
 StressSums compute_stress(const Model& m, State& st) {
+  if (m.quadratic()) return quadratic_stress(m, st);
   if (m.mirrored()) expand_mirror(m, st.u);
   const int K = m.stencil_size;
   const double* table = m.pair_table.data();

@@ -1,6 +1,7 @@
 #include "tangent.hpp"
 
 #include "kernel_rows.hpp"
+#include "quadratic.hpp"
 
 namespace hmps::solver {
 
@@ -8,6 +9,7 @@ using namespace detail;
 
 void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du,
                      TangentScratch& sc, Eigen::Matrix3Xd& df) {
+  if (m.quadratic()) return quadratic_tangent(m, st, du, sc, df);
   const double* d = with_ghosts(m, du, sc);  // the ghosts follow their sources
   sc.dQ.resize(kQStride, m.n);               // every slot the force pass reads is written below
   const double cs = m.stab_coef();
@@ -72,6 +74,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
 
 void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
                        TangentScratch& sc, Eigen::Matrix3Xd& df) {
+  if (m.quadratic()) return quadratic_geometric(m, S, du, sc, df);
   sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
   const double* d = with_ghosts(m, du, sc);
 #pragma omp parallel for schedule(static)

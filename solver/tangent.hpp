@@ -14,6 +14,7 @@ struct TangentScratch {
   Eigen::Matrix3Xd dg;  ///< δ of the penalty Laplacian [N/m⁴ · m] (stabilised models)
   Eigen::Matrix<double, 9, Eigen::Dynamic> dH;  ///< δH per particle (bond-averaged penalty) [-]
   Eigen::Matrix3Xd du;  ///< δu with its ghost columns set (mirrored models) [m]
+  Eigen::Matrix<double, 27, Eigen::Dynamic> dPR;  ///< δ of State::PR (quadratic-fit models)
 };
 
 /// Directional derivative of the elastic force per unit volume at the stresses of `state`

@@ -42,7 +42,9 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
   std::filesystem::create_directories(out);
   std::ostringstream md;
   md << "\nThesis figure 5 (beams 0.02 × 0.02 m, central load over the top particles within l0 of "
-        "mid-span, 10 load increments, Newton, model `stabilised`; w = mean mid-span deflection "
+        "mid-span, 10 load increments, Newton, model `"
+     << (a.fit == "quadratic" ? "quadratic fit" : "stabilised")
+     << "`; w = mean mid-span deflection "
         "of the section; Timoshenko: linear, κ = 10(1+ν)/(12+11ν); hmps linear: the same "
         "particles in small strain; elastica: the half span as a clamped cantilever under P/2, "
         "inextensible and shear-rigid; Timoshenko and elastica of the support span: L − l0 between "
@@ -63,7 +65,10 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
         if (!a.only.empty() && std::string(name).find(a.only) == std::string::npos &&
             std::string("beam").find(a.only) == std::string::npos)
           continue;
-        const PreparedCase pc = prepare_case(load_case(a.cases_dir + "/" + name + ".json"));
+        AnalysisCase spec = load_case(a.cases_dir + "/" + name + ".json");
+        if (a.fit == "quadratic")
+          spec.fit = solver::Fit::quadratic, spec.stabilisation = solver::kQuadraticStabilisation;
+        const PreparedCase pc = prepare_case(spec);
         const Model& m = pc.cm.model;
         const std::vector<int>& mid = pc.cm.probe_particles[0];
         const double P = -m.load.row(2).sum();

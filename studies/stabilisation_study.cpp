@@ -28,9 +28,11 @@ struct Run {
   long relax_steps = -1;  // dynamic relaxation steps (only where measured)
 };
 
-Run run_case(const std::string& file, double c, bool relaxation, int threads) {
+Run run_case(const std::string& file, double c, bool relaxation, int threads,
+             solver::Fit fit = solver::Fit::linear) {
   AnalysisCase spec = load_case(file);
   spec.stabilisation = c;
+  spec.fit = fit;
   spec.solver.strategy = Strategy::newton;
   spec.solver.tolerance = 1e-8;
   RunOptions ro;
@@ -44,6 +46,7 @@ Run run_case(const std::string& file, double c, bool relaxation, int threads) {
   // the stable time step of the same model without viscosity
   AnalysisCase dyn = load_case(file);
   dyn.stabilisation = c;
+  dyn.fit = fit;
   dyn.solver.nu = 0.0;
   out.alpha_max = prepare_case(dyn).alpha_max;
   if (relaxation) {
@@ -89,6 +92,14 @@ int run_stabilisation_study(const VerifyOptions& a) {
   for (size_t k = 0; k < cs.size(); ++k) fe_md << "---|";
   fe_md << "\n";
   std::vector<double> worst_fe(cs.size(), 0.0);
+  // the quadratic-fit model at its default c, against the same FE, at every spacing
+  std::ostringstream quad_md;
+  quad_md << "\nThe quadratic-fit model (`\"fit\": \"quadratic\"`, bond-averaged penalty c = "
+          << solver::kQuadraticStabilisation
+          << ") against the same FE, beside the default linear model:\n\n| L [m] | l0 [m] | "
+             "quadratic fit | CG iterations | α_max | linear, c = 3.5 | CG iterations |\n"
+             "|---|---|---|---|---|---|---|\n";
+  double worst_quad = 0;
   for (double L : Ls) {
     std::map<std::pair<double, double>, Run> runs;  // (l0, c)
     auto file = [&](double l0) {
@@ -157,6 +168,20 @@ int run_stabilisation_study(const VerifyOptions& a) {
         fe_md << "\n";
       }
     }
+    for (double l0 : spacings) {
+      char key[64];
+      std::snprintf(key, sizeof key, "cantilever_L%g_l0_%g", L, l0);
+      if (!fe.count(key)) continue;
+      std::fprintf(stderr, "stabilisation study: L = %g, l0 = %g, quadratic fit\n", L, l0);
+      const Run q = run_case(file(l0), solver::kQuadraticStabilisation, false, a.threads,
+                             solver::Fit::quadratic);
+      const Run& d = runs[{l0, kDefaultStabilisation}];
+      char line[192];
+      std::snprintf(line, sizeof line, "| %g | %g | %.4f | %ld | %.4f | %.4f | %ld |\n", L, l0,
+                    q.w / fe[key], q.cg, q.alpha_max, d.w / fe[key], d.cg);
+      quad_md << line;
+      if (l0 != 0.001) worst_quad = std::max(worst_quad, std::abs(q.w / fe[key] - 1));
+    }
     if (L == 0.08) {
       extra << "\nL = 0.08, l0 = 0.004: undamped stability limit α_max, Newton CG iterations and "
                "dynamic relaxation steps (default viscosity) against c:\n\n| c | α_max | CG "
@@ -179,6 +204,10 @@ int run_stabilisation_study(const VerifyOptions& a) {
     }
     fe_md << "\n";
     md << fe_md.str();
+    char w[96];
+    std::snprintf(w, sizeof w, "| max \\|error\\| (l0 = 0.004, 0.002) | | %.4f | | | | |\n",
+                  worst_quad);
+    md << quad_md.str() << w;
   }
   md << extra.str();
   std::printf("%s", md.str().c_str());

@@ -16,6 +16,9 @@ struct VerifyOptions {
   bool no_sweep = false;             ///< skip the viscosity sweep
   std::string strategy;              ///< override the cases' strategy (e.g. "newton")
   std::string model = "both";        ///< "seed", "stabilised" or "both"
+  /// "linear", or "quadratic": the stabilised model and the beams with the quadratic fit
+  /// (Fit::quadratic at its default c) instead
+  std::string fit = "linear";
   bool stabilisation_study = false;  ///< run the stabilisation-coefficient study instead
   bool sensitivity_study = false;    ///< run the form finder's sensitivity study instead
   bool no_elastica = false;          ///< skip the elastica rows

@@ -11,6 +11,7 @@
 #include "io/output.hpp"
 #include "solver/model.hpp"
 #include "solver/newton.hpp"
+#include "solver/quadratic.hpp"
 #include "studies/fe_reference.hpp"
 #include "studies/studies.hpp"
 
@@ -45,11 +46,12 @@ Member member(int t, double l0, bool bending, double force) {
   return m;
 }
 
-// a variant of the inner model: the penalty's coefficient and residual
+// a variant of the inner model: the penalty's coefficient and residual, the gradient fit
 struct Variant {
   const char* label;
   double c;
   solver::Penalty penalty;
+  solver::Fit fit = solver::Fit::linear;
 };
 
 // hmps's compliance f · u of the member (linear, Newton–CG to 1e-10); NaN when the solve fails
@@ -58,6 +60,7 @@ double hmps_compliance(const Member& mb, double l0, const solver::Material& mat,
       solver::build_model(mb.X, l0, 2.1, mat, mb.fixed, mb.load, solver::BuildOptions{});
   model.stabilisation = v.c;
   model.penalty = v.penalty;
+  if (v.fit == solver::Fit::quadratic) solver::make_quadratic(model);
   solver::State st = solver::make_state(model);
   solver::NewtonOptions no;
   no.linear = true;
@@ -78,7 +81,9 @@ int run_thin_member_study(const VerifyOptions& a) {
       {"c = 2", 2.0, solver::Penalty::local},
       {"c = 0 (seed)", 0.0, solver::Penalty::local},
       {"bond-averaged, c = 10", 10.0, solver::Penalty::bond},
-      {"bond-averaged, c = 30", 30.0, solver::Penalty::bond}};
+      {"bond-averaged, c = 30", 30.0, solver::Penalty::bond},
+      {"quadratic fit, c = 20", solver::kQuadraticStabilisation, solver::Penalty::bond,
+       solver::Fit::quadratic}};
   if (!fe_available()) {
     std::fprintf(
         stderr, "verify --thin-members: CalculiX (ccx) not found (apt-get install calculix-ccx)\n");

@@ -183,6 +183,8 @@ int run_verify(const VerifyOptions& a) {
         if (a.strategy == "newton") spec.solver.strategy = Strategy::newton;
         if (a.strategy == "relaxation") spec.solver.strategy = Strategy::relaxation;
         spec.stabilisation = std::string(model) == "seed" ? 0.0 : kDefaultStabilisation;
+        if (std::string(model) != "seed" && a.fit == "quadratic")
+          spec.fit = solver::Fit::quadratic, spec.stabilisation = solver::kQuadraticStabilisation;
         pc = prepare_case(spec);
       } catch (const InputError& err) {
         std::fprintf(stderr, "hmps verify: %s: %s\n", file.c_str(), err.what());

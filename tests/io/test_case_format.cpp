@@ -120,3 +120,18 @@ TEST_CASE("a static analysis without a strategy is solved by Newton", "[input]")
   d["solver"].erase("strategy");
   REQUIRE(parse_case(d, "test.json").solver.strategy == Strategy::newton);
 }
+
+TEST_CASE("the quadratic fit is chosen per case, with its own default penalty", "[input]") {
+  json d = base();
+  d["lattice"].erase("stabilisation");
+  d["lattice"]["fit"] = "quadratic";
+  const PreparedCase pc = prepare_case(parse_case(d, "test.json"));
+  REQUIRE(pc.cm.model.quadratic());
+  REQUIRE(pc.cm.model.stabilisation == kQuadraticStabilisation);
+  d["lattice"]["stabilisation"] = 7;  // a given c is kept
+  REQUIRE(prepare_case(parse_case(d, "test.json")).cm.model.stabilisation == 7);
+  d["lattice"]["fit"] = "cubic";
+  REQUIRE_THAT(error_of(d), Catch::StartsWith("/lattice/fit"));
+  d["lattice"].erase("fit");
+  REQUIRE_FALSE(prepare_case(parse_case(d, "test.json")).cm.model.quadratic());
+}

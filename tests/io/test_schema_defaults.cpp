@@ -15,11 +15,11 @@
 #include <utility>
 #include <vector>
 
-#include "schema_check.hpp"
 #include "formfinding/settings.hpp"
 #include "io/case_format.hpp"
 #include "io/domain_format.hpp"
 #include "io/json.hpp"
+#include "schema_check.hpp"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -362,6 +362,10 @@ TEST_CASE("the analysis schema's defaults are the analysis loader's", "[schema][
   using C = KeyCheck<AnalysisCase>;
   const std::vector<C> table = {
       {"/lattice/re_factor", In::both, [](const AnalysisCase& c) { return json(c.re_factor); }},
+      {"/lattice/fit", In::both,
+       [](const AnalysisCase& c) {
+         return json(c.fit == hmps::solver::Fit::quadratic ? "quadratic" : "linear");
+       }},
       {"/lattice/stabilisation", In::both,
        [](const AnalysisCase& c) { return json(c.stabilisation); }},
       {"/solver/strategy", In::both,

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "solver/newton.hpp"
+#include "solver/quadratic.hpp"
 #include "test_helpers.hpp"
 
 using namespace hmps;
@@ -240,5 +241,56 @@ TEST_CASE("the symmetric part reaches the whole body's equilibrium and complianc
       const double cw = (p.whole.load.array() * sw.u.array()).sum();
       REQUIRE(cp == Approx(cw).epsilon(1e-7));
     }
+  }
+}
+
+TEST_CASE("a mirrored quadratic-fit model has the whole body's strains, forces and tangent",
+          "[mirror][quadratic]") {
+  for (const Geometry& g : geometries()) {
+    CAPTURE(g.name);
+    Pair p = make_pair(10, g.ny, g.nz, g.planes, solver::kQuadraticStabilisation);
+    solver::make_quadratic(p.part);
+    solver::make_quadratic(p.whole);
+    const int nr = p.part.real();
+    Eigen::Matrix3Xd q = test::random_field(p.part.n, 0.03 * kL0, 5);
+    solver::zero_fixed(p.part, q);
+    solver::State sp = solver::make_state(p.part), sw = solver::make_state(p.whole);
+    sp.u = q, sw.u = extend(p, q);
+    const double ep = solver::compute_stress(p.part, sp).elastic_energy;
+    const double ew = solver::compute_stress(p.whole, sw).elastic_energy;
+    REQUIRE(ep * p.part.mirror_factor() == Approx(ew).epsilon(1e-10));
+    double hworst = 0, cworst = 0;
+    for (int k = 0; k < p.part.n; ++k) {
+      hworst = std::max(hworst, (sp.H.col(k) - sw.H.col(p.of[k])).norm());
+      cworst = std::max(cworst, (sp.Hc.col(k) - sw.Hc.col(p.of[k])).norm() * kL0);
+    }
+    REQUIRE(hworst < 1e-12);
+    REQUIRE(cworst < 1e-12);
+    // forces (times ω) and the tangent on a symmetric direction
+    auto compare = [&](const Eigen::Matrix3Xd& part, const Eigen::Matrix3Xd& whole) {
+      double worst = 0, scale = 0;
+      for (int k = 0; k < nr; ++k) {
+        Eigen::Vector3d want = p.part.mirror.weight[k] * whole.col(p.of[k]);
+        Eigen::Vector3d got = part.col(k);
+        for (int c = 0; c < 3; ++c)
+          if (p.part.fixed[k] >> c & 1) want[c] = 0, got[c] = 0;
+        worst = std::max(worst, (got - want).norm());
+        scale = std::max(scale, want.norm());
+      }
+      INFO("worst " << worst << " of " << scale);
+      REQUIRE(scale > 0);
+      REQUIRE(worst < 1e-10 * scale);
+    };
+    Eigen::Matrix3Xd fp, fw;
+    solver::compute_force(p.part, sp, fp);
+    solver::compute_force(p.whole, sw, fw);
+    compare(fp, fw);
+    solver::TangentScratch ts, tw;
+    Eigen::Matrix3Xd dq = test::random_field(p.part.n, 1e-3, 6);
+    solver::zero_fixed(p.part, dq);
+    Eigen::Matrix3Xd kp, kw;
+    solver::tangent_product(p.part, sp, dq, ts, kp);
+    solver::tangent_product(p.whole, sw, extend(p, dq), tw, kw);
+    compare(kp, kw);
   }
 }

@@ -1,0 +1,223 @@
+// The quadratic-fit model (solver/quadratic.hpp): exactness of the fit, the voxel energy of a
+// bending field, forces and tangent against finite differences, invariants.
+#include <Eigen/Dense>
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "solver/newton.hpp"
+#include "solver/quadratic.hpp"
+#include "test_helpers.hpp"
+
+using namespace hmps;
+
+namespace {
+
+solver::Model quadratic_box(int nx, int ny, int nz, double c) {
+  solver::Model m = test::box_model(nx, ny, nz);
+  m.stabilisation = c;
+  solver::make_quadratic(m);
+  return m;
+}
+
+// u_a = B_abc x_b x_c + L_ab x_b: its gradient and its Hessian coefficients at x
+struct QuadraticField {
+  double B[3][3][3] = {};
+  Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d at(const Eigen::Vector3d& x) const {
+    Eigen::Vector3d u = L * x;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        for (int c = 0; c < 3; ++c) u[a] += B[a][b][c] * x[b] * x[c];
+    return u;
+  }
+  Eigen::Matrix3d gradient(const Eigen::Vector3d& x) const {
+    Eigen::Matrix3d G = L;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        for (int c = 0; c < 3; ++c) G(a, b) += (B[a][b][c] + B[a][c][b]) * x[c];
+    return G;
+  }
+  double second(int a, int b, int c) const { return B[a][b][c] + B[a][c][b]; }  // u_a,bc
+};
+
+QuadraticField random_quadratic(unsigned seed, bool no_zz_yy = false) {
+  QuadraticField q;
+  const Eigen::Matrix3Xd r = test::random_field(12, 1.0, seed);
+  int k = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = b; c < 3; ++c, ++k) {
+        if (no_zz_yy && b == c && b > 0) continue;  // across a thin sheet: unresolvable
+        q.B[a][b][c] = 30 * r(k % 3, k / 3);
+      }
+  q.L = 0.01 * test::random_field(3, 1.0, seed + 1);
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("the quadratic fit is exact for quadratic fields, at the surfaces too", "[quadratic]") {
+  const bool sheet = GENERATE(false, true);  // a 6 × 5 × 4 block, or a sheet two particles thick
+  CAPTURE(sheet);
+  solver::Model m = quadratic_box(6, 5, sheet ? 2 : 4, 0);
+  if (sheet)
+    REQUIRE(m.quad.unresolved > 0);  // z² is not resolved across two layers
+  else
+    REQUIRE(m.quad.unresolved == 0);
+  const QuadraticField q = random_quadratic(3, sheet);
+  solver::State s = solver::make_state(m);
+  for (int i = 0; i < m.n; ++i) s.u.col(i) = 1e-6 * q.at(m.X.col(i));
+  solver::compute_stress(m, s);
+  double worst_h = 0, worst_c = 0, scale = 0;
+  // coefficient m of x², y², z², xy, xz, yz: c = u_a,bb / 2 on the diagonal, u_a,bd off it
+  const int pairs[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Map<const Eigen::Matrix3d> H(s.H.data() + 9 * i);
+    worst_h = std::max(worst_h, (H - 1e-6 * q.gradient(m.X.col(i))).cwiseAbs().maxCoeff());
+    scale = std::max(scale, 1e-6 * q.gradient(m.X.col(i)).cwiseAbs().maxCoeff());
+    for (int mono = 0; mono < 6; ++mono)
+      for (int a = 0; a < 3; ++a) {
+        const int b = pairs[mono][0], d = pairs[mono][1];
+        const double exact = 1e-6 * q.second(a, b, d) * (b == d ? 0.5 : 1.0);
+        if (sheet && b == d && b > 0) continue;  // unresolved, not fitted
+        worst_c = std::max(worst_c, std::abs(s.Hc(3 * mono + a, i) - exact));
+      }
+  }
+  INFO("max |H - grad u| = " << worst_h << " (scale " << scale << "), max coefficient error "
+                             << worst_c);
+  REQUIRE(scale > 0);
+  REQUIRE(worst_h < 1e-9 * scale);
+  REQUIRE(worst_c < 1e-9 * 1e-6 * 30);
+}
+
+TEST_CASE("a bending field's energy is the exact integral over the voxels", "[quadratic]") {
+  // u_x = −κ x z, u_z = κ x² / 2 about the mid-plane: ε_xx = −κ z varies linearly across each
+  // voxel, so a one-point rule gives (1 − 1/t²) of the integral for t particles across
+  const int t = GENERATE(2, 3, 5);
+  CAPTURE(t);
+  const double kappa = 1e-4, l0 = 0.001;
+  solver::Model m = quadratic_box(12, t, t, solver::kQuadraticStabilisation);
+  solver::Model lin = test::box_model(12, t, t);
+  const double zc = 0.5 * t * l0;
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, m.n);
+  for (int i = 0; i < m.n; ++i) {
+    const double x = m.X(0, i), z = m.X(2, i) - zc;
+    u(0, i) = -kappa * x * z;
+    u(2, i) = 0.5 * kappa * x * x;
+  }
+  // ∫ ½ (λ + 2μ) ε_xx² dV over the box (ε_xx the only small-strain component)
+  const double exact =
+      0.5 * (m.lambda + 2 * m.mu) * kappa * kappa * (12 * l0) * (t * l0) * std::pow(t * l0, 3) / 12;
+  const double w_quad = test::energy(m, u), w_lin = test::energy(lin, u);
+  INFO("quadratic fit / exact = " << w_quad / exact << ", linear fit / exact = " << w_lin / exact);
+  // the Green strain's quadratic terms are of relative order κ l ≈ 1e-6
+  REQUIRE(std::abs(w_quad / exact - 1) < 1e-5);
+  REQUIRE(w_lin / exact < 1 - 0.5 / (t * t));  // the one-point rule's deficit
+}
+
+TEST_CASE(
+    "quadratic fit: force is the negative gradient of the energy, the tangent its "
+    "derivative",
+    "[quadratic]") {
+  solver::Model m = quadratic_box(7, 5, 4, GENERATE(0.0, solver::kQuadraticStabilisation));
+  CAPTURE(m.stabilisation);
+  const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 11);
+  solver::State s = solver::make_state(m);
+  s.u = u;
+  solver::compute_stress(m, s);
+  Eigen::Matrix3Xd f;
+  solver::compute_force(m, s, f);
+  double worst = 0, scale = 0;
+  for (int i = 0; i < m.n; i += 3)
+    for (int c = 0; c < 3; ++c) {
+      const double h = 1e-6 * m.l0;
+      Eigen::Matrix3Xd up = u, um = u;
+      up(c, i) += h;
+      um(c, i) -= h;
+      const double grad = (test::energy(m, up) - test::energy(m, um)) / (2 * h);
+      worst = std::max(worst, std::abs(m.volume * f(c, i) + grad));
+      scale = std::max(scale, std::abs(grad));
+    }
+  INFO("worst |V f + dW/du| = " << worst << ", max |dW/du| = " << scale);
+  REQUIRE(scale > 0);
+  REQUIRE(worst < 1e-6 * scale);
+
+  // the tangent against central differences of the force
+  const Eigen::Matrix3Xd du = test::random_field(m.n, 1.0, 4);
+  solver::TangentScratch sc;
+  Eigen::Matrix3Xd df;
+  solver::tangent_product(m, s, du, sc, df);
+  const double h = 1e-5 * m.l0;
+  auto force = [&](const Eigen::Matrix3Xd& x) {
+    solver::State t = solver::make_state(m);
+    t.u = x;
+    solver::compute_stress(m, t);
+    Eigen::Matrix3Xd g;
+    solver::compute_force(m, t, g);
+    return g;
+  };
+  const Eigen::Matrix3Xd fd = (force(u + h * du) - force(u - h * du)) / (2 * h);
+  INFO("|df - fd| / |fd| = " << (df - fd).norm() / fd.norm());
+  REQUIRE((df - fd).norm() < 1e-6 * fd.norm());
+}
+
+TEST_CASE(
+    "quadratic fit: rigid motions cost nothing, internal forces have no net force or "
+    "moment",
+    "[quadratic]") {
+  solver::Model m = quadratic_box(6, 5, 3, solver::kQuadraticStabilisation);
+  // a finite rotation and translation
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  Eigen::Matrix3Xd u(3, m.n);
+  for (int i = 0; i < m.n; ++i) u.col(i) = (R - Eigen::Matrix3d::Identity()) * m.X.col(i);
+  u.colwise() += Eigen::Vector3d(0.3, -0.1, 0.2) * m.l0;
+  const double w_rigid = test::energy(m, u);
+  const double w_strain = test::energy(m, test::random_field(m.n, 0.01 * m.l0, 2));
+  INFO("rigid " << w_rigid << " J against " << w_strain << " J for a 1 % random field");
+  REQUIRE(std::abs(w_rigid) < 1e-12 * w_strain);
+
+  solver::State s = solver::make_state(m);
+  s.u = test::random_field(m.n, 0.05 * m.l0, 5);
+  solver::compute_stress(m, s);
+  Eigen::Matrix3Xd f;
+  solver::compute_force(m, s, f);
+  const Eigen::Matrix3Xd x = m.X + s.u;
+  Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
+  double scale = 0, scale_l = 0;
+  for (int i = 0; i < m.n; ++i) {
+    P += f.col(i);
+    L += x.col(i).cross(f.col(i));
+    scale += f.col(i).norm();
+    scale_l += x.col(i).norm() * f.col(i).norm();
+  }
+  REQUIRE(P.norm() < 1e-12 * scale);
+  REQUIRE(L.norm() < 1e-12 * scale_l);
+}
+
+TEST_CASE("quadratic fit: Newton-CG solves a clamped member with every preconditioner",
+          "[quadratic]") {
+  solver::Model m = quadratic_box(20, 3, 3, solver::kQuadraticStabilisation);
+  for (int i = 0; i < m.n; ++i) {
+    if (m.X(0, i) < m.l0) m.fixed[i] = 7;
+    if (m.X(0, i) > 19 * m.l0) m.load(2, i) = -1.0;
+  }
+  const auto pre = GENERATE(solver::Preconditioner::block_jacobi, solver::Preconditioner::none);
+  solver::State s = solver::make_state(m);
+  solver::NewtonOptions o;
+  o.linear = true;
+  o.tolerance = 1e-10;
+  o.preconditioner = pre;
+  const solver::StaticResult r = solver::solve_newton(m, s, o);
+  INFO(r.message);
+  REQUIRE(r.stop == solver::Stop::converged);
+  // equilibrium of the linear model: K u = f_ext on the free components
+  solver::State ref = solver::make_state(m);
+  solver::compute_stress(m, ref);
+  solver::TangentScratch sc;
+  Eigen::Matrix3Xd ku;
+  solver::tangent_product(m, ref, s.u, sc, ku);
+  Eigen::Matrix3Xd res = m.volume * ku + m.load;
+  solver::zero_fixed(m, res);
+  REQUIRE(res.norm() < 1e-8 * m.load.norm());
+}
