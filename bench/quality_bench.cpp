@@ -127,7 +127,8 @@ int run_quality(const BenchOptions& a) {
     domains.emplace_back(stem, j);
   }
   const std::vector<Variant> variants = {{"beso", json::object()},
-                                         {"beso_frozen_supports", {{"freeze_supports", true}}}};
+                                         {"beso_frozen_supports", {{"freeze_supports", true}}},
+                                         {"beso_quadratic_fit", {{"fit", "quadratic"}}}};
   const int threads = omp_get_max_threads();
   std::ostringstream md;
   md << "Final forms judged by continuum FE of their own voxels (CalculiX C3D8I, one hexahedron "
@@ -151,6 +152,9 @@ int run_quality(const BenchOptions& a) {
     if (!a.only.empty() && label.find(a.only) == std::string::npos) continue;
     double solid_fe = NAN;  // per domain, the full design domain by FE (faces)
     for (const Variant& v : variants) {
+      // the quadratic fit (five times the linear model's time) on the cantilevers; every
+      // domain with --full
+      if (v.name == "beso_quadratic_fit" && label.rfind("cantilever", 0) != 0 && !a.full) continue;
       const std::string name = label + "_" + v.name;
       std::fprintf(stderr, "bench quality: %s\n", name.c_str());
       json j = dj;

@@ -81,8 +81,8 @@ void finish_result(const Run& run, const LoopState& state, FormFindResult& res) 
   res.particles = solid_centres(s, state.solid);
   res.baseline_objective = thinning_baseline(run, state);
   if (run.settings.buckling > 0) {
-    const BucklingPass bp =
-        buckling_pass(s, state.solid, run.domain.material, run.settings.stabilisation);
+    const BucklingPass bp = buckling_pass(s, state.solid, run.domain.material,
+                                          run.settings.stabilisation, run.settings.fit);
     res.final_buckling_factor = bp.ok ? bp.load_factor : 0.0;
   }
   res.wall_s = since(run.start);

@@ -9,6 +9,7 @@
 #include "solver/kernels.hpp"
 #include "solver/model.hpp"
 #include "solver/newton.hpp"
+#include "solver/quadratic.hpp"
 
 namespace hmps::formfinding {
 
@@ -25,8 +26,9 @@ struct SolidModel {
   std::vector<int> site;  ///< per particle (ghosts too), its site
 };
 SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
-                       const solver::Material& material, double stabilisation, bool mirror = false,
-                       const InnerCache* prev = nullptr, int* reused = nullptr) {
+                       const solver::Material& material, double stabilisation, solver::Fit fit,
+                       bool mirror = false, const InnerCache* prev = nullptr,
+                       int* reused = nullptr) {
   SolidModel sm;
   for (int i = 0; i < s.n; ++i)
     if (solid[i] && (!mirror || s.mirror_rep[i] == i)) sm.site.push_back(i);
@@ -101,6 +103,7 @@ SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
   sm.model = solver::build_model(X, s.l0, s.re / s.l0, material, fixed,
                                  Eigen::Matrix3Xd::Zero(3, all), bo);
   sm.model.stabilisation = stabilisation;
+  if (fit == solver::Fit::quadratic) solver::make_quadratic(sm.model);
   return sm;
 }
 
@@ -142,8 +145,8 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   SolidModel sm;
   r.mirrored = o.mirror && !scaled && s.symmetric_loads && symmetric_form(s, solid);
   try {
-    sm = solid_model(s, solid, material, o.stabilisation, r.mirrored, scaled ? nullptr : cache,
-                     &r.reused_rows);
+    sm = solid_model(s, solid, material, o.stabilisation, o.fit, r.mirrored,
+                     scaled ? nullptr : cache, &r.reused_rows);
   } catch (const solver::ModelError& e) {
     r.message = e.message;
     return r;
@@ -229,8 +232,11 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     // sensitivity per particle [J]: the energy lost when it is taken out (its own and what its
     // neighbours' fits lose), or its own strain energy V ψ_i
     Eigen::VectorXd sens =
-        o.removal_energy ? solver::removal_energy(model, st)
-                         : Eigen::VectorXd(model.volume * solver::strain_energy_density(model, st));
+        model.quadratic()
+            ? Eigen::VectorXd(model.volume * solver::quadratic_energy_density(model, st))
+        : o.removal_energy
+            ? solver::removal_energy(model, st)
+            : Eigen::VectorXd(model.volume * solver::strain_energy_density(model, st));
     if (o.support_release) add_support_release(model, st, sens);
     // a design-dependent load: a removed particle takes its self-weight w_i with it, which
     // lowers the compliance by 2 w_i · u_i to first order; with it, 2 (R_i − w_i · u_i) stays a
@@ -272,11 +278,12 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
 }
 
 BucklingPass buckling_pass(const Sites& s, const std::vector<std::uint8_t>& solid,
-                           const solver::Material& material, double stabilisation) {
+                           const solver::Material& material, double stabilisation,
+                           solver::Fit fit) {
   BucklingPass bp;
   const auto t0 = std::chrono::steady_clock::now();
   bp.indicator = Eigen::VectorXd::Zero(s.n);
-  SolidModel sm = solid_model(s, solid, material, stabilisation);
+  SolidModel sm = solid_model(s, solid, material, stabilisation, fit);
   for (int p = 0; p < sm.model.n; ++p) sm.model.load.col(p) = s.loads[0].col(sm.site[p]);
   solver::BucklingOptions bo;
   bo.modes = 1;

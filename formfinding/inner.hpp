@@ -24,6 +24,9 @@ struct InnerOptions {
   /// empty: 1. Set, the whole form is solved (no mirror images).
   std::vector<double> site_scale;
   double stabilisation = 0;  ///< c of the non-affine penalty (solver::Model::stabilisation) [-]
+  /// The inner model's gradient fit; with Fit::quadratic the sensitivity is V ψ_i (the removal
+  /// energy is the linear fit's).
+  solver::Fit fit = solver::Fit::linear;
   /// Solve only the symmetric part (mirror images across the planes, solver::Mirror) when the
   /// domain has symmetry planes, its supports and loads are symmetric and so is the form;
   /// false: always the whole form.
@@ -92,6 +95,7 @@ struct BucklingPass {
 /// Linearised buckling (solver::linear_buckling) of the solid sites under load case 0; skipped
 /// (compressed = false) when no particle of the small-strain solution is in compression.
 BucklingPass buckling_pass(const Sites& sites, const std::vector<std::uint8_t>& solid,
-                           const solver::Material& material, double stabilisation);
+                           const solver::Material& material, double stabilisation,
+                           solver::Fit fit = solver::Fit::linear);
 
 }  // namespace hmps::formfinding

@@ -66,6 +66,7 @@ json form_analysis_json(const io::Domain& d, const FormFindResult& r, int c) {
   doc["lattice"] = {{"l0", s.l0},
                     {"re_factor", s.re / s.l0},
                     {"stabilisation", r.settings.stabilisation},
+                    {"fit", r.settings.fit == solver::Fit::quadratic ? "quadratic" : "linear"},
                     {"boxes", run_boxes(s, solid)}};
   // constraints: one entry per fixed-bit pattern
   std::map<int, std::vector<int>> by_fix;

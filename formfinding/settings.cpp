@@ -83,7 +83,12 @@ Settings read_settings(const io::Domain& d) {
         throw InputError("/form_finding/freeze_supports", "expected true or false");
       ff.freeze_supports = fs->get<bool>();
     }
-    ff.stabilisation = r.number("stabilisation", ff.stabilisation);
+    ff.fit = r.string("fit", "linear", {"linear", "quadratic"}) == "quadratic"
+                 ? solver::Fit::quadratic
+                 : solver::Fit::linear;
+    ff.stabilisation =
+        r.number("stabilisation", ff.fit == solver::Fit::quadratic ? solver::kQuadraticStabilisation
+                                                                   : ff.stabilisation);
     if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
       throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");
     r.finish();

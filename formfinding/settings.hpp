@@ -41,6 +41,9 @@ struct Settings {
   bool smooth_surface = true;
   double stabilisation =
       solver::kDefaultStabilisation;  ///< c of the inner model's penalty (0: seed)
+  /// The inner model's gradient fit (solver::Fit; quadratic: stabilisation defaults to
+  /// solver::kQuadraticStabilisation and the sensitivity is the strain energy).
+  solver::Fit fit = solver::Fit::linear;
   /// Buckling pass: 0 off, 1 report (λ1 and the indicator in history and frames), 2 avoid (the
   /// indicator also raises the sensitivity of buckling-prone particles).
   int buckling = 0;

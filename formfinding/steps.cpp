@@ -28,6 +28,7 @@ InnerOptions inner_options(const Run& run, bool linear) {
   io.linear = linear;
   io.tolerance = run.settings.inner_tolerance;
   io.stabilisation = run.settings.stabilisation;
+  io.fit = run.settings.fit;
   io.mirror = run.options.mirror;
   io.removal_energy = run.settings.removal_energy;
   io.support_release = !run.settings.freeze_supports;
@@ -178,7 +179,8 @@ void buckling_step(const Run& run, LoopState& state, IterationRecord& rec, Inner
   const Sites& s = run.sites;
   // λ1 and the indicator of the current form (load case 0)
   if (ff.buckling > 0 && rec.iteration % ff.buckling_interval == 0) {
-    const BucklingPass bp = buckling_pass(s, state.solid, run.domain.material, ff.stabilisation);
+    const BucklingPass bp =
+        buckling_pass(s, state.solid, run.domain.material, ff.stabilisation, ff.fit);
     rec.buckling_factor = bp.ok ? bp.load_factor : (bp.compressed ? 0.0 : -1.0);
     rec.buckling_s = bp.seconds;
     if (bp.ok) state.buckling_indicator = bp.indicator;

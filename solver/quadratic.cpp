@@ -100,6 +100,16 @@ double energy(const Mat3& H, const Coef& c, double lambda, double mu, double k, 
   return psi;
 }
 
+// the linearisation at the reference state (H = 0, c = 0: the small-strain analysis)
+void energy_tangent_reference(const Mat3& dH, const Coef& dc, double lambda, double mu, double k,
+                              Mat3& dP, Coef& dR) {
+  dP = elastic(sym(dH), lambda, mu);
+  Mat3 dK[3], dZ[3];
+  slices(dc, dK);
+  for (int d = 0; d < 3; ++d) dZ[d] = k * elastic(sym(dK[d]), lambda, mu);
+  dR = gather_slices(dZ);
+}
+
 // the linearisation of energy()'s P and R at (H, c) in the direction (dH, dc)
 void energy_tangent(const Mat3& H, const Coef& c, const Mat3& dH, const Coef& dc, double lambda,
                     double mu, double k, Mat3& dP, Coef& dR) {
@@ -141,7 +151,8 @@ double penalty_row(const Model& m, const double* u, const double* Hf, int i, dou
   double e2 = 0;
   for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
     const int j = m.neighbor[e];
-    const double w = m.weight(e);
+    // stiffness factors: the pair's (α_i + α_j) / 2 (the two rows' terms of one bond)
+    const double w = m.weight(e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[j]));
     const Vec3 r = m.r0(e);
     const Eigen::Map<const Mat3> Hj(Hf + 9 * j);
     const Vec3 d = Vec3(u + 3 * j) - ui - 0.5 * (Hi + Hj) * r;
@@ -175,7 +186,6 @@ void force_from(const Model& m, const double* PR, const double* g, int i, double
 }  // namespace
 
 void make_quadratic(Model& m) {
-  if (!m.scale.empty()) throw ModelError{"the quadratic fit does not support stiffness factors"};
   const int E = m.entries();
   QuadraticFit& q = m.quad;
   q.w.setZero(9, E);
@@ -261,7 +271,8 @@ StressSums quadratic_stress(const Model& m, State& st) {
     Coef c, R;
     fit_row(m, u, i, H, c);
     double det = 1;
-    const double psi = energy(H, c, m.lambda, m.mu, k, P, R, det);
+    double psi = energy(H, c, m.lambda, m.mu, k, P, R, det);
+    if (!m.scale.empty()) psi *= m.scale[i], P *= m.scale[i], R *= m.scale[i];
     Eigen::Map<Mat3>(st.H.data() + 9 * i) = H;
     Eigen::Map<Coef>(st.Hc.data() + 18 * i) = c;
     double* pr = st.PR.data() + 27 * i;
@@ -316,6 +327,7 @@ Eigen::VectorXd quadratic_energy_density(const Model& m, const State& st) {
     double det;
     psi[i] = energy(Eigen::Map<const Mat3>(st.H.data() + 9 * i),
                     Eigen::Map<const Coef>(st.Hc.data() + 18 * i), m.lambda, m.mu, k, P, R, det);
+    if (!m.scale.empty()) psi[i] *= m.scale[i];
     if (cs > 0) {
       Mat3 T;
       Vec3 g;
@@ -343,7 +355,11 @@ void quadratic_tangent(const Model& m, const State& st, const Eigen::Matrix3Xd& 
     const Mat3 H = Eigen::Map<const Mat3>(st.H.data() + 9 * i);
     const Coef c =
         st.Hc.cols() == m.n ? Coef(Eigen::Map<const Coef>(st.Hc.data() + 18 * i)) : Coef::Zero();
-    energy_tangent(H, c, dH, dc, m.lambda, m.mu, k, dP, dR);
+    if (H.isZero(0) && c.isZero(0))
+      energy_tangent_reference(dH, dc, m.lambda, m.mu, k, dP, dR);
+    else
+      energy_tangent(H, c, dH, dc, m.lambda, m.mu, k, dP, dR);
+    if (!m.scale.empty()) dP *= m.scale[i], dR *= m.scale[i];
     Eigen::Map<Mat3>(sc.dH.data() + 9 * i) = dH;
     double* pr = sc.dPR.data() + 27 * i;
     Eigen::Map<Mat3>{pr} = dP;
@@ -378,7 +394,8 @@ void quadratic_geometric(const Model& m, const TensorField& S, const Eigen::Matr
     Mat3 dH;
     Coef dc;
     fit_row(m, d, i, dH, dc);
-    Eigen::Map<Mat3>(sc.dPR.data() + 27 * i) = dH * Eigen::Map<const Mat3>(S.data() + 9 * i);
+    Eigen::Map<Mat3>(sc.dPR.data() + 27 * i) =
+        (m.scale.empty() ? 1.0 : m.scale[i]) * dH * Eigen::Map<const Mat3>(S.data() + 9 * i);
   }
   if (m.mirrored()) mirror_field(m, sc.dPR.data(), 27, 0, 9);
   df.resize(3, m.n);
@@ -391,11 +408,12 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> quadratic_diagonal_blocks(const Model& 
   Eigen::Matrix<double, 9, Eigen::Dynamic> D =
       Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, m.n);
   const double k = m.l0 * m.l0 / 12;
+  double alpha = 1;  // the stiffness factor of the particle whose energy is added
   // one particle's energy on the node with weights (g, y): the 3×3 block of V ψ's Hessian
   auto add = [&](int j, const Eigen::Matrix<double, 9, 1>& wv) {
     Eigen::Map<Mat3> B(D.col(j).data());
     auto term = [&](const Vec3& v, double s) {
-      B += s * m.volume *
+      B += alpha * s * m.volume *
            (m.mu * v.squaredNorm() * Mat3::Identity() + (m.lambda + m.mu) * v * v.transpose());
     };
     term(wv.head<3>(), 1);
@@ -406,13 +424,15 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> quadratic_diagonal_blocks(const Model& 
     }
   };
   for (int i = 0; i < m.real(); ++i) {
+    alpha = m.scale.empty() ? 1.0 : m.scale[i];
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) add(m.neighbor[e], m.quad.w.col(e));
     add(i, -m.quad.sum.col(i));
   }
   if (const double cs = m.stab_coef(); cs > 0)
     for (int i = 0; i < m.real(); ++i) {
       double sw = 0;
-      for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) sw += m.weight(e);
+      for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
+        sw += m.weight(e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[m.neighbor[e]]));
       Eigen::Map<Mat3>(D.col(i).data()).diagonal().array() += m.volume * 2 * cs * sw;
     }
   if (m.mirrored())

@@ -14,8 +14,8 @@
 ///
 /// The gradient weights are not antisymmetric between the two ends of a pair, so the force
 /// pass gathers through QuadraticFit::reverse. Mirror images (a ghost's row is its source's,
-/// reflected) are supported, stiffness factors are not (make_quadratic refuses them); the
-/// multigrid's coarse levels stay first-order.
+/// reflected) and stiffness factors (ψ_i times α_i, the penalty's pair terms times
+/// (α_i + α_j) / 2) are supported; the multigrid's coarse levels stay first-order.
 
 #include "model.hpp"
 #include "state.hpp"
@@ -24,10 +24,11 @@
 
 namespace hmps::solver {
 
-/// Makes `model` (built by build_model, without stiffness factors) the
+/// Makes `model` (built by build_model) the
 /// quadratic-fit model: sets Model::fit and Model::quad (per particle a 9×9 moment fit; the
 /// Hessian directions a stencil cannot resolve, e.g. across a member two particles thick, are
-/// left out of the fit and counted in QuadraticFit::unresolved). Throws ModelError otherwise.
+/// left out of the fit and counted in QuadraticFit::unresolved). Throws ModelError when the
+/// neighbour lists are not symmetric.
 void make_quadratic(Model& model);
 
 /// compute_stress for a quadratic-fit model: writes state.H, state.PR, state.g (the penalty's

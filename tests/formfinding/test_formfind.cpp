@@ -11,9 +11,14 @@ using namespace hmps::test;
 
 TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses",
           "[formfinding]") {
-  const io::Domain d = write_domain(cantilever(16, 0.5), "coarse");
+  // the linear inner model, and the quadratic fit (whose re-analysis must use it too)
+  const bool quadratic = GENERATE(false, true);
+  CAPTURE(quadratic);
+  auto j = cantilever(16, 0.5);
+  if (quadratic) j["form_finding"]["fit"] = "quadratic";
+  const io::Domain d = write_domain(j, quadratic ? "coarse_quadratic" : "coarse");
   FormFindOptions o;
-  o.out_dir = temp_dir() / "coarse";
+  o.out_dir = temp_dir() / (quadratic ? "coarse_quadratic" : "coarse");
   const FormFindResult r = form_find(d, read_settings(d), o);
   REQUIRE(r.status == Status::converged);
   const Sites& s = *r.sites;

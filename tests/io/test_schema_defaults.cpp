@@ -301,6 +301,12 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).min_moment_ratio); }},
       {"/form_finding/frame_interval", In::both,
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).frame_interval); }},
+      {"/form_finding/fit", In::both,
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).fit == hmps::solver::Fit::quadratic
+                         ? "quadratic"
+                         : "linear");
+       }},
       {"/form_finding/stabilisation", In::both,
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).stabilisation); }},
       {"/form_finding/buckling", In::both,

@@ -120,7 +120,9 @@ TEST_CASE(
     "derivative",
     "[quadratic]") {
   solver::Model m = quadratic_box(7, 5, 4, GENERATE(0.0, solver::kQuadraticStabilisation));
-  CAPTURE(m.stabilisation);
+  const bool scaled = GENERATE(false, true);  // per-particle stiffness factors
+  if (scaled) test::random_scale(m, 12);
+  CAPTURE(m.stabilisation, scaled);
   const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 11);
   solver::State s = solver::make_state(m);
   s.u = u;
