@@ -36,10 +36,12 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   const double inv_rho = 1.0 / m.material.density;
   const double inv_mass = 1.0 / (m.material.density * m.volume);
   const double half_mass = 0.5 * m.material.density * m.volume;
-  const double* g = st.g.cols() == m.n ? st.g.data() : nullptr;
+  const bool quad = m.quadratic();
+  // the quadratic fit's force includes the penalty's direct part
+  const double* g = st.g.cols() == m.n && !quad ? st.g.data() : nullptr;
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double f[3], lv[3] = {0, 0, 0};
-    if (m.quadratic()) {
+    if (quad) {
       quadratic_force_at(m, st, i, f);  // the penalty's direct force included
       if (p.visc != 0) laplacian_row(m, v, i, lv);
     } else if (p.visc != 0) {
@@ -47,7 +49,7 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
     } else {
       force_at<false>(m, Q, i, f, lv);
     }
-    if (g && !m.quadratic())
+    if (g)
       for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
     const std::uint8_t fx = m.fixed[i];
     // a mirrored model's load is ω-weighted: the particle's own load is load / ω

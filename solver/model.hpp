@@ -58,6 +58,10 @@ struct QuadraticFit {
   /// entry (source of j, image of i) of its source's row, whose weights reflect by rflip[e].
   std::vector<int> reverse;
   std::vector<std::uint8_t> rflip;  ///< per entry, the reflected axes of the reverse weights
+  Eigen::Matrix3Xd r0;  ///< per column of Model::pair_table, its r0 [m] (the penalty's), 3×P
+  /// Per entry (i, j), the weights of the entry (j, i) (w at reverse, reflected by rflip), in
+  /// row order for the force pass's gather, 9×E.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> wrev;
   long unresolved = 0;  ///< quadratic directions the stencils cannot resolve, over all particles
 };
 

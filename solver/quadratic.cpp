@@ -144,37 +144,46 @@ void fit_row(const Model& m, const double* u, int i, Mat3& H, Coef& c) {
 // (∂/∂H_i of the penalty), g = 2 c_s Σ w d (its direct force); returns ½ c_s Σ w |d|²
 double penalty_row(const Model& m, const double* u, const double* Hf, int i, double cs, Mat3& T,
                    Vec3& g) {
-  const Eigen::Map<const Mat3> Hi(Hf + 9 * i);
-  const Vec3 ui(u + 3 * i);
-  T.setZero();
-  g.setZero();
-  double e2 = 0;
+  const double* Hi = Hf + 9 * i;
+  const double* ui = u + 3 * i;
+  const double* table = m.pair_table.data();
+  const double* r0 = m.quad.r0.data();
+  const bool scaled = !m.scale.empty();
+  double t[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, gs[3] = {0, 0, 0}, e2 = 0;
   for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
-    const int j = m.neighbor[e];
+    const int j = m.neighbor[e], p = m.pair[e];
     // stiffness factors: the pair's (α_i + α_j) / 2 (the two rows' terms of one bond)
-    const double w = m.weight(e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[j]));
-    const Vec3 r = m.r0(e);
-    const Eigen::Map<const Mat3> Hj(Hf + 9 * j);
-    const Vec3 d = Vec3(u + 3 * j) - ui - 0.5 * (Hi + Hj) * r;
-    T.noalias() -= cs * w * d * r.transpose();
-    g += 2 * cs * w * d;
-    e2 += w * d.squaredNorm();
+    const double w = table[4 * p + 3] * (scaled ? 0.5 * (m.scale[i] + m.scale[j]) : 1.0);
+    const double* r = r0 + 3 * p;
+    const double* Hj = Hf + 9 * j;
+    const double* uj = u + 3 * j;
+    double wd[3];
+    for (int a = 0; a < 3; ++a) {
+      // column-major: (H r)_a = Σ_b H[3 b + a] r_b
+      const double hr =
+          (Hi[a] + Hj[a]) * r[0] + (Hi[3 + a] + Hj[3 + a]) * r[1] + (Hi[6 + a] + Hj[6 + a]) * r[2];
+      const double d = uj[a] - ui[a] - 0.5 * hr;
+      wd[a] = w * d;
+      e2 += wd[a] * d;
+      gs[a] += wd[a];
+    }
+    for (int b = 0; b < 3; ++b)
+      for (int a = 0; a < 3; ++a) t[3 * b + a] += wd[a] * r[b];
   }
+  T = -cs * Eigen::Map<const Mat3>(t);
+  g = 2 * cs * Eigen::Map<const Vec3>(gs);
   return 0.5 * cs * e2;
 }
 
 // f_i from a PR field (27×n, see State::PR) and a direct force g (3×n or null)
 void force_from(const Model& m, const double* PR, const double* g, int i, double* f) {
   Vec3 acc = Vec3::Zero();
+  const double* W = m.quad.wrev.data();
   for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
     const double* pj = PR + 27 * m.neighbor[e];
-    Eigen::Matrix<double, 9, 1> wr = m.quad.w.col(m.quad.reverse[e]);
-    if (const std::uint8_t fl = m.quad.rflip[e]; fl != 0) {  // a ghost's row: its source's
-      for (int b = 0; b < 3; ++b) wr[b] *= axis_sign(fl, b);
-      for (int mo = 0; mo < 6; ++mo) wr[3 + mo] *= mono_sign(fl, mo);
-    }
-    acc.noalias() +=
-        Eigen::Map<const Mat3>(pj) * wr.head<3>() + Eigen::Map<const Coef>(pj + 9) * wr.tail<6>();
+    const double* ws = W + 9 * e;
+    // Σ_k PR_j[:, k] w_k over the 9 columns of (∂ψ/∂H, ∂ψ/∂c), column-major
+    for (int k = 0; k < 9; ++k) acc += ws[k] * Eigen::Map<const Vec3>(pj + 3 * k);
   }
   const double* pi = PR + 27 * i;
   const auto s = m.quad.sum.col(i);
@@ -248,6 +257,19 @@ void make_quadratic(Model& m) {
         if ((m.X.col(m.neighbor[f]) - xi).squaredNorm() < 1e-12 * l0 * l0) q.reverse[e] = f;
     }
   }
+  // the reverse weights in row order (a ghost's: its source's entry, reflected)
+  q.wrev.resize(9, E);
+  for (int e = 0; e < m.offset[real]; ++e) {
+    if (q.reverse[e] < 0) continue;  // reported below
+    q.wrev.col(e) = q.w.col(q.reverse[e]);
+    if (const std::uint8_t fl = q.rflip[e]; fl != 0) {
+      for (int b = 0; b < 3; ++b) q.wrev(b, e) *= axis_sign(fl, b);
+      for (int mo = 0; mo < 6; ++mo) q.wrev(3 + mo, e) *= mono_sign(fl, mo);
+    }
+  }
+  q.r0.resize(3, m.pair_table.cols());
+  for (Eigen::Index p = 0; p < m.pair_table.cols(); ++p)
+    q.r0.col(p) = m.pair_table.col(p).head<3>() / m.pair_table(3, p);
   if (std::find(q.reverse.begin(), q.reverse.begin() + m.offset[real], -1) !=
       q.reverse.begin() + m.offset[real])
     throw ModelError{"the quadratic fit needs symmetric neighbour lists"};
