@@ -62,6 +62,12 @@ struct QuadraticFit {
   /// Per entry (i, j), the weights of the entry (j, i) (w at reverse, reflected by rflip), in
   /// row order for the force pass's gather, 9×E.
   Eigen::Matrix<double, 9, Eigen::Dynamic> wrev;
+  /// The weights every complete stencil shares (rows of StencilKind::full), in stencil order,
+  /// and their reverse weights (the offset −o: g odd, y even), 9×K each; empty without full rows.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> full, full_rev;
+  /// Per particle, whether its row and every neighbour's are complete stencils: the force pass
+  /// then reads full_rev instead of its row of wrev.
+  std::vector<std::uint8_t> shared_rev;
   long unresolved = 0;  ///< quadratic directions the stencils cannot resolve, over all particles
 };
 

@@ -134,8 +134,14 @@ void energy_tangent(const Mat3& H, const Coef& c, const Mat3& dH, const Coef& dc
 void fit_row(const Model& m, const double* u, int i, Mat3& H, Coef& c) {
   Eigen::Matrix<double, 3, 9> acc = Eigen::Matrix<double, 3, 9>::Zero();
   const Vec3 ui(u + 3 * i);
-  for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
-    acc.noalias() += (Vec3(u + 3 * m.neighbor[e]) - ui) * m.quad.w.col(e).transpose();
+  const int b = m.offset[i];
+  // a complete stencil's weights are shared (and stay in cache)
+  const double* W = m.kind[i] == StencilKind::full && m.quad.full.cols() > 0
+                        ? m.quad.full.data() - 9L * b
+                        : m.quad.w.data();
+  for (int e = b; e < m.offset[i + 1]; ++e)
+    acc.noalias() += (Vec3(u + 3 * m.neighbor[e]) - ui) *
+                     Eigen::Map<const Eigen::Matrix<double, 1, 9>>(W + 9L * e);
   H = acc.leftCols<3>();
   c = acc.rightCols<6>();
 }
@@ -178,10 +184,13 @@ double penalty_row(const Model& m, const double* u, const double* Hf, int i, dou
 // f_i from a PR field (27×n, see State::PR) and a direct force g (3×n or null)
 void force_from(const Model& m, const double* PR, const double* g, int i, double* f) {
   Vec3 acc = Vec3::Zero();
-  const double* W = m.quad.wrev.data();
-  for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+  const int b = m.offset[i];
+  const double* W = m.quad.shared_rev.size() == static_cast<size_t>(m.n) && m.quad.shared_rev[i]
+                        ? m.quad.full_rev.data() - 9L * b
+                        : m.quad.wrev.data();
+  for (int e = b; e < m.offset[i + 1]; ++e) {
     const double* pj = PR + 27 * m.neighbor[e];
-    const double* ws = W + 9 * e;
+    const double* ws = W + 9L * e;
     // Σ_k PR_j[:, k] w_k over the 9 columns of (∂ψ/∂H, ∂ψ/∂c), column-major
     for (int k = 0; k < 9; ++k) acc += ws[k] * Eigen::Map<const Vec3>(pj + 3 * k);
   }
@@ -267,6 +276,24 @@ void make_quadratic(Model& m) {
       for (int mo = 0; mo < 6; ++mo) q.wrev(3 + mo, e) *= mono_sign(fl, mo);
     }
   }
+  // the complete stencil's shared weights (every full row computes the same, in stencil order)
+  q.full.resize(9, 0);
+  q.full_rev.resize(9, 0);
+  q.shared_rev.assign(m.n, 0);
+  const int K = m.stencil_size;
+  for (int i = 0; i < real && q.full.cols() == 0; ++i)
+    if (m.kind[i] == StencilKind::full && m.offset[i + 1] - m.offset[i] == K) {
+      q.full = q.w.middleCols(m.offset[i], K);
+      q.full_rev = q.full;
+      q.full_rev.topRows<3>() *= -1;  // g(−r) = −g(r), y(−r) = y(r)
+    }
+  if (q.full.cols() > 0)
+    for (int i = 0; i < real; ++i) {
+      bool all = m.kind[i] == StencilKind::full && q.reverse[m.offset[i]] >= 0;
+      for (int e = m.offset[i]; e < m.offset[i + 1] && all; ++e)
+        all = m.neighbor[e] < real && m.kind[m.neighbor[e]] == StencilKind::full;
+      q.shared_rev[i] = all;
+    }
   q.r0.resize(3, m.pair_table.cols());
   for (Eigen::Index p = 0; p < m.pair_table.cols(); ++p)
     q.r0.col(p) = m.pair_table.col(p).head<3>() / m.pair_table(3, p);

@@ -223,3 +223,66 @@ TEST_CASE("quadratic fit: Newton-CG solves a clamped member with every precondit
   solver::zero_fixed(m, res);
   REQUIRE(res.norm() < 1e-8 * m.load.norm());
 }
+
+TEST_CASE("quadratic fit: thin members in bending against continuum FE of the same voxels",
+          "[quadratic]") {
+  // members t × t × 10 t particles (l0 = 0.01 m, steel), the first layer clamped, 1 kN in −z
+  // on the last; compliance of CalculiX C3D20R on the same voxels with the same placement
+  // (`hmps verify --thin-members --json`, CalculiX 2.20): the linear model is 12 % / 9 % too
+  // stiff at t = 3 / 4 (table in docs/results.md), the quadratic fit within 2 %
+  struct Ref {
+    int t;
+    double fe;
+    double tol;
+  };
+  const Ref ref =
+      GENERATE(Ref{2, 0.7527044, 0.11}, Ref{3, 0.5442341, 0.025}, Ref{4, 0.4246877, 0.025});
+  CAPTURE(ref.t);
+  const double l0 = 0.01;
+  const int t = ref.t, nx = 10 * t;
+  solver::Model m = test::box_model(nx, t, t, l0);
+  for (int i = 0; i < m.n; ++i) {
+    if (m.X(0, i) < l0) m.fixed[i] = 7;
+    if (m.X(0, i) > (nx - 1) * l0) m.load(2, i) = -1000.0 / (t * t);
+  }
+  auto compliance = [&](solver::Model model) {
+    solver::State s = solver::make_state(model);
+    solver::NewtonOptions o;
+    o.linear = true;
+    o.tolerance = 1e-10;
+    REQUIRE(solver::solve_newton(model, s, o).stop == solver::Stop::converged);
+    return (model.load.array() * s.u.array()).sum();
+  };
+  solver::Model lin = m;
+  lin.stabilisation = solver::kDefaultStabilisation;
+  m.stabilisation = solver::kQuadraticStabilisation;
+  solver::make_quadratic(m);
+  const double q = compliance(m) / ref.fe, l = compliance(lin) / ref.fe;
+  INFO("hmps / FE: quadratic fit " << q << ", linear model " << l);
+  REQUIRE(std::abs(q - 1) < ref.tol);
+  if (t >= 3) REQUIRE(std::abs(l - 1) > 0.08);  // the case discriminates
+}
+
+TEST_CASE("quadratic fit: complete stencils' shared weights give the per-entry result",
+          "[quadratic]") {
+  solver::Model m = quadratic_box(10, 10, 9, solver::kQuadraticStabilisation);
+  long full = 0, shared = 0;
+  for (int i = 0; i < m.n; ++i)
+    full += m.kind[i] == solver::StencilKind::full, shared += m.quad.shared_rev[i];
+  REQUIRE(full > 0);
+  REQUIRE(shared > 0);
+  solver::Model plain = m;  // the same weights, read per entry
+  plain.quad.full.resize(9, 0);
+  plain.quad.shared_rev.clear();
+  const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 3);
+  auto force = [&](const solver::Model& model) {
+    solver::State s = solver::make_state(model);
+    s.u = u;
+    solver::compute_stress(model, s);
+    Eigen::Matrix3Xd f;
+    solver::compute_force(model, s, f);
+    return f;
+  };
+  const Eigen::Matrix3Xd a = force(m), b = force(plain);
+  REQUIRE((a - b).norm() < 1e-12 * b.norm());
+}
