@@ -1,5 +1,6 @@
 #include "settings.hpp"
 
+#include "io/case_format.hpp"
 #include "io/json.hpp"
 
 namespace hmps::formfinding {
@@ -83,14 +84,7 @@ Settings read_settings(const io::Domain& d) {
         throw InputError("/form_finding/freeze_supports", "expected true or false");
       ff.freeze_supports = fs->get<bool>();
     }
-    ff.fit = r.string("fit", "linear", {"linear", "quadratic"}) == "quadratic"
-                 ? solver::Fit::quadratic
-                 : solver::Fit::linear;
-    ff.stabilisation =
-        r.number("stabilisation", ff.fit == solver::Fit::quadratic ? solver::kQuadraticStabilisation
-                                                                   : ff.stabilisation);
-    if (!(ff.stabilisation >= 0 && ff.stabilisation <= 100))
-      throw InputError("/form_finding/stabilisation", "must lie in [0, 100]");
+    io::parse_inner_model(r, ff.fit, ff.stabilisation);
     r.finish();
   }
   if (st.filter_radius == 0) st.filter_radius = 3 * d.l0;

@@ -71,6 +71,16 @@ std::uint8_t parse_fix(const json& v, const std::string& path) {
   return bits;
 }
 
+void parse_inner_model(ObjectReader& r, solver::Fit& fit, double& stabilisation) {
+  fit = r.string("fit", "linear", {"linear", "quadratic"}) == "quadratic" ? solver::Fit::quadratic
+                                                                          : solver::Fit::linear;
+  stabilisation =
+      r.number("stabilisation",
+               fit == solver::Fit::quadratic ? solver::kQuadraticStabilisation : stabilisation);
+  if (!(stabilisation >= 0 && stabilisation <= 100))
+    throw InputError(r.at("stabilisation"), "must lie in [0, 100]");
+}
+
 Material parse_material(const json& v, const std::string& path) {
   ObjectReader m(v, path);
   Material out;
@@ -116,14 +126,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     c.re_factor = l.number("re_factor", 2.1);
     if (!(c.re_factor > 1 && c.re_factor < 6))
       throw InputError("/lattice/re_factor", "must lie in (1, 6)");
-    c.fit = l.string("fit", "linear", {"linear", "quadratic"}) == "quadratic"
-                ? solver::Fit::quadratic
-                : solver::Fit::linear;
-    c.stabilisation =
-        l.number("stabilisation", c.fit == solver::Fit::quadratic ? solver::kQuadraticStabilisation
-                                                                  : c.stabilisation);
-    if (!(c.stabilisation >= 0 && c.stabilisation <= 100))
-      throw InputError("/lattice/stabilisation", "must lie in [0, 100]");
+    parse_inner_model(l, c.fit, c.stabilisation);
     const json& boxes = l.array("boxes");
     check_count(boxes, 10000, "/lattice/boxes");
     for (size_t k = 0; k < boxes.size(); ++k) {

@@ -90,6 +90,11 @@ struct AnalysisCase {
 /// ρ > 0; shared by every JSON format of the project.
 solver::Material parse_material(const nlohmann::json& value, const std::string& path);
 
+/// Reads an inner model's "fit" ("linear" or "quadratic") and "stabilisation" (c in [0, 100]) from
+/// `r` (the analysis format's lattice, the design domain's form_finding): an absent c is
+/// solver::kQuadraticStabilisation for the quadratic fit, else `stabilisation` as given.
+void parse_inner_model(ObjectReader& r, solver::Fit& fit, double& stabilisation);
+
 /// Reads an array of "x", "y", "z" at `path` into FixedBits.
 std::uint8_t parse_fix(const nlohmann::json& value, const std::string& path);
 

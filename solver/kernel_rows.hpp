@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include "kernels.hpp"
 
@@ -93,6 +94,21 @@ inline void laplacian_row_scaled(const Model& m, const double* u, int i, double*
     const double* uj = u + 3 * j;
     lap[0] += w * (uj[0] - ui[0]), lap[1] += w * (uj[1] - ui[1]), lap[2] += w * (uj[2] - ui[2]);
   }
+}
+
+// the stress pass's sums: the blocks' energy densities (ω-weighted) plus `extra` [J/m³], times
+// the particle volume, their smallest det F and whether every block was finite
+inline StressSums sum_stress(const std::vector<BlockSums>& blocks, double extra, double volume) {
+  StressSums out;
+  out.elastic_energy = extra;
+  out.min_det = std::numeric_limits<double>::infinity();
+  for (const BlockSums& b : blocks) {
+    out.elastic_energy += b.a;
+    out.min_det = std::min(out.min_det, b.lo);
+    out.finite = out.finite && b.finite;
+  }
+  out.elastic_energy *= volume;
+  return out;
 }
 
 template <class Fn>

@@ -263,7 +263,9 @@ void make_quadratic(Model& m) {
         j = m.mirror.source[g];
       }
       for (int f = m.offset[j]; f < m.offset[j + 1]; ++f)
-        if ((m.X.col(m.neighbor[f]) - xi).squaredNorm() < 1e-12 * l0 * l0) q.reverse[e] = f;
+        if (q.rflip[e] ? (m.X.col(m.neighbor[f]) - xi).squaredNorm() < 1e-12 * l0 * l0
+                       : m.neighbor[f] == i)
+          q.reverse[e] = f;
     }
   }
   // the reverse weights in row order (a ghost's: its source's entry, reflected)
@@ -289,7 +291,7 @@ void make_quadratic(Model& m) {
     }
   if (q.full.cols() > 0)
     for (int i = 0; i < real; ++i) {
-      bool all = m.kind[i] == StencilKind::full && q.reverse[m.offset[i]] >= 0;
+      bool all = m.kind[i] == StencilKind::full;
       for (int e = m.offset[i]; e < m.offset[i + 1] && all; ++e)
         all = m.neighbor[e] < real && m.kind[m.neighbor[e]] == StencilKind::full;
       q.shared_rev[i] = all;
@@ -347,16 +349,8 @@ StressSums quadratic_stress(const Model& m, State& st) {
     }
   }
   if (m.mirrored()) mirror_field(m, st.PR.data(), 27, 0, 9);
-  StressSums out;
-  out.elastic_energy = pen;
-  out.min_det = std::numeric_limits<double>::infinity();
-  for (const BlockSums& b : st.blocks) {
-    out.elastic_energy += b.a;
-    out.min_det = std::min(out.min_det, b.lo);
-    out.finite = out.finite && b.finite;
-  }
+  StressSums out = detail::sum_stress(st.blocks, pen, m.volume);
   out.finite = out.finite && std::isfinite(pen);
-  out.elastic_energy *= m.volume;
   return out;
 }
 

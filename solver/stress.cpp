@@ -93,16 +93,7 @@ StressSums compute_stress(const Model& m, State& st) {
     mirror_blocks(m, st.Q.data(), true);
     expand_mirror_tensors(m, st.H.data());
   }
-  StressSums out;
-  out.elastic_energy = bond_energy;
-  out.min_det = std::numeric_limits<double>::infinity();
-  for (const BlockSums& b : st.blocks) {
-    out.elastic_energy += b.a;
-    out.min_det = std::min(out.min_det, b.lo);
-    out.finite = out.finite && b.finite;
-  }
-  out.elastic_energy *= m.volume;
-  return out;
+  return sum_stress(st.blocks, bond_energy, m.volume);
 }
 
 void stress_at(const Model& m, const State& st, int i, Eigen::Matrix3d& F, Eigen::Matrix3d& S) {

@@ -30,9 +30,14 @@ struct Run {
 
 Run run_case(const std::string& file, double c, bool relaxation, int threads,
              solver::Fit fit = solver::Fit::linear) {
-  AnalysisCase spec = load_case(file);
-  spec.stabilisation = c;
-  spec.fit = fit;
+  // the case with the model under study (every run of it)
+  auto load = [&] {
+    AnalysisCase a = load_case(file);
+    a.stabilisation = c;
+    a.fit = fit;
+    return a;
+  };
+  AnalysisCase spec = load();
   spec.solver.strategy = Strategy::newton;
   spec.solver.tolerance = 1e-8;
   RunOptions ro;
@@ -44,15 +49,11 @@ Run run_case(const std::string& file, double c, bool relaxation, int threads,
   out.cg = r.cg_iterations;
   out.wall_s = r.wall_s;
   // the stable time step of the same model without viscosity
-  AnalysisCase dyn = load_case(file);
-  dyn.stabilisation = c;
-  dyn.fit = fit;
+  AnalysisCase dyn = load();
   dyn.solver.nu = 0.0;
   out.alpha_max = prepare_case(dyn).alpha_max;
   if (relaxation) {
-    AnalysisCase rel = load_case(file);
-    rel.stabilisation = c;
-    const AnalysisResult rr = run_analysis(prepare_case(rel), ro);
+    const AnalysisResult rr = run_analysis(prepare_case(load()), ro);
     if (rr.solve.stop == Stop::converged) out.relax_steps = rr.solve.last.step;
   }
   return out;

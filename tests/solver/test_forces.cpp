@@ -34,50 +34,23 @@ TEST_CASE("force is the negative finite-difference gradient of the energy", "[fo
   REQUIRE(kinds[1] > 0);
   REQUIRE(m.pair_table.cols() > m.stencil_size);  // off-lattice pairs exist
   const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 11);
-  solver::State s = solver::make_state(m);
-  s.u = u;
-  solver::compute_stress(m, s);
-  Eigen::Matrix3Xd f;
-  solver::compute_force(m, s, f);
-  double worst = 0, scale = 0;
-  for (int i = 0; i < m.n; i += 5) {  // every fifth particle, all kinds
-    for (int c = 0; c < 3; ++c) {
-      const double h = 1e-6 * m.l0;
-      Eigen::Matrix3Xd up = u, um = u;
-      up(c, i) += h;
-      um(c, i) -= h;
-      const double grad = (test::energy(m, up) - test::energy(m, um)) / (2 * h);
-      const double force = m.volume * f(c, i);
-      worst = std::max(worst, std::abs(force + grad));
-      scale = std::max(scale, std::abs(grad));
-    }
-  }
-  INFO("worst |V f + dW/du| = " << worst << ", max |dW/du| = " << scale);
-  REQUIRE(scale > 0);
-  REQUIRE(worst < 1e-6 * scale);
+  // every fifth particle, all kinds
+  const test::GradientCheck g = test::force_gradient_check(m, u, 5);
+  INFO("worst |V f + dW/du| = " << g.worst << ", max |dW/du| = " << g.scale);
+  REQUIRE(g.scale > 0);
+  REQUIRE(g.worst < 1e-6 * g.scale);
 }
 
 TEST_CASE("linear and angular momentum of the internal forces vanish", "[forces]") {
   solver::Model m = test::box_model(6, 5, 4);
   m.stabilisation = GENERATE(0.0, 1.5);
   CAPTURE(m.stabilisation);
-  solver::State s = solver::make_state(m);
-  s.u = test::random_field(m.n, 0.05 * m.l0, 5);
-  solver::compute_stress(m, s);
-  Eigen::Matrix3Xd f;
-  solver::compute_force(m, s, f);
-  const Eigen::Matrix3Xd x = m.X + s.u;
-  Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
-  double scale = 0, scale_l = 0;
-  for (int i = 0; i < m.n; ++i) {
-    P += f.col(i);
-    L += x.col(i).cross(f.col(i));
-    scale += f.col(i).norm();
-    scale_l += x.col(i).norm() * f.col(i).norm();
-  }
-  INFO("sum f = " << P.norm() << ", sum x×f = " << L.norm() << ", sum |f| = " << scale);
-  REQUIRE(P.norm() < 1e-12 * scale);
-  REQUIRE(L.norm() < 1e-12 * scale_l);
+  const Eigen::Matrix3Xd u = test::random_field(m.n, 0.05 * m.l0, 5);
+  const test::Resultant r = test::resultant(m, u, test::force(m, u));
+  INFO("sum f = " << r.force.norm() << ", sum x×f = " << r.moment.norm()
+                  << ", sum |f| = " << r.scale);
+  REQUIRE(r.force.norm() < 1e-12 * r.scale);
+  REQUIRE(r.moment.norm() < 1e-12 * r.scale_moment);
 }
 
 TEST_CASE("rigid motion gives zero strain and stress (objectivity)", "[forces]") {

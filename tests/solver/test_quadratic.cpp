@@ -124,41 +124,21 @@ TEST_CASE(
   if (scaled) test::random_scale(m, 12);
   CAPTURE(m.stabilisation, scaled);
   const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 11);
+  const test::GradientCheck g = test::force_gradient_check(m, u, 3);
+  INFO("worst |V f + dW/du| = " << g.worst << ", max |dW/du| = " << g.scale);
+  REQUIRE(g.scale > 0);
+  REQUIRE(g.worst < 1e-6 * g.scale);
+
+  // the tangent at u against central differences of the force
   solver::State s = solver::make_state(m);
   s.u = u;
   solver::compute_stress(m, s);
-  Eigen::Matrix3Xd f;
-  solver::compute_force(m, s, f);
-  double worst = 0, scale = 0;
-  for (int i = 0; i < m.n; i += 3)
-    for (int c = 0; c < 3; ++c) {
-      const double h = 1e-6 * m.l0;
-      Eigen::Matrix3Xd up = u, um = u;
-      up(c, i) += h;
-      um(c, i) -= h;
-      const double grad = (test::energy(m, up) - test::energy(m, um)) / (2 * h);
-      worst = std::max(worst, std::abs(m.volume * f(c, i) + grad));
-      scale = std::max(scale, std::abs(grad));
-    }
-  INFO("worst |V f + dW/du| = " << worst << ", max |dW/du| = " << scale);
-  REQUIRE(scale > 0);
-  REQUIRE(worst < 1e-6 * scale);
-
-  // the tangent against central differences of the force
   const Eigen::Matrix3Xd du = test::random_field(m.n, 1.0, 4);
   solver::TangentScratch sc;
   Eigen::Matrix3Xd df;
   solver::tangent_product(m, s, du, sc, df);
   const double h = 1e-5 * m.l0;
-  auto force = [&](const Eigen::Matrix3Xd& x) {
-    solver::State t = solver::make_state(m);
-    t.u = x;
-    solver::compute_stress(m, t);
-    Eigen::Matrix3Xd g;
-    solver::compute_force(m, t, g);
-    return g;
-  };
-  const Eigen::Matrix3Xd fd = (force(u + h * du) - force(u - h * du)) / (2 * h);
+  const Eigen::Matrix3Xd fd = (test::force(m, u + h * du) - test::force(m, u - h * du)) / (2 * h);
   INFO("|df - fd| / |fd| = " << (df - fd).norm() / fd.norm());
   REQUIRE((df - fd).norm() < 1e-6 * fd.norm());
 }
@@ -179,22 +159,10 @@ TEST_CASE(
   INFO("rigid " << w_rigid << " J against " << w_strain << " J for a 1 % random field");
   REQUIRE(std::abs(w_rigid) < 1e-12 * w_strain);
 
-  solver::State s = solver::make_state(m);
-  s.u = test::random_field(m.n, 0.05 * m.l0, 5);
-  solver::compute_stress(m, s);
-  Eigen::Matrix3Xd f;
-  solver::compute_force(m, s, f);
-  const Eigen::Matrix3Xd x = m.X + s.u;
-  Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
-  double scale = 0, scale_l = 0;
-  for (int i = 0; i < m.n; ++i) {
-    P += f.col(i);
-    L += x.col(i).cross(f.col(i));
-    scale += f.col(i).norm();
-    scale_l += x.col(i).norm() * f.col(i).norm();
-  }
-  REQUIRE(P.norm() < 1e-12 * scale);
-  REQUIRE(L.norm() < 1e-12 * scale_l);
+  const Eigen::Matrix3Xd q = test::random_field(m.n, 0.05 * m.l0, 5);
+  const test::Resultant r = test::resultant(m, q, test::force(m, q));
+  REQUIRE(r.force.norm() < 1e-12 * r.scale);
+  REQUIRE(r.moment.norm() < 1e-12 * r.scale_moment);
 }
 
 TEST_CASE("quadratic fit: Newton-CG solves a clamped member with every preconditioner",
@@ -275,14 +243,6 @@ TEST_CASE("quadratic fit: complete stencils' shared weights give the per-entry r
   plain.quad.full.resize(9, 0);
   plain.quad.shared_rev.clear();
   const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 3);
-  auto force = [&](const solver::Model& model) {
-    solver::State s = solver::make_state(model);
-    s.u = u;
-    solver::compute_stress(model, s);
-    Eigen::Matrix3Xd f;
-    solver::compute_force(model, s, f);
-    return f;
-  };
-  const Eigen::Matrix3Xd a = force(m), b = force(plain);
+  const Eigen::Matrix3Xd a = test::force(m, u), b = test::force(plain, u);
   REQUIRE((a - b).norm() < 1e-12 * b.norm());
 }
