@@ -19,6 +19,7 @@ demo: build
 	@echo "demo: results in results/demo (form.stl, summary.json, history.csv/svg, form.pvd for ParaView)"
 
 test: build
+	@bash scripts/setup.sh --tests
 	cd $(BUILD) && ctest --output-on-failure
 
 # the sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer targets):

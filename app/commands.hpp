@@ -72,7 +72,7 @@ struct PictureArgs {
   std::string vtu_file;              ///< a VTU written by hmps, or an STL (a shaded view)
   std::string out_file;              ///< PNG file
   std::string field = "von_mises";   ///< VTU point array shown
-  std::string view = "iso";          ///< STL: iso, side, plan or front
+  std::string view = "iso";          ///< iso, side, plan, front; a VTU also x, y, z (flat)
   int width = 1200;                  ///< image width [px]
 };
 int run_picture(const PictureArgs& args);

@@ -184,8 +184,11 @@ void add_picture(CLI::App& app, Commands& commands) {
   CLI::App* picture = app.add_subcommand(
       "picture", "PNG of a particle field of a VTU, or a shaded view of an STL (headless)");
   picture->add_option("FILE", a->vtu_file, "a VTU written by hmps, or an STL")->required();
-  picture->add_option("--view", a->view, "STL: iso, side, plan or front (default iso)")
-      ->check(CLI::IsMember({"iso", "side", "plan", "front"}));
+  picture
+      ->add_option("--view", a->view,
+                   "iso, side, plan or front (shaded; default iso); a VTU also x, y or z "
+                   "(flat squares looking along that axis)")
+      ->check(CLI::IsMember({"iso", "side", "plan", "front", "x", "y", "z"}));
   picture->add_option("--out", a->out_file, "PNG file")->required();
   picture->add_option("--field", a->field, "point array (default von_mises)");
   picture->add_option("--width", a->width, "image width [px]")->check(CLI::Range(16, 8192));

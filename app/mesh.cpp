@@ -9,6 +9,7 @@
 #include "geometry/surface.hpp"
 #include "io/json.hpp"
 #include "io/output.hpp"
+#include "io/picture.hpp"
 
 namespace hmps::app {
 
@@ -30,20 +31,6 @@ fs::path particle_file(const fs::path& p) {
     if (!last.empty()) return p / last;
   }
   throw std::runtime_error("no particles.vtu, particles.pvd or form.pvd in " + p.string());
-}
-
-// lattice spacing: the smallest positive gap between distinct coordinates along an axis
-double infer_spacing(const Eigen::Matrix3Xd& x) {
-  double best = 1e300;
-  for (int a = 0; a < 3; ++a) {
-    std::vector<double> c(x.cols());
-    for (int i = 0; i < x.cols(); ++i) c[i] = x(a, i);
-    std::sort(c.begin(), c.end());
-    for (size_t i = 1; i < c.size(); ++i)
-      if (c[i] - c[i - 1] > 1e-9 * std::max(1.0, std::abs(c[i])))
-        best = std::min(best, c[i] - c[i - 1]);
-  }
-  return best;
 }
 
 }  // namespace
@@ -69,7 +56,7 @@ int run_mesh(const MeshArgs& a) {
   const double mpu = vp.metres_per_unit > 0 ? vp.metres_per_unit : 1.0;
   const std::string file_unit = std::abs(mpu - 1e-3) < 1e-12 ? "mm" : "m";
   x *= mpu;
-  const double l0 = a.l0 > 0 ? a.l0 * mpu : infer_spacing(x);
+  const double l0 = a.l0 > 0 ? a.l0 * mpu : io::lattice_spacing(x);
   if (!(l0 > 0) || !(x.cwiseAbs().maxCoeff() / l0 < 1e9)) {
     std::fprintf(stderr,
                  "hmps mesh: %s: the particles do not lie on a lattice of a usable spacing "
@@ -106,8 +93,7 @@ int run_mesh(const MeshArgs& a) {
     return 1;
   }
   const MeshReport& rep = ex.report;
-  std::printf("%s\n",
-              io::json_text(mesh_report_json(ex, l0, eo.surface, unit), 2).c_str());
+  std::printf("%s\n", io::json_text(mesh_report_json(ex, l0, eo.surface, unit), 2).c_str());
   if (!ex.written) {
     std::fprintf(stderr, "hmps mesh: the surface fails its checks (see above); no STL written\n");
     return 1;

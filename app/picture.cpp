@@ -1,8 +1,10 @@
-// `hmps picture FRAME.vtu --out PICTURE.png [--field von_mises]`: a headless picture of a
-// particle field from any VTU that hmps writes (analysis frames, form-finding frames, modes).
+// `hmps picture FRAME.vtu --out PICTURE.png [--field von_mises] [--view iso]`: a headless
+// picture of a particle field from any VTU that hmps writes (analysis frames, form-finding frames,
+// modes) as shaded cubes from a view, or as flat squares along an axis; or a shaded STL.
 #include "io/picture.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -28,6 +30,13 @@ std::string output_folder_problem(const std::string& out_file) {
 }
 
 int stl_picture(const PictureArgs& a) {
+  if (a.view.size() == 1) {
+    std::fprintf(stderr,
+                 "hmps picture: --view %s is for particle files; an STL takes iso, side, "
+                 "plan or front\n",
+                 a.view.c_str());
+    return 2;
+  }
   geometry::TriangleMesh m;
   try {
     m = geometry::read_stl(a.vtu_file);
@@ -43,8 +52,8 @@ int stl_picture(const PictureArgs& a) {
   ro.width = a.width;
   ro.view = io::view_from_name(a.view);
   try {
-    io::write_file_atomic(a.out_file, io::encode_png(io::surface_picture(m.vertices,
-                                                                         m.triangles, ro)));
+    io::write_file_atomic(a.out_file,
+                          io::encode_png(io::surface_picture(m.vertices, m.triangles, ro)));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmps picture: %s\n", e.what());
     return 1;
@@ -73,32 +82,42 @@ int run_picture(const PictureArgs& a) {
   // a vector or tensor field is shown by its magnitude
   Eigen::VectorXd value = v.array.colwise().norm().transpose();
   if (v.array.rows() == 1) value = v.array.row(0).transpose();
-  // particle size: the smallest distance between neighbouring points along an axis
-  double size = INFINITY;
-  for (int a2 = 0; a2 < 3; ++a2) {
-    std::vector<double> c(v.points.cols());
-    for (Eigen::Index i = 0; i < v.points.cols(); ++i) c[i] = v.points(a2, i);
-    std::sort(c.begin(), c.end());
-    for (size_t i = 1; i < c.size(); ++i)
-      if (c[i] - c[i - 1] > 1e-4 * std::abs(c.back() - c.front()) + 1e-300)
-        size = std::min(size, c[i] - c[i - 1]);
+  // a frame holds deformed positions: its lattice is that of the reference positions
+  Eigen::Matrix3Xd lattice = v.points;
+  try {
+    const io::VtuPoints u = io::read_vtu_points(a.vtu_file, "displacement");
+    if (u.array.rows() == 3 && u.array.cols() == lattice.cols()) lattice -= u.array;
+  } catch (const std::exception&) {
   }
-  if (!std::isfinite(size)) size = 1;
-  io::PictureOptions po;
-  po.width = a.width;
+  double size = io::lattice_spacing(lattice);
+  if (!std::isfinite(size)) size = 1;  // one particle, or all on one site
   if (const std::string err = output_folder_problem(a.out_file); !err.empty()) {
     std::fprintf(stderr, "hmps picture: %s\n", err.c_str());
     return 2;
   }
   try {
-    io::write_file_atomic(a.out_file,
-                          io::encode_png(io::particle_picture(v.points, value, size, po)));
+    io::Image im;
+    if (a.view == "x" || a.view == "y" || a.view == "z") {  // flat squares along an axis
+      io::PictureOptions po;
+      po.width = a.width;
+      po.view_axis = a.view[0] - 'x';
+      im = io::particle_picture(v.points, value, size, po);
+    } else {  // shaded cubes
+      io::CubesOptions co;
+      co.render.width = a.width;
+      co.render.view = io::view_from_name(a.view);
+      im = io::particle_cubes_picture(v.points, value, size, co, &lattice);
+    }
+    io::write_file_atomic(a.out_file, io::encode_png(im));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmps picture: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "hmps picture: %s (%s from %.4g to %.4g) -> %s\n", a.field.c_str(),
-               v.array.rows() == 1 ? "value" : "magnitude", value.minCoeff(), value.maxCoeff(),
+  std::fprintf(stderr,
+               "hmps picture: %s (%s from %.4g to %.4g), %lld particles of size %.4g, "
+               "view %s -> %s\n",
+               a.field.c_str(), v.array.rows() == 1 ? "value" : "magnitude", value.minCoeff(),
+               value.maxCoeff(), static_cast<long long>(v.points.cols()), size, a.view.c_str(),
                a.out_file.c_str());
   return 0;
 }

@@ -12,12 +12,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <unordered_map>
 
 #include "bench/bench.hpp"
 #include "formfinding/formfind.hpp"
 #include "formfinding/settings.hpp"
 #include "formfinding/update.hpp"
+#include "io/benchmark_domains.hpp"
 #include "io/domain_format.hpp"
 #include "io/json.hpp"
 #include "io/output.hpp"
@@ -34,25 +34,11 @@ using nlohmann::json;
 // the 2 × 1 × 1 m cantilever of the PETSc SIMP benchmark at nx particles along x: clamped on the
 // first particle layer at x = 0, a line load of 1 MN on the bottom particle row at x = 2, volume
 // fraction 0.12, filter radius 0.09375 m (3 l0 at 64 along x) at every spacing
+// the SIMP benchmark's cantilever with the bench's filter radius (the same in metres at every
+// resolution) and iteration cap
 json cantilever_domain(int nx) {
-  const double l0 = 2.0 / nx;
-  return {
-      {"name", "cantilever_" + std::to_string(nx)},
-      {"units", "m"},
-      {"l0", l0},
-      {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
-      {"bodies", {{{"name", "domain"}, {"box", {{"min", {0, 0, 0}}, {"max", {2, 1, 1}}}}}}},
-      {"supports",
-       {{{"name", "wall"},
-         {"region", {{"box", {{"min", {0, 0, 0}}, {"max", {l0, 1, 1}}}}}},
-         {"fix", {"x", "y", "z"}}}}},
-      {"load_cases",
-       {{{"name", "edge"},
-         {"loads",
-          {{{"region", {{"box", {{"min", {2 - l0, 0, 0}}, {"max", {2, 1, l0}}}}}},
-            {"force", {0, 0, -1e6}}}}}}}},
-      {"form_finding",
-       {{"target_volume_fraction", 0.12}, {"filter_radius", 0.09375}, {"max_iterations", 150}}}};
+  return io::cantilever_domain(
+      nx, {{"target_volume_fraction", 0.12}, {"filter_radius", 0.09375}, {"max_iterations", 150}});
 }
 
 // face-connected pieces of the solid set
@@ -74,20 +60,11 @@ int pieces(const Sites& s, const std::vector<std::uint8_t>& solid) {
 // solid sites whose mirror image about a plane of the problem's own symmetry (detected from
 // the sites, whether or not the run used it) is void, summed over the planes
 long symmetry_defects(const Sites& s, const std::vector<std::uint8_t>& solid) {
-  std::unordered_map<long, int> where;
-  auto key = [](const Eigen::Vector3i& k) {
-    return (long(k[0]) << 42) ^ (long(k[1]) << 21) ^ long(k[2]);
-  };
-  for (int i = 0; i < s.n; ++i) where.emplace(key(s.ijk[i]), i);
   long defects = 0;
-  for (const io::SymmetryPlane& p : detect_symmetry(s))
-    for (int i = 0; i < s.n; ++i) {
-      if (!solid[i]) continue;
-      Eigen::Vector3i k = s.ijk[i];
-      k[p.axis] = static_cast<int>(std::lround(2 * p.at / s.l0)) - 1 - k[p.axis];
-      const auto it = where.find(key(k));
-      defects += it == where.end() || !solid[it->second];
-    }
+  for (const io::SymmetryPlane& p : detect_symmetry(s)) {
+    const std::vector<int> image = mirror_sites(s, p.axis, p.at);
+    for (int i = 0; i < s.n; ++i) defects += solid[i] && (image[i] < 0 || !solid[image[i]]);
+  }
   return defects;
 }
 

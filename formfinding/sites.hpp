@@ -62,6 +62,14 @@ Sites make_sites(const io::Domain& domain, const Settings& settings,
 /// case's load reflects into the image's (to 1e-9 of the largest load component).
 std::vector<io::SymmetryPlane> detect_symmetry(const Sites& sites);
 
+/// The lattice index of the mirror image of lattice index `k` across the plane x_axis = `at` [m]
+/// on a lattice of spacing `l0` [m]: 2 at / l0 − 1 − k.
+int mirror_index(double at, double l0, int k);
+
+/// Per site, the site that is its mirror image across the plane x_axis = `at` [m] (axis 0 x,
+/// 1 y, 2 z), or −1 where there is none.
+std::vector<int> mirror_sites(const Sites& sites, int axis, double at);
+
 /// The sites within `radius` [m] of each of the points `x` (3×n) as CSR, ascending, the point
 /// itself included when `self`.
 void sites_within(const Eigen::Matrix3Xd& x, double radius, bool self, std::vector<int>& offset,

@@ -26,14 +26,21 @@ using Mesh = CGAL::Surface_mesh<Point>;
 
 namespace {
 
-Mesh to_cgal(const TriangleMesh& tm) {
+// a triangle mesh as CGAL's polygon soup
+struct Soup {
   std::vector<Point> points;
   std::vector<std::array<std::size_t, 3>> polys;
-  for (const auto& v : tm.vertices) points.emplace_back(v[0], v[1], v[2]);
-  for (const auto& t : tm.triangles)
-    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  explicit Soup(const TriangleMesh& tm) {
+    for (const auto& v : tm.vertices) points.emplace_back(v[0], v[1], v[2]);
+    for (const auto& t : tm.triangles)
+      polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  }
+};
+
+Mesh to_cgal(const TriangleMesh& tm) {
+  const Soup soup(tm);
   Mesh mesh;
-  PMP::polygon_soup_to_polygon_mesh(points, polys, mesh);
+  PMP::polygon_soup_to_polygon_mesh(soup.points, soup.polys, mesh);
   return mesh;
 }
 
@@ -66,11 +73,8 @@ void isotropic_remesh(TriangleMesh& tm, double target_edge, int iterations) {
 }
 
 bool self_intersects(const TriangleMesh& tm) {
-  std::vector<Point> points;
-  std::vector<std::array<std::size_t, 3>> polys;
-  for (const auto& v : tm.vertices) points.emplace_back(v[0], v[1], v[2]);
-  for (const auto& t : tm.triangles)
-    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  Soup soup(tm);
+  auto& [points, polys] = soup;
   // a vertex shared by two cones (closed by edges, not manifold): duplicated first
   if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) PMP::orient_polygon_soup(points, polys);
   Mesh mesh;
@@ -80,11 +84,8 @@ bool self_intersects(const TriangleMesh& tm) {
 
 MeshReport check_and_orient(TriangleMesh& tm) {
   MeshReport rep;
-  std::vector<Point> points;
-  std::vector<std::array<std::size_t, 3>> polys;
-  for (const auto& v : tm.vertices) points.emplace_back(v[0], v[1], v[2]);
-  for (const auto& t : tm.triangles)
-    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  Soup soup(tm);
+  auto& [points, polys] = soup;
   // repair the soup, orient it consistently, make it a mesh
   PMP::repair_polygon_soup(points, polys);
   rep.manifold = PMP::orient_polygon_soup(points, polys);

@@ -1,6 +1,7 @@
 # hmps::io: the file formats (analysis case, design domain, JSON reading) and the writers (VTU,
 # PVD, SVG, PNG, shaded surface pictures, atomic writes).
 add_library(hmps_io STATIC
+  benchmark_domains.cpp
   case_format.cpp
   domain_format.cpp
   json.cpp

@@ -24,7 +24,6 @@ constexpr std::array<std::array<double, 3>, 9> kViridis = {{{68, 1, 84},
                                                             {109, 205, 89},
                                                             {253, 231, 37}}};
 
-
 // a 3×5 pixel font for numbers: rows top to bottom, 3 bits each (MSB left)
 int glyph_row(char ch, int row) {
   static const char* chars = "0123456789.-+e";
@@ -142,11 +141,16 @@ Image particle_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, 
       }
   }
 
-  // colour bar: hi at the top, lo at the bottom, five labels
-  const int bx = im.width - margin - labels - bar, by = margin, bh = im.height - 2 * margin;
+  draw_colour_bar(im, im.width - margin - labels - bar, margin, bar, im.height - 2 * margin, vlo,
+                  vhi);
+  return im;
+}
+
+void draw_colour_bar(Image& im, int bx, int by, int bar, int bh, double vlo, double vhi) {
   for (int py = 0; py < bh; ++py) {
     const auto c = viridis(1.0 - static_cast<double>(py) / std::max(1, bh - 1));
     for (int px = 0; px < bar; ++px) {
+      if (bx + px < 0 || by + py < 0 || bx + px >= im.width || by + py >= im.height) continue;
       std::uint8_t* p = &im.rgb[3 * (static_cast<size_t>(by + py) * im.width + bx + px)];
       p[0] = c[0], p[1] = c[1], p[2] = c[2];
     }
@@ -156,9 +160,22 @@ Image particle_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, 
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.3e", v);
     const int ty = by + (bh - 1) * k / 4 - 5;
-    text(im, bx + bar + 8, std::clamp(ty, 0, im.height - 10), buf, 2);
+    text(im, bx + bar + 8, std::clamp(ty, 0, std::max(0, im.height - 10)), buf, 2);
   }
-  return im;
+}
+
+double lattice_spacing(const Eigen::Matrix3Xd& x) {
+  double best = INFINITY;
+  std::vector<double> c(x.cols());
+  for (int a = 0; a < 3; ++a) {
+    for (Eigen::Index i = 0; i < x.cols(); ++i) c[i] = x(a, i);
+    std::sort(c.begin(), c.end());
+    if (c.empty()) break;
+    const double same = 1e-6 * (c.back() - c.front());
+    for (size_t i = 1; i < c.size(); ++i)
+      if (c[i] - c[i - 1] > same) best = std::min(best, c[i] - c[i - 1]);
+  }
+  return std::isfinite(best) ? best : NAN;
 }
 
 std::string encode_png(const Image& im) {
@@ -179,9 +196,8 @@ std::string encode_png(const Image& im) {
   // the zlib stream (deflate, level 6: a shaded form compresses about tenfold)
   uLongf zn = compressBound(static_cast<uLong>(raw.size()));
   std::string z(zn, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &zn,
-                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
-                6) != Z_OK)
+  if (compress2(reinterpret_cast<Bytef*>(z.data()), &zn, reinterpret_cast<const Bytef*>(raw.data()),
+                static_cast<uLong>(raw.size()), 6) != Z_OK)
     throw std::runtime_error("PNG: zlib compression failed");
   z.resize(zn);
   chunk(png, "IDAT", z);

@@ -31,6 +31,16 @@ struct Image {
 Image particle_picture(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& value, double size,
                        const PictureOptions& options = {});
 
+/// Draws a vertical viridis colour bar `bar` px wide and `height` px high with its top left
+/// corner at (x, y), hi at the top, lo at the bottom, with five labels to its right (about
+/// 130 px; the field's unit, e.g. Pa).
+void draw_colour_bar(Image& image, int x, int y, int bar, int height, double lo, double hi);
+
+/// The spacing of the lattice on which `points` (3×n) lie: the smallest gap between distinct
+/// coordinates along an axis, gaps below 1e-6 of the axis's extent counted as the same
+/// coordinate (round-off of stored positions); NaN when no two coordinates differ.
+double lattice_spacing(const Eigen::Matrix3Xd& points);
+
 /// The viridis colour map at t in [0, 1] (clamped; NaN → 0) as 8-bit RGB.
 std::array<std::uint8_t, 3> viridis(double t);
 

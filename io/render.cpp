@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 namespace hmps::io {
@@ -50,6 +51,8 @@ View view_from_name(const std::string& name) {
 
 Image surface_picture(const std::vector<Eigen::Vector3d>& V,
                       const std::vector<std::array<int, 3>>& T, const RenderOptions& o) {
+  if (!o.triangle_colours.empty() && o.triangle_colours.size() != T.size())
+    throw std::invalid_argument("surface_picture: one colour per triangle expected");
   Image im;
   im.width = std::max(16, o.width);
   // bounds and the camera frame
@@ -70,15 +73,17 @@ Image surface_picture(const std::vector<Eigen::Vector3d>& V,
   const int ss = 2;  // supersampling per axis
   const int W = im.width * ss;
   const double scale = W * (1 - 2 * margin) / std::max(span.x(), 1e-3 * span.y());
-  im.height = std::clamp(int(std::ceil((span.y() * scale / ss + 2 * margin * im.width))), 16,
-                         4 * im.width);
+  im.height =
+      std::clamp(int(std::ceil((span.y() * scale / ss + 2 * margin * im.width))), 16, 4 * im.width);
   const int H = im.height * ss;
   const double ou = 0.5 * (W - span.x() * scale), ow = 0.5 * (H - span.y() * scale);
   std::vector<float> depth(size_t(W) * H, -std::numeric_limits<float>::infinity());
   std::vector<float> shade(size_t(W) * H, -1.0f);
+  std::vector<int> owner(o.triangle_colours.empty() ? 0 : size_t(W) * H, -1);  // triangle drawn
   // the light: over the viewer's left shoulder
   const Eigen::Vector3d light = (cam.back + 0.6 * cam.up - 0.5 * cam.right).normalized();
-  for (const auto& t : T) {
+  for (size_t ti = 0; ti < T.size(); ++ti) {
+    const auto& t = T[ti];
     const Eigen::Vector3d& a = V[t[0]];
     Eigen::Vector3d n = (V[t[1]] - a).cross(V[t[2]] - a);
     if (!(n.squaredNorm() > 0)) continue;
@@ -91,7 +96,8 @@ Image surface_picture(const std::vector<Eigen::Vector3d>& V,
       q[k] = {ou + (p[t[k]].x() - plo.x()) * scale, H - (ow + (p[t[k]].y() - plo.y()) * scale)};
       d[k] = p[t[k]].z();
     }
-    const double area = (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
+    const double area =
+        (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
     if (std::abs(area) < 1e-12) continue;
     const int x0 = std::max(0, int(std::floor(std::min({q[0].x(), q[1].x(), q[2].x()}))));
     const int x1 = std::min(W - 1, int(std::ceil(std::max({q[0].x(), q[1].x(), q[2].x()}))));
@@ -109,7 +115,10 @@ Image surface_picture(const std::vector<Eigen::Vector3d>& V,
         if (b[0] < 0 || b[1] < 0 || b[2] < 0) continue;
         const float z = float(b[0] * d[0] + b[1] * d[1] + b[2] * d[2]);
         const size_t at = size_t(y) * W + x;
-        if (z > depth[at]) depth[at] = z, shade[at] = s;
+        if (z > depth[at]) {
+          depth[at] = z, shade[at] = s;
+          if (!owner.empty()) owner[at] = static_cast<int>(ti);
+        }
       }
   }
   // down-sample: surface pixels shaded, the background white
@@ -120,12 +129,81 @@ Image surface_picture(const std::vector<Eigen::Vector3d>& V,
         double sum = 0;
         for (int j = 0; j < ss; ++j)
           for (int i = 0; i < ss; ++i) {
-            const float s = shade[size_t(y * ss + j) * W + (x * ss + i)];
-            sum += s < 0 ? 1.0 : std::min(1.0, s * o.colour[ch]);
+            const size_t at = size_t(y * ss + j) * W + (x * ss + i);
+            const float s = shade[at];
+            const double albedo =
+                owner.empty() || owner[at] < 0 ? o.colour[ch] : o.triangle_colours[owner[at]][ch];
+            sum += s < 0 ? 1.0 : std::min(1.0, s * albedo);
           }
         im.rgb[(size_t(y) * im.width + x) * 3 + ch] =
             static_cast<std::uint8_t>(std::lround(255 * sum / (ss * ss)));
       }
+  return im;
+}
+
+Image particle_cubes_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, double size,
+                             const CubesOptions& o, const Eigen::Matrix3Xd* lattice) {
+  const Eigen::Matrix3Xd& L = lattice ? *lattice : X;
+  const Eigen::Index n = X.cols();
+  // lattice keys of the sites, for the exposed-face test
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  if (n) origin = L.rowwise().minCoeff();
+  auto key = [&](Eigen::Index i) {
+    return Eigen::Vector3i(((L.col(i) - origin) / size).array().round().cast<int>());
+  };
+  std::map<std::array<int, 3>, Eigen::Index> site;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3i k = key(i);
+    site.emplace(std::array<int, 3>{k[0], k[1], k[2]}, i);
+  }
+  double vlo = o.lo, vhi = o.hi;
+  if (std::isnan(vlo) && n) vlo = value.minCoeff();
+  if (std::isnan(vhi) && n) vhi = value.maxCoeff();
+  if (!(vhi > vlo)) vhi = vlo + 1;
+  // the exposed faces: two triangles each, outward
+  std::vector<Eigen::Vector3d> V;
+  std::vector<std::array<int, 3>> T;
+  RenderOptions ro = o.render;
+  ro.triangle_colours.clear();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3i k = key(i);
+    const auto rgb = viridis((value[i] - vlo) / (vhi - vlo));
+    const std::array<double, 3> albedo = {rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0};
+    for (int a = 0; a < 3; ++a)
+      for (int side : {-1, 1}) {
+        Eigen::Vector3i q = k;
+        q[a] += side;
+        if (site.count({q[0], q[1], q[2]})) continue;
+        // the face's corners around its normal (a, side), counter-clockwise seen from outside
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        const int base = static_cast<int>(V.size());
+        const double h = size / 2;
+        for (const auto& uv : {std::array<double, 2>{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+          Eigen::Vector3d p = X.col(i);
+          p[a] += side * h;
+          p[b] += uv[0] * h;
+          p[c] += side * uv[1] * h;
+          V.push_back(p);
+        }
+        T.push_back({base, base + 1, base + 2});
+        T.push_back({base, base + 2, base + 3});
+        ro.triangle_colours.push_back(albedo);
+        ro.triangle_colours.push_back(albedo);
+      }
+  }
+  // the view on the left, the colour bar with its labels on the right
+  const int margin = 20, bar = 24, labels = 130;
+  ro.width = std::max(100, o.render.width - bar - labels - 2 * margin);
+  const Image view = surface_picture(V, T, ro);
+  Image im;
+  im.width = view.width + bar + labels + 2 * margin;
+  im.height = std::max(view.height, 260);
+  im.rgb.assign(size_t(im.width) * im.height * 3, 255);
+  const int y0 = (im.height - view.height) / 2;
+  for (int y = 0; y < view.height; ++y)
+    std::copy_n(&view.rgb[size_t(y) * view.width * 3], size_t(view.width) * 3,
+                &im.rgb[(size_t(y + y0) * im.width) * 3]);
+  draw_colour_bar(im, view.width + margin, margin, bar, im.height - 2 * margin, vlo, vhi);
   return im;
 }
 

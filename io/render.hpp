@@ -27,6 +27,8 @@ struct RenderOptions {
   int width = 1200;  ///< image width [px]; the height follows the view's aspect ratio
   View view = View::iso;
   std::array<double, 3> colour = {0.82, 0.80, 0.76};  ///< surface albedo, RGB in [0, 1]
+  /// Albedo per triangle (RGB in [0, 1]); empty: `colour` everywhere.
+  std::vector<std::array<double, 3>> triangle_colours;
 };
 
 /// Renders the triangles (vertex indices into `vertices`, any consistent length unit) shaded by
@@ -34,5 +36,20 @@ struct RenderOptions {
 Image surface_picture(const std::vector<Eigen::Vector3d>& vertices,
                       const std::vector<std::array<int, 3>>& triangles,
                       const RenderOptions& options = {});
+
+/// Settings of particle_cubes_picture.
+struct CubesOptions {
+  RenderOptions render;       ///< width (the whole image's, colour bar included) and view
+  double lo = NAN, hi = NAN;  ///< colour range; NaN: the field's minimum and maximum
+};
+
+/// Renders particles as cubes of side `size` (the lattice spacing, `points`' unit) centred at
+/// `points` (3×n), coloured by `value` (viridis, lo → hi) and shaded as surface_picture shades,
+/// from any View, with a labelled colour bar on the right. Only the faces between a particle and
+/// an empty lattice site are drawn; `lattice` (3×n, default `points`) gives the sites that
+/// decide which neighbours exist (the reference positions of a deformed frame).
+Image particle_cubes_picture(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& value,
+                             double size, const CubesOptions& options = {},
+                             const Eigen::Matrix3Xd* lattice = nullptr);
 
 }  // namespace hmps::io

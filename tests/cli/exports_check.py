@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The exports of a form-finding run, read back by independent readers: meshio (Debian's
-python3-meshio) for STL, OBJ, PLY and the VTU frames; the glTF 2.0 binary checked against the
-specification by hand (chunks, views, accessors, bounds, indices). The same small domain in
+python3-meshio) for STL, OBJ, PLY and the VTU frames; ParaView (Debian's pvpython, through
+paraview_read.py) for all of them, the glTF binary and form.pvd included; the glTF 2.0 binary
+also checked against the specification by hand (chunks, views, accessors, bounds, indices). The same small domain in
 metres and in millimetres: every length of the mm run is 1000 times the m run's.
 
 Usage: exports_check.py HMPS DATA_DIR (exit 0: all checks pass; the failures on stderr)
@@ -131,6 +132,51 @@ def screenshot_matches(out, reference, tmp):
     return diff
 
 
+def paraview(out, s, stl_bounds, frame):
+    """Every export opened by ParaView's readers (pvpython): counts, bounds, arrays and the area
+    of Integrate Variables against the run's summary and meshio's bounds."""
+    exe = shutil.which("pvpython")
+    if not check(exe is not None, "no pvpython (scripts/setup.sh --tests installs python3-paraview)"):
+        return
+    files = ["form.stl", "form.obj", "form.ply", "form.glb", frame, "form.pvd"]
+    p = subprocess.run([exe, os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                          "paraview_read.py")] + files,
+                       cwd=out, capture_output=True, text=True, timeout=300)
+    if not check(p.returncode == 0, "pvpython: exit %d: %s" % (p.returncode, p.stderr[-400:])):
+        return
+    got = json.loads(p.stdout.strip().splitlines()[-1])
+    mesh = s["mesh"]
+    for f in files[:4]:
+        r = got.get(f)
+        if not check(r is not None, "ParaView has no reader for %s" % f):
+            continue
+        check(r["points"] == mesh["vertices"] and r["cells"] == mesh["triangles"],
+              "ParaView read %s as %d points and %d cells; summary.json: %d vertices, %d triangles"
+              % (f, r["points"], r["cells"], mesh["vertices"], mesh["triangles"]))
+        f_m = {"m": 1.0, "mm": 1e-3}[s["units"]] if f == "form.glb" else 1.0  # glTF: metres
+        check(r["area"] is not None and abs(r["area"] / f_m**2 / mesh["area"] - 1) < 1e-6,
+              "ParaView's area of %s is %s, summary.json's %g" % (f, r["area"], mesh["area"]))
+        lo, hi = r["bounds"][0::2], r["bounds"][1::2]
+        if f == "form.glb":  # y up (x, z, -y of the STL)
+            lo, hi = ([lo[0] / f_m, -hi[2] / f_m, lo[1] / f_m],
+                      [hi[0] / f_m, -lo[2] / f_m, hi[1] / f_m])
+        d = max(max(abs(lo[a] - stl_bounds[0][a]), abs(hi[a] - stl_bounds[1][a]))
+                for a in range(3))
+        check(d < 1e-3 * s["l0"], "ParaView's bounds of %s differ from meshio's form.stl by %g"
+              % (f, d))
+    for f in files[4:]:
+        r = got.get(f)
+        if not check(r is not None and r["class"] == "vtkUnstructuredGrid",
+                     "ParaView did not read %s as an unstructured grid: %s" % (f, r)):
+            continue
+        check({"displacement", "von_mises", "buckling_indicator"} <= set(r["point_arrays"]),
+              "ParaView's %s lacks the frame fields: %s" % (f, r["point_arrays"]))
+        check(r["points"] == r["cells"] > 0, "ParaView's %s: %d points, %d vertex cells"
+              % (f, r["points"], r["cells"]))
+    check(got[frame]["points"] == s["particles"], "ParaView's last frame: %d points for %d "
+          "particles" % (got[frame]["points"], s["particles"]))
+
+
 def examine(out, unit_factor):
     """Reads every export of the run in `out`; returns the bounds of form.obj."""
     import meshio
@@ -178,6 +224,7 @@ def examine(out, unit_factor):
     check(ref.min(axis=0).min() > bounds["form.stl"][0].min() - l0 and
           ref.max(axis=0).max() < bounds["form.stl"][1].max() + l0,
           "last frame and form.stl do not overlay")
+    paraview(out, s, bounds["form.stl"], frames[-1])
     return bounds["form.obj"]
 
 
@@ -234,7 +281,8 @@ def main():
     if problems:
         print("\n".join(problems), file=sys.stderr)
         sys.exit(1)
-    print("exports: STL, OBJ, PLY, GLB, CSV and VTU read back in m and mm; report.html drew %s "
+    print("exports: STL, OBJ, PLY, GLB, CSV and VTU read back by meshio and ParaView in m and mm; "
+          "report.html drew %s "
           "pixels in headless Chromium, its screenshot %s from the stored one; all checks pass" %
           (drawn, "%.3f" % diff if diff is not None else "not compared"))
 

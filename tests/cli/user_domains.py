@@ -60,6 +60,13 @@ def one(name, tmp):
                   "%s: preview of the self-weight" % name)
     check("formfind estimate: about" in p.stdout, "%s: preview estimate" % name)
     check(("l0 %g %s" % (d["l0"], unit)) in p.stdout, "%s: preview states l0 in %s" % (name, unit))
+    # the domain's roles and supports drawn from outside (shaded cubes, every layer's surface)
+    for field in ("role", "fixed"):
+        png = os.path.join(tmp, "%s_%s.png" % (name, field))
+        p = subprocess.run([HMPS, "picture", os.path.join(tmp, name + "_vox", "particles.vtu"),
+                            "--field", field, "--out", png], capture_output=True, text=True)
+        check(p.returncode == 0 and png_ink(png) > 0.03,
+              "%s: picture --field %s: exit %d %s" % (name, field, p.returncode, p.stderr[-200:]))
     # the run
     ec.run(src, out)
     if ec.problems:
@@ -83,6 +90,16 @@ def one(name, tmp):
     for view in ("iso", "side", "plan"):
         ink = png_ink(os.path.join(out, "form_%s.png" % view))
         check(ink > 0.03, "%s: form_%s.png shows almost nothing (%.3f)" % (name, view, ink))
+    # the last frame as cubes from each view, and as flat squares (cube size from the lattice)
+    frame = sorted(f for f in os.listdir(out) if f.startswith("frame_"))[-1]
+    for view in ("iso", "side", "plan", "z"):
+        png = os.path.join(tmp, "%s_frame_%s.png" % (name, view))
+        p = subprocess.run([HMPS, "picture", os.path.join(out, frame), "--view", view,
+                            "--out", png], capture_output=True, text=True)
+        check(p.returncode == 0 and png_ink(png) > 0.03 and
+              ("of size %g," % d["l0"]) in p.stderr,
+              "%s: picture of %s --view %s: exit %d %s" % (name, frame, view, p.returncode,
+                                                         p.stderr[-200:]))
     drawn = ec.browse(out)
     print("%s: %s after %d iterations, %d particles, %d triangles in %s, report drew %s px" %
           (name, s["status"], s["iterations"], s["particles"], mesh["triangles"], unit, drawn))

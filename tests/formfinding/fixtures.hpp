@@ -9,6 +9,7 @@
 
 #include "formfinding/sites.hpp"
 #include "geometry/voxelize.hpp"
+#include "io/benchmark_domains.hpp"
 
 namespace hmps::test {
 
@@ -26,26 +27,11 @@ inline fs::path temp_dir() {
 }
 
 // the 2 : 1 : 1 cantilever domain with n × n/2 × n/2 sites, clamped at x = 0, a line load
-// along the bottom edge of the free end
+// along the bottom edge of the free end (io::cantilever_domain), 120 iterations at most
 inline json cantilever(int n, double vf, json extra = json::object()) {
-  const double l0 = 2.0 / n;
   json ff = {{"target_volume_fraction", vf}, {"max_iterations", 120}};
   for (auto& [k, v] : extra.items()) ff[k] = v;
-  return {{"name", "cantilever_" + std::to_string(n)},
-          {"units", "m"},
-          {"l0", l0},
-          {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
-          {"bodies", {{{"name", "domain"}, {"box", {{"min", {0, 0, 0}}, {"max", {2, 1, 1}}}}}}},
-          {"supports",
-           {{{"name", "wall"},
-             {"region", {{"box", {{"min", {0, 0, 0}}, {"max", {l0, 1, 1}}}}}},
-             {"fix", {"x", "y", "z"}}}}},
-          {"load_cases",
-           {{{"name", "edge"},
-             {"loads",
-              {{{"region", {{"box", {{"min", {2 - l0, 0, 0}}, {"max", {2, 1, l0}}}}}},
-                {"force", {0, 0, -1e6}}}}}}}},
-          {"form_finding", ff}};
+  return io::cantilever_domain(n, ff);
 }
 
 inline io::Domain write_domain(const json& d, const std::string& name) {

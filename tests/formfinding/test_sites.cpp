@@ -1,4 +1,5 @@
 // Form finding: the candidate lattice: loads and frozen sites.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <random>
 
@@ -47,6 +48,18 @@ TEST_CASE("symmetry planes are detected where particles, supports and loads are 
       if (s.ijk[j] == Eigen::Vector3i(s.ijk[i][0], 3 - s.ijk[i][1], s.ijk[i][2]))
         pairs += s.orbit[i] == s.orbit[j];
   REQUIRE(pairs == s.n);
+  // mirror_sites: the image across y = 0.5 of each site, an involution; across x = 1 too, but
+  // not across x = 0.5, whose images of sites beyond x = 1 lie outside the lattice
+  const std::vector<int> image = mirror_sites(s, s.planes[0].axis, s.planes[0].at);
+  for (int i = 0; i < s.n; ++i) {
+    REQUIRE(image[i] >= 0);
+    REQUIRE(s.ijk[image[i]] == Eigen::Vector3i(s.ijk[i][0], 3 - s.ijk[i][1], s.ijk[i][2]));
+    REQUIRE(image[image[i]] == i);
+  }
+  const std::vector<int> across_x = mirror_sites(s, 0, 1.0);
+  REQUIRE(std::count(across_x.begin(), across_x.end(), -1) == 0);
+  const std::vector<int> off_centre = mirror_sites(s, 0, 0.5);
+  REQUIRE(std::count(off_centre.begin(), off_centre.end(), -1) == s.n / 2);
   // the load on one half of the edge breaks it; "symmetry": [] turns detection off
   json half = cantilever(8, 0.5);
   half["load_cases"][0]["loads"][0]["region"]["box"]["max"][1] = 0.5;
