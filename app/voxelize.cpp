@@ -1,6 +1,7 @@
 // `hmps voxelize DOMAIN --out DIR`: the particle set of a design domain, as VTU and a summary.
 #include "geometry/voxelize.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "formfinding/settings.hpp"
 #include "io/json.hpp"
 #include "io/output.hpp"
+#include "io/render.hpp"
 
 namespace hmps::app {
 
@@ -45,12 +47,38 @@ void print_preview(const io::Domain& d, const geometry::ParticleSet& ps,
   // evolution rate to the target, then about 15 iterations settle the objective
   const double design = double(st.design), fixed = double(st.non_design);
   const double vf = s.target_volume_fraction, er = s.evolution_rate;
-  const double iterations = std::min(double(s.max_iterations), std::log(vf) / std::log(1 - er) + 15);
+  const double iterations =
+      std::min(double(s.max_iterations), std::log(vf) / std::log(1 - er) + 15);
   const double work = design * (1 - vf) / er + design * vf * 15 + fixed * iterations;
   const double seconds = 11e-6 * work;
-  std::printf("  formfind estimate: about %.0f iterations, %.3g GB (12 kB per particle), "
-              "%.2g s on 2 cores if the domain is symmetric (half solved), %.2g s if not\n",
-              iterations, 12e3 * ps.size() / 1e9, seconds, 2 * seconds);
+  std::printf(
+      "  formfind estimate: about %.0f iterations, %.3g GB (12 kB per particle), "
+      "%.2g s on 2 cores if the domain is symmetric (half solved), %.2g s if not\n",
+      iterations, 12e3 * ps.size() / 1e9, seconds, 2 * seconds);
+}
+
+// the domain from above the front right as cubes: design light grey, non-design green,
+// supported blue, loaded red (a load other than self-weight in any load case), in that order of
+// precedence from last to first
+io::Image domain_picture(const io::Domain& d, const geometry::ParticleSet& ps) {
+  const int n = ps.size();
+  std::vector<std::array<double, 3>> colour(n);
+  for (int i = 0; i < n; ++i) {
+    bool loaded = false;
+    for (size_t c = 0; c < ps.loads.size(); ++c) {
+      Eigen::Vector3d f = ps.loads[c].col(i);
+      if (d.load_cases[c].self_weight)
+        f.z() += d.material.density * std::pow(d.l0, 3) * io::kGravity;
+      loaded = loaded || f.norm() > 1e-9 * (1 + ps.loads[c].col(i).norm());
+    }
+    colour[i] = loaded        ? std::array<double, 3>{0.90, 0.25, 0.20}
+                : ps.fixed[i] ? std::array<double, 3>{0.20, 0.40, 0.90}
+                : ps.role[i]  ? std::array<double, 3>{0.30, 0.65, 0.45}
+                              : std::array<double, 3>{0.82, 0.80, 0.76};
+  }
+  io::RenderOptions ro;
+  ro.width = 1200;
+  return io::coloured_cubes_picture(ps.x / d.unit_scale, colour, d.l0 / d.unit_scale, ro);
 }
 
 }  // namespace
@@ -106,6 +134,8 @@ int run_voxelize(const VoxelizeArgs& a) {
   try {
     io::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
                           io::vtu_points(ps.x, fields, io::length_unit(d.units)));
+    io::write_file_atomic(std::filesystem::path(a.out_dir) / "domain.png",
+                          io::encode_png(domain_picture(d, ps)));
     // lengths in the domain's unit
     const double k = 1 / d.unit_scale;
     nlohmann::json s;
@@ -138,7 +168,10 @@ int run_voxelize(const VoxelizeArgs& a) {
               d.name.c_str(), n, st.design, st.non_design, st.volume * k * k * k, d.units.c_str(),
               st.seconds);
   print_preview(d, ps, st, settings);
-  std::printf("  results in %s (particles.vtu, summary.json)\n", a.out_dir.c_str());
+  std::printf(
+      "  results in %s (particles.vtu, summary.json, domain.png: design light grey, "
+      "non-design green, supported blue, loaded red)\n",
+      a.out_dir.c_str());
   return 0;
 }
 

@@ -3,9 +3,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
-#include <map>
 #include <stdexcept>
+#include <unordered_set>
 
 namespace hmps::io {
 
@@ -141,43 +142,44 @@ Image surface_picture(const std::vector<Eigen::Vector3d>& V,
   return im;
 }
 
-Image particle_cubes_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, double size,
-                             const CubesOptions& o, const Eigen::Matrix3Xd* lattice) {
+Image coloured_cubes_picture(const Eigen::Matrix3Xd& X,
+                             const std::vector<std::array<double, 3>>& colours, double size,
+                             const RenderOptions& o, const Eigen::Matrix3Xd* lattice) {
   const Eigen::Matrix3Xd& L = lattice ? *lattice : X;
   const Eigen::Index n = X.cols();
+  if (static_cast<Eigen::Index>(colours.size()) != n || L.cols() != n)
+    throw std::invalid_argument(
+        "coloured_cubes_picture: one colour and site per particle expected");
   // lattice keys of the sites, for the exposed-face test
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   if (n) origin = L.rowwise().minCoeff();
   auto key = [&](Eigen::Index i) {
     return Eigen::Vector3i(((L.col(i) - origin) / size).array().round().cast<int>());
   };
-  std::map<std::array<int, 3>, Eigen::Index> site;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3i k = key(i);
-    site.emplace(std::array<int, 3>{k[0], k[1], k[2]}, i);
-  }
-  double vlo = o.lo, vhi = o.hi;
-  if (std::isnan(vlo) && n) vlo = value.minCoeff();
-  if (std::isnan(vhi) && n) vhi = value.maxCoeff();
-  if (!(vhi > vlo)) vhi = vlo + 1;
+  auto pack = [](const Eigen::Vector3i& k) {
+    return (std::uint64_t(std::uint32_t(k[0]) & 0x1FFFFF) << 42) |
+           (std::uint64_t(std::uint32_t(k[1]) & 0x1FFFFF) << 21) |
+           std::uint64_t(std::uint32_t(k[2]) & 0x1FFFFF);
+  };
+  std::unordered_set<std::uint64_t> site;
+  site.reserve(2 * n);
+  for (Eigen::Index i = 0; i < n; ++i) site.insert(pack(key(i)));
   // the exposed faces: two triangles each, outward
   std::vector<Eigen::Vector3d> V;
   std::vector<std::array<int, 3>> T;
-  RenderOptions ro = o.render;
+  RenderOptions ro = o;
   ro.triangle_colours.clear();
+  const double h = size / 2;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3i k = key(i);
-    const auto rgb = viridis((value[i] - vlo) / (vhi - vlo));
-    const std::array<double, 3> albedo = {rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0};
     for (int a = 0; a < 3; ++a)
       for (int side : {-1, 1}) {
         Eigen::Vector3i q = k;
         q[a] += side;
-        if (site.count({q[0], q[1], q[2]})) continue;
-        // the face's corners around its normal (a, side), counter-clockwise seen from outside
+        if (site.count(pack(q))) continue;
+        // the face's corners, counter-clockwise seen from outside (e_b × e_c = e_a)
         const int b = (a + 1) % 3, c = (a + 2) % 3;
         const int base = static_cast<int>(V.size());
-        const double h = size / 2;
         for (const auto& uv : {std::array<double, 2>{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
           Eigen::Vector3d p = X.col(i);
           p[a] += side * h;
@@ -187,14 +189,30 @@ Image particle_cubes_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& v
         }
         T.push_back({base, base + 1, base + 2});
         T.push_back({base, base + 2, base + 3});
-        ro.triangle_colours.push_back(albedo);
-        ro.triangle_colours.push_back(albedo);
+        ro.triangle_colours.push_back(colours[i]);
+        ro.triangle_colours.push_back(colours[i]);
       }
+  }
+  return surface_picture(V, T, ro);
+}
+
+Image particle_cubes_picture(const Eigen::Matrix3Xd& X, const Eigen::VectorXd& value, double size,
+                             const CubesOptions& o, const Eigen::Matrix3Xd* lattice) {
+  const Eigen::Index n = X.cols();
+  double vlo = o.lo, vhi = o.hi;
+  if (std::isnan(vlo) && n) vlo = value.minCoeff();
+  if (std::isnan(vhi) && n) vhi = value.maxCoeff();
+  if (!(vhi > vlo)) vhi = vlo + 1;
+  std::vector<std::array<double, 3>> colours(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto rgb = viridis((value[i] - vlo) / (vhi - vlo));
+    colours[i] = {rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0};
   }
   // the view on the left, the colour bar with its labels on the right
   const int margin = 20, bar = 24, labels = 130;
+  RenderOptions ro = o.render;
   ro.width = std::max(100, o.render.width - bar - labels - 2 * margin);
-  const Image view = surface_picture(V, T, ro);
+  const Image view = coloured_cubes_picture(X, colours, size, ro, lattice);
   Image im;
   im.width = view.width + bar + labels + 2 * margin;
   im.height = std::max(view.height, 260);

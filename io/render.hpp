@@ -37,17 +37,23 @@ Image surface_picture(const std::vector<Eigen::Vector3d>& vertices,
                       const std::vector<std::array<int, 3>>& triangles,
                       const RenderOptions& options = {});
 
+/// Renders particles as cubes of side `size` centred at `points` (3×n), each with its albedo
+/// `colours[i]` (RGB in [0, 1]), shaded as surface_picture shades, from `options.view`; only the
+/// faces between a particle and an empty lattice site are drawn, the sites taken from
+/// `lattice` (3×n, default `points`: the reference positions of a deformed frame).
+Image coloured_cubes_picture(const Eigen::Matrix3Xd& points,
+                             const std::vector<std::array<double, 3>>& colours, double size,
+                             const RenderOptions& options = {},
+                             const Eigen::Matrix3Xd* lattice = nullptr);
+
 /// Settings of particle_cubes_picture.
 struct CubesOptions {
   RenderOptions render;       ///< width (the whole image's, colour bar included) and view
   double lo = NAN, hi = NAN;  ///< colour range; NaN: the field's minimum and maximum
 };
 
-/// Renders particles as cubes of side `size` (the lattice spacing, `points`' unit) centred at
-/// `points` (3×n), coloured by `value` (viridis, lo → hi) and shaded as surface_picture shades,
-/// from any View, with a labelled colour bar on the right. Only the faces between a particle and
-/// an empty lattice site are drawn; `lattice` (3×n, default `points`) gives the sites that
-/// decide which neighbours exist (the reference positions of a deformed frame).
+/// coloured_cubes_picture with the colours of `value` (viridis, lo → hi) and a labelled colour
+/// bar on the right; `size` is the lattice spacing in `points`' unit.
 Image particle_cubes_picture(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& value,
                              double size, const CubesOptions& options = {},
                              const Eigen::Matrix3Xd* lattice = nullptr);

@@ -60,6 +60,17 @@ def one(name, tmp):
                   "%s: preview of the self-weight" % name)
     check("formfind estimate: about" in p.stdout, "%s: preview estimate" % name)
     check(("l0 %g %s" % (d["l0"], unit)) in p.stdout, "%s: preview states l0 in %s" % (name, unit))
+    # the preview's picture: loads red (none under self-weight alone), supports blue (the
+    # bracket's bolts sit on its back, out of the iso view)
+    import matplotlib.image as mpimg
+    img = mpimg.imread(os.path.join(tmp, name + "_vox", "domain.png"))[:, :, :3]
+    r, g, b = img[:, :, 0], img[:, :, 1], img[:, :, 2]
+    red = float(((r > 0.15) & (r > 1.8 * g) & (r > 1.8 * b)).mean())  # by hue, any shade
+    blue = float(((b > 0.15) & (b > 1.8 * g) & (b > 1.8 * r)).mean())
+    explicit = any(lc["loads"] for lc in d["load_cases"])
+    check(png_ink(os.path.join(tmp, name + "_vox", "domain.png")) > 0.1 and
+          (red > 1e-3) == explicit and (blue > 1e-4 or name == "l_bracket"),
+          "%s: domain.png: red %.4f (explicit loads: %s), blue %.4f" % (name, red, explicit, blue))
     # the domain's roles and supports drawn from outside (shaded cubes, every layer's surface)
     for field in ("role", "fixed"):
         png = os.path.join(tmp, "%s_%s.png" % (name, field))
