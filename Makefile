@@ -25,7 +25,9 @@ test: build
 # the sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer targets):
 # slow to build on two cores (about 20 min) and to run, so it is not part of `make test`
 ASAN_BUILD ?= build-asan
-SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+# OMP_WAIT_POLICY=passive: the test binaries do not re-exec with passive waits as hmps does, and
+# spinning OpenMP barriers beside another job slow the sanitized suite several-fold
+SAN_ENV := OMP_WAIT_POLICY=passive ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:suppressions=$(CURDIR)/.ci/ubsan.supp \
 	LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0
 $(ASAN_BUILD)/CMakeCache.txt:
