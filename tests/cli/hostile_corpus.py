@@ -452,6 +452,8 @@ for args, expect in [
      "--width"),
     (["picture", "{data}/small_cantilever.json", "--out", "{tmp}/p.png", "--width", "1000000"],
      "--width"),
+    (["picture", "{data}/small_cantilever.json", "--out", "{tmp}/p.png", "--view", "diagonal"],
+     "--view"),
     (["mesh", "{tmp}/nowhere", "--out", "{tmp}/m.stl", "--l0", "-1"], "--l0"),
     (["mesh", "{tmp}/nowhere", "--out", "{tmp}/m.stl", "--smooth", "-1"], "--smooth"),
     (["mesh", "{tmp}/nowhere", "--out", "{tmp}/m.stl"], "nowhere"),
@@ -469,6 +471,9 @@ add("command line", "formfind --out below a file", ["formfind", "{data}/small_do
     no_output=False)
 add("command line", "voxelize --out below a file", ["voxelize", "{data}/small_domain.json",
     "--out", "{tmp}/afile/sub"], expect="afile", files={"afile": "x"}, no_output=False)
+add("command line", "picture of an STL --view x (an axis view is for particle files)",
+    ["picture", "{tmp}/part.stl", "--out", "{tmp}/p.png", "--view", "x"], expect="--view x",
+    files={"part.stl": stl_ascii(CUBE)})
 add("command line", "mesh --out in a missing folder (created, exit 0)", ["mesh", "{tmp}/p.vtu",
     "--out", "{tmp}/no/such/m.stl"], expect_exit=0, expect="m.stl", setup="VTU",
     no_output=False)
