@@ -230,7 +230,10 @@ void add_bench(CLI::App& app, Commands& commands) {
   qbench->add_option("--json", bs->json_file, "write the rows as a JSON array");
   qbench->add_flag("--full", bs->full, "add the 128 x 64 x 64 cantilever (slow)");
   qbench->add_option("--out", bs->out_dir, "folder of quality.md and the domains");
-  qbench->add_option("--only", bs->only, "only the domains whose label contains this");
+  qbench->add_option("--only", bs->only,
+                     "only the runs whose name (domain_variant, e.g. cantilever_64_beso) "
+                     "contains this");
+  qbench->add_flag("--progress", bs->progress, "the SIMP reference's iterations on stderr");
   CLI::App* spbench = bench->add_subcommand(
       "speed",
       "the cantilever domain at 32 x 16 x 16 and 64 x 32 x 32 to convergence (speed goal)");

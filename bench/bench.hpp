@@ -14,7 +14,9 @@ struct BenchOptions {
   std::string model = "stabilised";  ///< static: "seed" or "stabilised"
   std::string out_dir;               ///< static: folder of the table and plots (results/bench)
   double time_limit = 60;            ///< static: wall-time limit of a dynamic run [s]
-  std::string only;                  ///< quality: run only the domains whose label contains it
+  /// quality: run only the runs whose name (domain label _ variant) contains it
+  std::string only;
+  bool progress = false;  ///< quality: the SIMP reference's iterations on stderr
 };
 int run_kernel(const BenchOptions& args);
 

@@ -16,7 +16,9 @@
 #include "bench/bench.hpp"
 #include "formfinding/formfind.hpp"
 #include "formfinding/settings.hpp"
+#include "formfinding/simp.hpp"
 #include "formfinding/update.hpp"
+#include "geometry/voxelize.hpp"
 #include "io/benchmark_domains.hpp"
 #include "io/domain_format.hpp"
 #include "io/json.hpp"
@@ -104,6 +106,7 @@ int run_quality(const BenchOptions& a) {
     domains.emplace_back(stem, j);
   }
   const std::vector<Variant> variants = {{"beso", json::object()},
+                                         {"simp_reference", json::object()},
                                          {"beso_frozen_supports", {{"freeze_supports", true}}},
                                          {"beso_quadratic_fit", {{"fit", "quadratic"}}}};
   const int threads = omp_get_max_threads();
@@ -118,21 +121,86 @@ int run_quality(const BenchOptions& a) {
         "voxel's nodes). C solid / C thinning by FE: the full design domain's FE (faces), "
         "thinning = C_solid × sites / particles (E scaled by the volume ratio, linear). Pieces: "
         "face-connected components. Defects: solid particles whose mirror image about a plane "
-        "of the problem's symmetry is void. Wall: the form finding alone.\n\n"
+        "of the problem's symmetry is void. Wall: the form finding alone. simp_reference: "
+        "the SIMP reference (formfinding/simp.hpp: p = 3, density filter of the same radius, OC, "
+        "every site in the inner model) thresholded to the volume (hmps C: the thresholded "
+        "form's; grey C: the last grey design's).\n\n"
         "| domain | variant | l0 [m] | filter [m] | particles | volume fraction | iterations | "
-        "status | wall [s] | hmps C | FE C faces | FE C particles | hmps C / FE C particles | "
-        "C / C solid (FE) | C / C thinning (FE) | pieces | defects |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "status | wall [s] | hmps C [J] | grey C [J] | FE C faces [J] | FE C particles [J] | "
+        "hmps C / FE C particles | C / C solid (FE) | C / C thinning (FE) | pieces | defects |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   json rows = json::array();
   int failures = 0;
+  // one row: the form judged by FE with both placements (the full domain's FE once per domain)
+  auto emit = [&](const std::string& label, const std::string& variant, const io::Domain& d,
+                  const Sites& s, double filter, const std::vector<std::uint8_t>& solid,
+                  double volume_fraction, int iterations, const char* status, double wall,
+                  double hmps_c, double grey_c, double& solid_fe) {
+    const std::string name = label + "_" + variant;
+    studies::FeResult faces, parts;
+    if (fe) {
+      faces = fe_objective(d, s, solid, studies::FePlacement::faces);
+      parts = fe_objective(d, s, solid, studies::FePlacement::particles);
+      const bool box_small = s.n <= 40000 || a.full;
+      if (std::isnan(solid_fe) && box_small) {
+        const studies::FeResult full =
+            fe_objective(d, s, std::vector<std::uint8_t>(s.n, 1), studies::FePlacement::faces);
+        if (full.ok) solid_fe = full.compliance;
+      }
+      if (!faces.ok)
+        std::fprintf(stderr, "bench quality: %s: FE faces: %s\n", name.c_str(),
+                     faces.message.c_str());
+      if (!parts.ok)
+        std::fprintf(stderr, "bench quality: %s: FE particles: %s\n", name.c_str(),
+                     parts.message.c_str());
+    }
+    long n = 0;
+    for (auto b : solid) n += b;
+    const double fe_faces = faces.ok ? faces.compliance : NAN;
+    const double fe_parts = parts.ok ? parts.compliance : NAN;
+    const double over_solid = fe_faces / solid_fe;
+    const double over_thin = over_solid * double(n) / double(s.n);
+    const int pc = pieces(s, solid);
+    const long defects = symmetry_defects(s, solid);
+    char line[700];
+    std::snprintf(line, sizeof line,
+                  "| %s | %s | %.5g | %.5g | %ld | %.4f | %d | %s | %.1f | %.5g | %.5g | %.5g | "
+                  "%.5g | %.4f | %.4f | %.4f | %d | %ld |\n",
+                  label.c_str(), variant.c_str(), s.l0, filter, n, volume_fraction, iterations,
+                  status, wall, hmps_c, grey_c, fe_faces, fe_parts, hmps_c / fe_parts, over_solid,
+                  over_thin, pc, defects);
+    md << line;
+    auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+    rows.push_back({{"domain", label},
+                    {"variant", variant},
+                    {"l0", s.l0},
+                    {"filter_radius", filter},
+                    {"particles", n},
+                    {"volume_fraction", volume_fraction},
+                    {"iterations", iterations},
+                    {"status", status},
+                    {"wall_s", wall},
+                    {"hmps_compliance", hmps_c},
+                    {"hmps_compliance_grey", num(grey_c)},
+                    {"fe_compliance_faces", num(fe_faces)},
+                    {"fe_compliance_particles", num(fe_parts)},
+                    {"hmps_over_fe_particles", num(hmps_c / fe_parts)},
+                    {"fe_compliance_over_solid", num(over_solid)},
+                    {"fe_compliance_over_thinning", num(over_thin)},
+                    {"pieces", pc},
+                    {"symmetry_defects", defects}});
+  };
   for (const auto& [label, dj] : domains) {
-    if (!a.only.empty() && label.find(a.only) == std::string::npos) continue;
     double solid_fe = NAN;  // per domain, the full design domain by FE (faces)
     for (const Variant& v : variants) {
       // the quadratic fit (five times the linear model's time) on the cantilevers; every
       // domain with --full
-      if (v.name == "beso_quadratic_fit" && label.rfind("cantilever", 0) != 0 && !a.full) continue;
+      const bool cantilever = label.rfind("cantilever", 0) == 0;
+      if (v.name == "beso_quadratic_fit" && !cantilever && !a.full) continue;
+      // the SIMP reference (every site in every solve, 250 iterations) likewise
+      if (v.name == "simp_reference" && !cantilever && !a.full) continue;
       const std::string name = label + "_" + v.name;
+      if (!a.only.empty() && name.find(a.only) == std::string::npos) continue;
       std::fprintf(stderr, "bench quality: %s\n", name.c_str());
       json j = dj;
       for (auto& [k, val] : v.form_finding.items()) j["form_finding"][k] = val;
@@ -150,6 +218,24 @@ int run_quality(const BenchOptions& a) {
       FormFindResult r;
       try {
         d = io::load_domain(file);
+        if (v.name == "simp_reference") {
+          // the SIMP reference on the sites, settings and inner model of the BESO run
+          const Settings st = read_settings(d);
+          const Sites s = make_sites(d, st, geometry::voxelize(d), FormFindOptions{}.re_factor);
+          SimpOptions so;
+          so.progress = a.progress;
+          const SimpResult sr = simp_reference(s, st, d.material, so);
+          if (!sr.ok) {
+            std::fprintf(stderr, "bench quality: %s: %s\n", name.c_str(), sr.message.c_str());
+            ++failures;
+            continue;
+          }
+          emit(label, v.name, d, s, st.filter_radius, sr.solid,
+               double(solid_design(s, sr.solid)) / double(s.design_sites), sr.iterations,
+               sr.converged ? "converged" : "max_iterations", sr.wall_s, sr.thresholded_objective,
+               sr.grey_objective, solid_fe);
+          continue;
+        }
         FormFindOptions o;
         r = form_find(d, read_settings(d), o);
       } catch (const std::exception& e) {
@@ -162,61 +248,10 @@ int run_quality(const BenchOptions& a) {
         ++failures;
         continue;
       }
-      const Sites& s = *r.sites;
-      studies::FeResult faces, parts;
-      if (fe) {
-        faces = fe_objective(d, s, r.solid, studies::FePlacement::faces);
-        parts = fe_objective(d, s, r.solid, studies::FePlacement::particles);
-        const bool box_small = s.n <= 40000 || a.full;
-        if (std::isnan(solid_fe) && box_small) {
-          const studies::FeResult full =
-              fe_objective(d, s, std::vector<std::uint8_t>(s.n, 1), studies::FePlacement::faces);
-          if (full.ok) solid_fe = full.compliance;
-        }
-        if (!faces.ok)
-          std::fprintf(stderr, "bench quality: %s: FE faces: %s\n", name.c_str(),
-                       faces.message.c_str());
-        if (!parts.ok)
-          std::fprintf(stderr, "bench quality: %s: FE particles: %s\n", name.c_str(),
-                       parts.message.c_str());
-      }
-      long n = 0;
-      for (auto b : r.solid) n += b;
-      const double fe_faces = faces.ok ? faces.compliance : NAN;
-      const double fe_parts = parts.ok ? parts.compliance : NAN;
-      const double over_solid = fe_faces / solid_fe;
-      const double over_thin = over_solid * double(n) / double(s.n);
-      const int pc = pieces(s, r.solid);
-      const long defects = symmetry_defects(s, r.solid);
       const IterationRecord& last = r.history.back();
-      char line[640];
-      std::snprintf(line, sizeof line,
-                    "| %s | %s | %.5g | %.5g | %ld | %.4f | %zu | %s | %.1f | %.5g | %.5g | %.5g | "
-                    "%.4f | %.4f | %.4f | %d | %ld |\n",
-                    label.c_str(), v.name.c_str(), s.l0, r.settings.filter_radius, n,
-                    last.volume_fraction, r.history.size() - 1, status_name(r.status), r.wall_s,
-                    r.final_objective, fe_faces, fe_parts, r.final_objective / fe_parts, over_solid,
-                    over_thin, pc, defects);
-      md << line;
-      std::fflush(stdout);
-      auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
-      rows.push_back({{"domain", label},
-                      {"variant", v.name},
-                      {"l0", s.l0},
-                      {"filter_radius", r.settings.filter_radius},
-                      {"particles", n},
-                      {"volume_fraction", last.volume_fraction},
-                      {"iterations", r.history.size() - 1},
-                      {"status", status_name(r.status)},
-                      {"wall_s", r.wall_s},
-                      {"hmps_compliance", r.final_objective},
-                      {"fe_compliance_faces", num(fe_faces)},
-                      {"fe_compliance_particles", num(fe_parts)},
-                      {"hmps_over_fe_particles", num(r.final_objective / fe_parts)},
-                      {"fe_compliance_over_solid", num(over_solid)},
-                      {"fe_compliance_over_thinning", num(over_thin)},
-                      {"pieces", pc},
-                      {"symmetry_defects", defects}});
+      emit(label, v.name, d, *r.sites, r.settings.filter_radius, r.solid, last.volume_fraction,
+           int(r.history.size()) - 1, status_name(r.status), r.wall_s, r.final_objective, NAN,
+           solid_fe);
     }
   }
   std::printf("%s", md.str().c_str());

@@ -6,6 +6,7 @@ add_library(hmps_formfinding STATIC
   report.cpp
   report_html.cpp
   settings.cpp
+  simp.cpp
   sites.cpp
   steps.cpp
   update.cpp

@@ -4,6 +4,7 @@ add_executable(hmps_tests
   formfinding/test_filter.cpp
   formfinding/test_formfind.cpp
   formfinding/test_inner.cpp
+  formfinding/test_simp.cpp
   formfinding/test_sites.cpp
   formfinding/test_steps.cpp
   formfinding/test_update.cpp
