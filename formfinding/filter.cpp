@@ -24,6 +24,23 @@ Eigen::VectorXd filter_sensitivity(const Sites& s, const Eigen::VectorXd& a) {
   return out;
 }
 
+Eigen::VectorXd filter_transpose(const Sites& s, const Eigen::VectorXd& d) {
+  Eigen::VectorXd wsum(s.n), out(s.n);
+  for (int i = 0; i < s.n; ++i) {
+    double w = 0;
+    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) w += s.filter_weight[e];
+    wsum[i] = w;
+  }
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < s.n; ++j) {
+    double sum = 0;
+    for (int e = s.filter_offset[j]; e < s.filter_offset[j + 1]; ++e)
+      sum += s.filter_weight[e] / wsum[s.filter_index[e]] * d[s.filter_index[e]];
+    out[j] = sum;
+  }
+  return out;
+}
+
 void symmetrize(const Sites& s, Eigen::VectorXd& a) {
   std::vector<double> sum(s.n, 0.0);
   std::vector<int> count(s.n, 0);

@@ -17,6 +17,11 @@ void build_filter(Sites& sites, double radius);
 /// sites next to the surface, which makes additions possible).
 Eigen::VectorXd filter_sensitivity(const Sites& sites, const Eigen::VectorXd& a);
 
+/// The transpose of that filter (without the void-site rule): out_j = Σ_i (w_ij / W_i) d_i with
+/// W_i = Σ_k w_ik, the chain rule of a per-site derivative d through the density filter (the
+/// weights are symmetric, so j's neighbourhood holds every i whose mean includes j).
+Eigen::VectorXd filter_transpose(const Sites& sites, const Eigen::VectorXd& d);
+
 /// Replaces each value by the mean over its mirror orbit (exact symmetry of the update).
 void symmetrize(const Sites& sites, Eigen::VectorXd& a);
 

@@ -11,47 +11,6 @@
 
 namespace hmps::formfinding {
 
-namespace {
-
-// the density filter: ρ_i = Σ_j w_ij x_j / Σ_j w_ij over site i's filter neighbourhood
-Eigen::VectorXd filtered(const Sites& s, const Eigen::VectorXd& x) {
-  Eigen::VectorXd rho(s.n);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < s.n; ++i) {
-    double sum = 0, wsum = 0;
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) {
-      sum += s.filter_weight[e] * x[s.filter_index[e]];
-      wsum += s.filter_weight[e];
-    }
-    rho[i] = sum / wsum;
-  }
-  return rho;
-}
-
-// the transpose of the filter applied to a per-site derivative: ∂/∂x_j = Σ_i (w_ij / W_i) ∂/∂ρ_i
-// (the weights are symmetric, so j's neighbourhood holds every i that filters x_j)
-Eigen::VectorXd filtered_transpose(const Sites& s, const Eigen::VectorXd& d) {
-  Eigen::VectorXd wsum(s.n);
-  for (int i = 0; i < s.n; ++i) {
-    double w = 0;
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) w += s.filter_weight[e];
-    wsum[i] = w;
-  }
-  Eigen::VectorXd out(s.n);
-#pragma omp parallel for schedule(static)
-  for (int j = 0; j < s.n; ++j) {
-    double sum = 0;
-    for (int e = s.filter_offset[j]; e < s.filter_offset[j + 1]; ++e) {
-      const int i = s.filter_index[e];
-      sum += s.filter_weight[e] / wsum[i] * d[i];
-    }
-    out[j] = sum;
-  }
-  return out;
-}
-
-}  // namespace
-
 SimpResult simp_reference(const Sites& s, const Settings& settings,
                           const solver::Material& material, const SimpOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -85,7 +44,7 @@ SimpResult simp_reference(const Sites& s, const Settings& settings,
   };
   Eigen::VectorXd tilde(s.n);  // the filtered variables of the current design
   auto physical = [&](const Eigen::VectorXd& v) {
-    tilde = filtered(s, v);
+    tilde = filter_sensitivity(s, v);  // the density filter: the same weighted mean
     Eigen::VectorXd rho(s.n);
     for (int i = 0; i < s.n; ++i) rho[i] = free[i] ? project(tilde[i]) : 1.0;
     return rho;
@@ -128,8 +87,8 @@ SimpResult simp_reference(const Sites& s, const Settings& settings,
       dc[i] = -2 * ir.sensitivity[i] * p * (1 - rmin) * std::pow(rho[i], p - 1) * slope;
       dv[i] = slope;
     }
-    Eigen::VectorXd dcx = filtered_transpose(s, dc);
-    Eigen::VectorXd dvx = filtered_transpose(s, dv);
+    Eigen::VectorXd dcx = filter_transpose(s, dc);
+    Eigen::VectorXd dvx = filter_transpose(s, dv);
     symmetrize(s, dcx);
     symmetrize(s, dvx);
     // optimality criteria: x_new = x sqrt(−∂C/∂x / (λ ∂V/∂x)) within the move limit and [0, 1],
