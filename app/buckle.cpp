@@ -71,8 +71,7 @@ int run_buckle(const BuckleArgs& a) {
     std::vector<VtuField> fields{{"mode", 3, phi.data()}};
     Eigen::VectorXd ind = br.indicator;
     if (k == 0) fields.push_back({"buckling_indicator", 1, ind.data()});
-    write_file_atomic(fs::path(a.out_dir) / ("mode_" + std::to_string(k + 1) + ".vtu"),
-                      vtu_points(m.X, fields));
+    write_vtu_points(fs::path(a.out_dir) / ("mode_" + std::to_string(k + 1) + ".vtu"), m.X, fields);
     if (k == 0) {
       // picture: the particles displaced along mode 1 (largest displacement a tenth of the
       // body's size), coloured by the buckling indicator
@@ -107,9 +106,8 @@ int run_buckle(const BuckleArgs& a) {
     compute_stress(m, st);
     const Eigen::VectorXd vm = von_mises(m, st);
     const Eigen::Matrix3Xd xf = m.X + st.u;
-    write_file_atomic(
-        fs::path(a.out_dir) / "path_final.vtu",
-        vtu_points(xf, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+    write_vtu_points(fs::path(a.out_dir) / "path_final.vtu", xf,
+                     {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}});
     write_file_atomic(fs::path(a.out_dir) / "path_final_von_mises.png",
                       encode_png(particle_picture(xf, vm, m.l0)));
     std::ostringstream csv;

@@ -132,8 +132,8 @@ int run_voxelize(const VoxelizeArgs& a) {
   for (size_t k = 0; k < ps.loads.size(); ++k) names.push_back("load_" + d.load_cases[k].name);
   for (size_t k = 0; k < ps.loads.size(); ++k) fields.push_back({names[k], 3, ps.loads[k].data()});
   try {
-    io::write_file_atomic(std::filesystem::path(a.out_dir) / "particles.vtu",
-                          io::vtu_points(ps.x, fields, io::length_unit(d.units)));
+    io::write_vtu_points(std::filesystem::path(a.out_dir) / "particles.vtu", ps.x, fields,
+                         io::length_unit(d.units));
     io::write_file_atomic(std::filesystem::path(a.out_dir) / "domain.png",
                           io::encode_png(domain_picture(d, ps)));
     // lengths in the domain's unit

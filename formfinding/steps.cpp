@@ -312,17 +312,16 @@ void write_frame(const Run& run, LoopState& state, int k, const InnerResult& ir,
     buck[p] = state.buckling_indicator.size() == s.n ? state.buckling_indicator[i] : 0.0;
   }
   // in the domain's length unit (stresses and energy densities in Pa)
-  const std::string vtu = io::vtu_points(x,
-                                         {{"displacement", 3, u.data(), true},
-                                          {"sensitivity", 1, sens.data()},
-                                          {"energy_density", 1, psi.data()},
-                                          {"von_mises", 1, vm.data()},
-                                          {"frozen", 1, role.data()},
-                                          {"buckling_indicator", 1, buck.data()}},
-                                         io::length_unit(run.domain.units));
   char name[32];
   std::snprintf(name, sizeof(name), "frame_%04d.vtu", k);
-  io::write_file_atomic(run.options.out_dir / name, vtu);
+  io::write_vtu_points(run.options.out_dir / name, x,
+                       {{"displacement", 3, u.data(), true},
+                        {"sensitivity", 1, sens.data()},
+                        {"energy_density", 1, psi.data()},
+                        {"von_mises", 1, vm.data()},
+                        {"frozen", 1, role.data()},
+                        {"buckling_indicator", 1, buck.data()}},
+                       io::length_unit(run.domain.units));
   state.frames.push_back(k);
   std::vector<std::pair<double, std::string>> list;
   for (int f : state.frames) {

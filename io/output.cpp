@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -48,46 +49,74 @@ void fault_point(const char* point) {
   if (++passes == std::atol(spec.c_str() + colon + 1)) ::kill(::getpid(), SIGKILL);
 }
 
-void write_file_atomic(const std::filesystem::path& file, const std::string& content) {
-  const std::filesystem::path tmp =
-      file.parent_path() / ("." + file.filename().string() + ".tmp" + std::to_string(getpid()));
+AtomicFile::AtomicFile(const std::filesystem::path& file)
+    : file_(file),
+      tmp_(file.parent_path() /
+           ("." + file.filename().string() + ".tmp" + std::to_string(getpid()))) {
   // POSIX writes, so that the error is the system's (ENOSPC, EACCES, EROFS ...)
-  auto fail = [&](const std::string& what, int err) {
-    ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write " + file.string() + ": " + what + ": " +
-                             std::strerror(err));
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
     const int err = errno;
-    throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(err));
+    throw std::runtime_error("cannot write " + file_.string() + ": " + std::strerror(err));
   }
-  const char* p = content.data();
-  std::size_t left = content.size();
+  buf_.reserve(kBuffer);
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::fail(const std::string& what, int err) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  tmp_.clear();
+  throw std::runtime_error("cannot write " + file_.string() + ": " + what + ": " +
+                           std::strerror(err));
+}
+
+void AtomicFile::flush() {
+  const char* p = buf_.data();
+  std::size_t left = buf_.size();
   while (left > 0) {
-    const ssize_t w = ::write(fd, p, left);
+    const ssize_t w = ::write(fd_, p, left);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      const int err = w < 0 ? errno : EIO;
-      ::close(fd);
-      fail("writing", err);
-    }
+    if (w <= 0) fail("writing", w < 0 ? errno : EIO);
     p += w, left -= static_cast<std::size_t>(w);
   }
+  buf_.clear();
+}
+
+void AtomicFile::write(const void* data, std::size_t bytes) {
+  if (fd_ < 0) throw std::logic_error("AtomicFile::write after commit");
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const std::size_t n = std::min(bytes, kBuffer - buf_.size());
+    buf_.append(p, n);
+    p += n, bytes -= n;
+    if (buf_.size() == kBuffer) flush();
+  }
+}
+
+void AtomicFile::commit() {
+  flush();
   // no fsync: a killed process leaves the old file or the new one (the rename is atomic);
   // only a crash of the machine itself could lose the newest file
+  const int fd = fd_;
+  fd_ = -1;
   if (::close(fd) != 0) fail("closing", errno);
   fault_point("before_rename");
-  if (::rename(tmp.c_str(), file.c_str()) != 0) fail("renaming", errno);
+  if (::rename(tmp_.c_str(), file_.c_str()) != 0) fail("renaming", errno);
+  tmp_.clear();
   fault_point("after_rename");
 }
 
-namespace {
-void append_block(std::string& blob, const void* data, std::uint64_t bytes) {
-  blob.append(reinterpret_cast<const char*>(&bytes), sizeof bytes);
-  blob.append(reinterpret_cast<const char*>(data), bytes);
+void write_file_atomic(const std::filesystem::path& file, const std::string& content) {
+  AtomicFile f(file);
+  f.write(content.data(), content.size());
+  f.commit();
 }
-}  // namespace
 
 LengthUnit length_unit(const std::string& name) {
   if (name == "m") return {"m", 1.0};
@@ -112,12 +141,24 @@ std::string xml_escape(const std::string& s) {
   return o;
 }
 
-std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields,
-                       const LengthUnit& unit) {
+namespace {
+
+using Sink = std::function<void(const void* data, std::size_t bytes)>;
+
+// a VTU of vertex cells with raw appended data, written piece by piece to `sink`
+void stream_vtu(const Sink& sink, const Eigen::Matrix3Xd& points,
+                const std::vector<VtuField>& fields, const LengthUnit& unit) {
   const std::uint64_t n = static_cast<std::uint64_t>(points.cols());
+  // the header lists every array's offset in the appended data: a block is its UInt64 byte
+  // count, then the bytes
+  std::uint64_t at = 0;
+  auto next = [&](std::uint64_t bytes) {
+    const std::uint64_t here = at;
+    at += sizeof(std::uint64_t) + bytes;
+    return here;
+  };
   std::ostringstream xml;
   xml.precision(17);
-  std::string blob;
   xml << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
          "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n"
       << "<!-- lengths (points, displacements) in " << unit.name << " -->\n"
@@ -125,51 +166,83 @@ std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuFiel
          "NumberOfTuples=\"1\" format=\"ascii\">"
       << 1.0 / unit.per_metre
       << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"hmps_vtu_version\" "
-         "NumberOfTuples=\"1\" format=\"appended\" offset=\"0\"/>\n</FieldData>\n"
+         "NumberOfTuples=\"1\" format=\"appended\" offset=\""
+      << next(1) << "\"/>\n</FieldData>\n"
       << "<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n<PointData>\n";
   // a 1-byte first block puts every later block at an offset ≡ 1 (mod 8): meshio's raw-data
   // reader re-numbers offsets to base64 positions (multiples of 4) as it goes and then looks
   // arrays up by offset, so a later raw offset equal to an earlier base64 one (it happened:
   // 1,896 points, the points array at 121,392) made it read the wrong array
-  const std::uint8_t version = 1;
-  append_block(blob, &version, 1);
-  std::vector<double> scaled;
-  for (const VtuField& f : fields) {
+  for (const VtuField& f : fields)
     xml << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" NumberOfComponents=\""
-        << f.components << "\" format=\"appended\" offset=\"" << blob.size() << "\"/>\n";
-    const double* data = f.data;
-    if (f.length && unit.per_metre != 1) {
-      scaled.assign(f.data, f.data + n * f.components);
-      for (double& v : scaled) v *= unit.per_metre;
-      data = scaled.data();
-    }
-    append_block(blob, data, n * f.components * sizeof(double));
-  }
+        << f.components << "\" format=\"appended\" offset=\""
+        << next(n * f.components * sizeof(double)) << "\"/>\n";
   xml << "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
          "format=\"appended\" offset=\""
-      << blob.size() << "\"/>\n</Points>\n";
-  if (unit.per_metre != 1) {
-    const Eigen::Matrix3Xd p = points * unit.per_metre;
-    append_block(blob, p.data(), n * 3 * sizeof(double));
-  } else {
-    append_block(blob, points.data(), n * 3 * sizeof(double));
-  }
-  std::vector<std::int64_t> conn(n), offs(n);
-  std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
-  for (std::uint64_t i = 0; i < n; ++i) conn[i] = static_cast<std::int64_t>(i), offs[i] = i + 1;
+      << next(n * 3 * sizeof(double)) << "\"/>\n</Points>\n";
   xml << "<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"appended\" offset=\""
-      << blob.size() << "\"/>\n";
-  append_block(blob, conn.data(), n * 8);
-  xml << "<DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"" << blob.size()
+      << next(n * 8) << "\"/>\n";
+  xml << "<DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"" << next(n * 8)
       << "\"/>\n";
-  append_block(blob, offs.data(), n * 8);
-  xml << "<DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" offset=\"" << blob.size()
+  xml << "<DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" offset=\"" << next(n)
       << "\"/>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
-  append_block(blob, types.data(), n);
-  std::string out = xml.str();
-  out += blob;
-  out += "\n</AppendedData>\n</VTKFile>\n";
+  const std::string head = xml.str();
+  sink(head.data(), head.size());
+
+  // the blocks, in the order of the header; scaled and generated arrays in chunks
+  constexpr std::uint64_t kChunk = 8192;
+  std::vector<double> scaled;
+  std::vector<std::int64_t> ints;
+  auto block_size = [&](std::uint64_t bytes) { sink(&bytes, sizeof bytes); };
+  auto doubles = [&](const double* data, std::uint64_t count, double factor) {
+    block_size(count * sizeof(double));
+    if (factor == 1) return sink(data, count * sizeof(double));
+    for (std::uint64_t s = 0; s < count; s += kChunk) {
+      const std::uint64_t m = std::min(kChunk, count - s);
+      scaled.assign(data + s, data + s + m);
+      for (double& v : scaled) v *= factor;
+      sink(scaled.data(), m * sizeof(double));
+    }
+  };
+  auto counting = [&](std::int64_t first) {  // first, first + 1, ..., n values
+    block_size(n * 8);
+    for (std::uint64_t s = 0; s < n; s += kChunk) {
+      const std::uint64_t m = std::min(kChunk, n - s);
+      ints.resize(m);
+      for (std::uint64_t k = 0; k < m; ++k) ints[k] = first + static_cast<std::int64_t>(s + k);
+      sink(ints.data(), m * 8);
+    }
+  };
+  const std::uint8_t version = 1;
+  block_size(1);
+  sink(&version, 1);
+  for (const VtuField& f : fields)
+    doubles(f.data, n * f.components, f.length ? unit.per_metre : 1.0);
+  doubles(points.data(), n * 3, unit.per_metre);
+  counting(0);  // connectivity: cell i is point i
+  counting(1);  // offsets: each cell ends after its one point
+  block_size(n);
+  const std::vector<std::uint8_t> types(std::min(n, kChunk), 1);  // VTK_VERTEX
+  for (std::uint64_t s = 0; s < n; s += kChunk) sink(types.data(), std::min(kChunk, n - s));
+  const char tail[] = "\n</AppendedData>\n</VTKFile>\n";
+  sink(tail, sizeof tail - 1);
+}
+
+}  // namespace
+
+std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields,
+                       const LengthUnit& unit) {
+  std::string out;
+  stream_vtu([&](const void* d, std::size_t b) { out.append(static_cast<const char*>(d), b); },
+             points, fields, unit);
   return out;
+}
+
+void write_vtu_points(const std::filesystem::path& file, const Eigen::Matrix3Xd& points,
+                      const std::vector<VtuField>& fields, const LengthUnit& unit) {
+  AtomicFile f(file);
+  stream_vtu([&](const void* d, std::size_t b) { f.write(d, b); }, points, fields, unit);
+  f.commit();
 }
 
 std::string pvd_collection(const std::vector<std::pair<double, std::string>>& frames) {

@@ -2,6 +2,7 @@
 /// \file Output files: atomic writes, ParaView VTU/PVD, CSV and SVG line plots.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -14,8 +15,31 @@ namespace hmps::io {
 /// message or "" when it is writable.
 std::string prepare_output_dir(const std::string& dir);
 
-/// Writes `content` to `file` through a temporary file in the same folder and a rename, so the
-/// file is either absent, the old one, or complete. Throws std::runtime_error on failure.
+/// A file written through a temporary file in the same folder and a rename on commit(), so the
+/// file is either absent, the old one, or complete; written in 1 MiB buffered chunks, so that a
+/// large file need not be held in memory. An uncommitted file's temporary is removed by the
+/// destructor. Every failure throws std::runtime_error naming the file and the system's error.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::filesystem::path& file);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  /// Appends `bytes` bytes.
+  void write(const void* data, std::size_t bytes);
+  /// Writes what is buffered, closes, and renames the temporary onto the file.
+  void commit();
+
+ private:
+  void flush();
+  [[noreturn]] void fail(const std::string& what, int err);
+  static constexpr std::size_t kBuffer = std::size_t(1) << 20;  ///< [bytes]
+  std::filesystem::path file_, tmp_;
+  int fd_ = -1;
+  std::string buf_;
+};
+
+/// Writes `content` to `file` as an AtomicFile. Throws std::runtime_error on failure.
 void write_file_atomic(const std::filesystem::path& file, const std::string& content);
 
 /// Fault injection for the kill-and-resume tests: with HMPS_FAULT=POINT:N in the environment,
@@ -48,6 +72,12 @@ std::string xml_escape(const std::string& s);
 /// in `unit`, which the file states as field data `metres_per_unit` (Float64, ascii).
 std::string vtu_points(const Eigen::Matrix3Xd& points, const std::vector<VtuField>& fields,
                        const LengthUnit& unit = {});
+
+/// The same VTU written to `file` as an AtomicFile, streamed: besides the caller's arrays it
+/// holds buffers of fixed size (a few MiB), where vtu_points holds the whole file (8 bytes per
+/// value, 17 more per point). Throws std::runtime_error on failure.
+void write_vtu_points(const std::filesystem::path& file, const Eigen::Matrix3Xd& points,
+                      const std::vector<VtuField>& fields, const LengthUnit& unit = {});
 
 /// Serialises a ParaView collection of (time [s], relative file name) frames.
 std::string pvd_collection(const std::vector<std::pair<double, std::string>>& frames);

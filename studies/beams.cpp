@@ -143,9 +143,8 @@ bool verify_beams(const VerifyOptions& a, std::string& markdown, nlohmann::json&
         compute_stress(m, st);
         const Eigen::VectorXd vm = von_mises(m, st);
         const Eigen::Matrix3Xd x = m.X + st.u;
-        write_file_atomic(
-            out / (std::string(name) + ".vtu"),
-            vtu_points(x, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+        write_vtu_points(out / (std::string(name) + ".vtu"), x,
+                         {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}});
         write_file_atomic(out / (std::string(name) + "_von_mises.png"),
                           encode_png(particle_picture(x, vm, m.l0)));
         char line[400];

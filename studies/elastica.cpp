@@ -73,9 +73,8 @@ bool verify_elastica(const VerifyOptions& a, std::string& markdown, nlohmann::js
         const Eigen::Matrix3Xd x = m.X + st.u;
         char stem[64];
         std::snprintf(stem, sizeof stem, "elastica_l0_%g_k%g", l0, k);
-        write_file_atomic(
-            out / (std::string(stem) + ".vtu"),
-            vtu_points(x, {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}}));
+        write_vtu_points(out / (std::string(stem) + ".vtu"), x,
+                         {{"displacement", 3, st.u.data()}, {"von_mises", 1, vm.data()}});
         write_file_atomic(out / (std::string(stem) + "_von_mises.png"),
                           encode_png(particle_picture(x, vm, m.l0)));
       }
