@@ -110,7 +110,7 @@ std::vector<double> evaluate_probes(const PreparedCase& pc, const State& st) {
 
 namespace {
 
-std::string frame_vtu(const Model& m, State& st) {
+void write_frame_vtu(const std::filesystem::path& file, const Model& m, State& st) {
   compute_stress(m, st);  // stresses consistent with the current displacement
   const Eigen::VectorXd vm = von_mises(m, st);
   const TensorField sig = cauchy_stress(m, st);
@@ -119,14 +119,17 @@ std::string frame_vtu(const Model& m, State& st) {
   Eigen::VectorXd fixed(m.n);
   for (int i = 0; i < m.n; ++i) fixed[i] = m.fixed[i];
   const Eigen::Matrix3Xd x = m.X + st.u;
-  return vtu_points(x, {{"displacement", 3, st.u.data()},
-                        {"velocity", 3, st.v.data()},
-                        {"von_mises", 1, vm.data()},
-                        {"stress", 9, sig.data()},
-                        {"det_F", 1, det.data()},
-                        {"hourglass", 1, hg.data()},
-                        {"fixed", 1, fixed.data()},
-                        {"load", 3, m.load.data()}});
+  const Eigen::Matrix3Xd rest =
+      st.v.cols() == m.n ? Eigen::Matrix3Xd() : Eigen::Matrix3Xd::Zero(3, m.n);
+  write_vtu_points(file, x,
+                   {{"displacement", 3, st.u.data()},
+                    {"velocity", 3, st.v.cols() == m.n ? st.v.data() : rest.data()},
+                    {"von_mises", 1, vm.data()},
+                    {"stress", 9, sig.data()},
+                    {"det_F", 1, det.data()},
+                    {"hourglass", 1, hg.data()},
+                    {"fixed", 1, fixed.data()},
+                    {"load", 3, m.load.data()}});
 }
 
 }  // namespace
@@ -157,11 +160,11 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   std::vector<std::pair<double, std::string>> frames;
   auto write_frame = [&](State& st) {
     const std::string name = "frame_" + std::to_string(st.step) + ".vtu";
-    write_file_atomic(ro.out_dir / name, frame_vtu(m, st));
+    write_frame_vtu(ro.out_dir / name, m, st);
     frames.emplace_back(st.time, name);
   };
 
-  State st = make_state(m);
+  State st = make_state(m, so.strategy == Strategy::newton ? Motion::statics : Motion::dynamic);
   const auto t0 = std::chrono::steady_clock::now();
   auto last_print = t0;
   double last_measure = 1, last_measure_step = 0, rate = 0;

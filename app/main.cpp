@@ -240,6 +240,11 @@ void add_bench(CLI::App& app, Commands& commands) {
   spbench->add_option("--json", bs->json_file, "write the rows as a JSON array");
   spbench->add_flag("--full", bs->full, "add 128 x 64 x 64 (524,288 particles, slow)");
   spbench->add_option("--out", bs->out_dir, "folder of speed.md and the runs");
+  CLI::App* membench = bench->add_subcommand(
+      "memory", "peak memory per particle and time split of one static solve (block, plate)");
+  membench->add_option("--json", bs->json_file, "write the rows as a JSON array");
+  membench->add_flag("--full", bs->full, "add a 10^7-particle block and a 10^6 plate (slow)");
+  membench->add_option("--only", bs->only, "only the shape (block or plate) containing this");
   bench->require_subcommand(1);
   commands.emplace_back(kernel, [be] { return hmps::bench::run_kernel(*be); });
   commands.emplace_back(vbench, [be] { return hmps::bench::run_voxelize(*be); });
@@ -248,6 +253,7 @@ void add_bench(CLI::App& app, Commands& commands) {
   commands.emplace_back(fbench, [bs] { return hmps::bench::run_formfind(*bs); });
   commands.emplace_back(qbench, [bs] { return hmps::bench::run_quality(*bs); });
   commands.emplace_back(spbench, [bs] { return hmps::bench::run_speed(*bs); });
+  commands.emplace_back(membench, [bs] { return hmps::bench::run_memory(*bs); });
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 add_library(hmps_bench STATIC
   formfind_bench.cpp
   kernel_bench.cpp
+  memory_bench.cpp
   multigrid_bench.cpp
   quality_bench.cpp
   speed_bench.cpp

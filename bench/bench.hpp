@@ -37,6 +37,11 @@ int run_speed(const BenchOptions& args);
 /// `hmps bench multigrid [--full]`: CG iterations and wall time against particle count.
 int run_multigrid(const BenchOptions& args);
 
+/// `hmps bench memory [--full] [--only SHAPE]`: peak RSS per particle and the time split of one
+/// static solve of a solid block (10⁵, 10⁶ particles; --full 10⁷) and a thin plate (10⁵,
+/// 3 × 10⁵; --full 10⁶), each in a child process.
+int run_memory(const BenchOptions& args);
+
 /// `hmps bench voxelize [--json FILE]`.
 int run_voxelize(const BenchOptions& args);
 

@@ -174,7 +174,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   r.sensitivity = Eigen::VectorXd::Zero(s.n);
   r.von_mises = Eigen::VectorXd::Zero(s.n);
   r.displacement = Eigen::Matrix3Xd::Zero(3, s.n);
-  solver::State st = solver::make_state(model);
+  solver::State st = solver::make_state(model, solver::Motion::statics);
   solver::NewtonOptions no;
   no.tolerance = o.tolerance;
   no.max_cg = o.max_cg;
@@ -200,7 +200,6 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       st.u.col(p) = cnt ? Eigen::Vector3d(sum / cnt) : Eigen::Vector3d::Zero();
     }
     solver::zero_fixed(model, st.u);
-    st.v.setZero();
     solver::NewtonStats ns;
     solver::StaticResult res = solver::solve_newton(model, st, no, &ns);
     if (res.stop != solver::Stop::converged && !o.linear) {

@@ -21,10 +21,13 @@ TangentCG::TangentCG(const Model& m, Preconditioner pc, const MultigridOptions& 
     : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
   if (pc == Preconditioner::none) return;
   minv_ = block_jacobi_inverse(m);
+  // the hierarchy's fine level takes the blocks over (its smoother's)
   if (pc == Preconditioner::multigrid && m.n >= mo.min_particles &&
       m.stabilisation >= mo.min_stabilisation)
-    mg_ = std::make_unique<Multigrid>(m, minv_, mo);
+    mg_ = std::make_unique<Multigrid>(m, std::move(minv_), mo), minv_.clear();
 }
+
+TangentScratch& TangentCG::scratch() { return mg_ ? mg_->fine_scratch() : scratch_; }
 
 Preconditioner TangentCG::kind() const {
   return mg_             ? Preconditioner::multigrid
@@ -47,7 +50,7 @@ void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
 }
 
 void TangentCG::apply(const State& st, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out) {
-  tangent_product(m_, st, v, scratch_, out);
+  tangent_product(m_, st, v, scratch(), out);
   out *= -m_.volume;
   zero_fixed(m_, out);
 }

@@ -29,6 +29,9 @@ class TangentCG {
   double curvature = 0;  ///< p·Kp of the last failed solve
   /// The preconditioner in use (multigrid falls back to block Jacobi on small models).
   Preconditioner kind() const;
+  /// The scratch of tangent products on this model, shared by the CG iteration and the
+  /// multigrid's fine level (they never run at once); a caller may use it between solves.
+  TangentScratch& scratch();
 
  private:
   void precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z);

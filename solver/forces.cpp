@@ -1,5 +1,7 @@
 #include "forces.hpp"
 
+#include <stdexcept>
+
 #include "kernel_rows.hpp"
 #include "quadratic.hpp"
 
@@ -27,6 +29,8 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
 }
 
 StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
+  if (st.v.cols() != m.n || st.v_next.cols() != m.n || st.f.cols() != m.n)
+    throw std::logic_error("force_and_update needs a state made with Motion::dynamic");
   const double* Q = st.Q.data();
   const double* v = st.v.data();
   double* vn = st.v_next.data();

@@ -35,12 +35,14 @@ struct Multigrid::Level {
   TangentScratch sc;
   std::vector<Eigen::Matrix3d> dinv;  // block-Jacobi inverse blocks (fixed rows identity)
   double lmax = 1;                    // estimate of λmax(D⁻¹K), with a safety factor
-  // prolongation to this level from the next coarser one: fine i ← Σ w coarse J (CSR)
+  // prolongation to this level from the next coarser one: fine i ← Σ w coarse J (CSR); the
+  // weights in single precision (products of ¾ and ¼, renormalised; R holds the same values,
+  // so the cycle stays symmetric), up to 8 per fine particle
   std::vector<int> p_off, p_idx;
-  std::vector<double> p_w;
+  std::vector<float> p_w;
   // its transpose: coarse J ← Σ w fine i (CSR over the coarse sites)
   std::vector<int> r_off, r_idx;
-  std::vector<double> r_w;
+  std::vector<float> r_w;
   Eigen::Matrix3Xd b, x, r, d, t;  // right-hand side, iterate, residual, step, scratch
 };
 
@@ -53,7 +55,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     auto L = std::make_unique<Level>();
     L->m = m;
     L->own = std::move(own);
-    for (auto* v : {&L->b, &L->x, &L->r, &L->d, &L->t}) v->setZero(3, m->n);
+    // the fine level's iterate lives in the caller's z during apply()
+    for (auto* v : {&L->b, &L->r, &L->d, &L->t}) v->setZero(3, m->n);
+    if (!levels_.empty()) L->x.setZero(3, m->n);
     levels_.push_back(std::move(L));
   };
   add_level(&fine, nullptr);
@@ -232,9 +236,10 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
         F.p_w.push_back(w);
         sum += w;
       }
-      for (size_t e = start; e < F.p_w.size(); ++e) F.p_w[e] /= sum;
+      for (size_t e = start; e < F.p_w.size(); ++e) F.p_w[e] = static_cast<float>(F.p_w[e] / sum);
       F.p_off.push_back(static_cast<int>(F.p_idx.size()));
     }
+    F.p_idx.shrink_to_fit(), F.p_w.shrink_to_fit();
     F.r_off.assign(nc + 1, 0);
     for (int J : F.p_idx) ++F.r_off[J + 1];
     for (int J = 0; J < nc; ++J) F.r_off[J + 1] += F.r_off[J];
@@ -254,13 +259,12 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
     levels_.back()->dinv = block_jacobi_inverse(*raw);
   }
   for (size_t l = 1; l < levels_.size(); ++l) {
-    levels_[l]->st = make_state(*levels_[l]->m);
+    levels_[l]->st = make_state(*levels_[l]->m, Motion::statics);
     compute_stress(*levels_[l]->m, levels_[l]->st);
   }
 
   // λmax(D⁻¹K) at the reference state by power iteration (the fine level's state is set here)
-  State fine_ref;  // the tangent product reads only H, zero at the reference
-  fine_ref.H.setZero(9, fine.n);
+  const State fine_ref;  // empty: the reference state (the tangent product reads only H)
   fine_state_ = &fine_ref;
   for (size_t l = 0; l < levels_.size(); ++l) {
     Level& L = *levels_[l];
@@ -299,6 +303,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
   fine_state_ = nullptr;
 }
 
+TangentScratch& Multigrid::fine_scratch() { return levels_[0]->sc; }
+
 MultigridInfo Multigrid::info() const {
   MultigridInfo in;
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
@@ -321,8 +327,11 @@ void Multigrid::update(const State& state) {
     return;
   }
   at_reference_ = reference;
-  // restrict the displacement level by level: weighted averages of the children
-  const Eigen::Matrix3Xd* u = &state.u;
+  // restrict the displacement level by level: weighted averages of the children (an empty
+  // state is the reference state, u = 0)
+  const Eigen::Matrix3Xd zero =
+      state.u.cols() == 0 ? Eigen::Matrix3Xd::Zero(3, levels_[0]->m->n) : Eigen::Matrix3Xd();
+  const Eigen::Matrix3Xd* u = state.u.cols() == 0 ? &zero : &state.u;
   for (size_t l = 1; l < levels_.size(); ++l) {
     const Level& F = *levels_[l - 1];
     Level& C = *levels_[l];
@@ -330,7 +339,7 @@ void Multigrid::update(const State& state) {
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       double w = 0;
       for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {
-        s += F.r_w[e] * u->col(F.r_idx[e]);
+        s += double(F.r_w[e]) * u->col(F.r_idx[e]);
         w += F.r_w[e];
       }
       C.st.u.col(J) = s / w;
@@ -426,7 +435,7 @@ void Multigrid::cycle(int l) {
 #pragma omp parallel for schedule(static) if (C.m->n > kParallelMin)
   for (int J = 0; J < C.m->n; ++J) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
-    for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) s += F.r_w[e] * F.r.col(F.r_idx[e]);
+    for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) s += double(F.r_w[e]) * F.r.col(F.r_idx[e]);
     C.b.col(J) = s;
   }
   zero_fixed(*C.m, C.b);
@@ -435,7 +444,7 @@ void Multigrid::cycle(int l) {
 #pragma omp parallel for schedule(static) if (F.m->n > kParallelMin)
   for (int i = 0; i < F.m->n; ++i) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
-    for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) s += F.p_w[e] * C.x.col(F.p_idx[e]);
+    for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) s += double(F.p_w[e]) * C.x.col(F.p_idx[e]);
     F.x.col(i) += s;
   }
   zero_fixed(*F.m, F.x);
@@ -445,8 +454,10 @@ void Multigrid::cycle(int l) {
 void Multigrid::apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
   levels_[0]->b = r;
   zero_fixed(*levels_[0]->m, levels_[0]->b);
+  z.resize(3, levels_[0]->m->n);
+  levels_[0]->x.swap(z);  // no fine-level copy of the iterate
   cycle(0);
-  z = levels_[0]->x;
+  levels_[0]->x.swap(z);
 }
 
 }  // namespace hmps::solver

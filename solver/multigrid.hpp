@@ -76,6 +76,8 @@ class Multigrid {
   void apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z);
   /// The hierarchy.
   MultigridInfo info() const;
+  /// The scratch of the fine level's tangent products (TangentCG shares it).
+  TangentScratch& fine_scratch();
 
   struct Level;
 

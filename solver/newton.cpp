@@ -29,15 +29,12 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   NewtonStats& ns = stats ? *stats : local;
   const double fnorm = o.load_scale * m.load_norm();
   Eigen::Matrix3Xd r(3, m.n), x(3, m.n), z(3, m.n), u0(3, m.n);
-  TangentScratch scratch;
   StressSums ss;
   TangentCG cg(m, o.preconditioner, o.multigrid);
-  // linear: the tangent at the reference state, and the residual f_ext − K0 u
-  State ref;
-  if (o.linear) {
-    ref = make_state(m);
-    compute_stress(m, ref);
-  }
+  TangentScratch& scratch = cg.scratch();
+  // linear: the tangent at the reference state (an empty state: H = 0, see tangent_product),
+  // and the residual f_ext − K0 u
+  const State ref;
   const State& tan = o.linear ? ref : st;
   auto eval = [&](Eigen::Matrix3Xd& out) {
     if (!o.linear) return residual(m, st, out, &ss, o.load_scale);

@@ -395,7 +395,8 @@ void quadratic_tangent(const Model& m, const State& st, const Eigen::Matrix3Xd& 
     Mat3 dH, dP;
     Coef dc, dR;
     fit_row(m, d, i, dH, dc);
-    const Mat3 H = Eigen::Map<const Mat3>(st.H.data() + 9 * i);
+    const Mat3 H =
+        st.H.cols() == m.n ? Mat3(Eigen::Map<const Mat3>(st.H.data() + 9 * i)) : Mat3::Zero();
     const Coef c =
         st.Hc.cols() == m.n ? Coef(Eigen::Map<const Coef>(st.Hc.data() + 18 * i)) : Coef::Zero();
     if (H.isZero(0) && c.isZero(0))

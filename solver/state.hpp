@@ -22,14 +22,14 @@ struct BlockSums {
 /// Everything a step changes. Allocated once by make_state(); steps do not allocate.
 struct State {
   Eigen::Matrix3Xd u;       ///< displacement x − X [m], 3×n
-  Eigen::Matrix3Xd v;       ///< velocity [m/s], 3×n
-  Eigen::Matrix3Xd v_next;  ///< velocity scratch of the fused update [m/s], 3×n
+  Eigen::Matrix3Xd v;       ///< velocity [m/s], 3×n (empty: a static state, at rest)
+  Eigen::Matrix3Xd v_next;  ///< velocity scratch of the fused update [m/s], 3×n (or empty)
   TensorField H;            ///< displacement gradient F − I [-], 9×n
   /// Per particle, what the force pass gathers from a neighbour, in one 128-byte block (16×n):
   /// rows 0–11 the first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], as three columns
   /// padded to four; rows 12–14 the velocity at the stress pass [m/s]; row 15 zero.
   Eigen::Matrix<double, 16, Eigen::Dynamic> Q;
-  Eigen::Matrix3Xd f;  ///< elastic force per unit volume of the last step [N/m³], 3×n
+  Eigen::Matrix3Xd f;  ///< elastic force per unit volume of the last step [N/m³], 3×n (or empty)
   /// Penalty Laplacian 2 (cE/S) Σ_j w (u_j − u_i) of the stress pass [N/m³], 3×n; empty when the
   /// model has no stabilisation.
   Eigen::Matrix3Xd g;
@@ -48,7 +48,13 @@ struct State {
 /// Particles per reduction block (fixed, so sums are reproducible with any thread count).
 constexpr int kBlockSize = 512;
 
+/// What a state is for.
+enum class Motion {
+  dynamic,  ///< time stepping: velocities allocated
+  statics,  ///< static solves only: v, v_next and f empty (72 bytes per particle less)
+};
+
 /// A state at rest in the reference configuration, sized for the model.
-State make_state(const Model& model);
+State make_state(const Model& model, Motion motion = Motion::dynamic);
 
 }  // namespace hmps::solver

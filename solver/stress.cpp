@@ -7,14 +7,13 @@ namespace hmps::solver {
 
 using namespace detail;
 
-State make_state(const Model& model) {
+State make_state(const Model& model, Motion motion) {
   State s;
   s.u.setZero(3, model.n);
-  s.v.setZero(3, model.n);
-  s.v_next.setZero(3, model.n);
+  if (motion == Motion::dynamic) s.v.setZero(3, model.n), s.v_next.setZero(3, model.n);
   s.H.setZero(9, model.n);
   s.Q.setZero(kQStride, model.n);
-  s.f.setZero(3, model.n);
+  if (motion == Motion::dynamic) s.f.setZero(3, model.n);
   if (model.stabilisation > 0) s.g.setZero(3, model.n);
   if (model.quadratic()) s.PR.setZero(27, model.n), s.Hc.setZero(18, model.n);
   s.blocks.resize((model.n + kBlockSize - 1) / kBlockSize);
@@ -27,7 +26,7 @@ StressSums compute_stress(const Model& m, State& st) {
   const int K = m.stencil_size;
   const double* table = m.pair_table.data();
   const double* u = st.u.data();
-  const double* v = st.v.data();
+  const double* v = st.v.cols() == m.n ? st.v.data() : nullptr;  // null: at rest
   const int* nbr = m.neighbor.data();
   const int* pid = m.pair.data();
   const int* off = m.offset.data();
@@ -68,7 +67,7 @@ StressSums compute_stress(const Model& m, State& st) {
     double* Qi = st.Q.data() + kQStride * i;  // padded columns, then the velocity
     for (int c = 0; c < 3; ++c)
       Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
-    Qi[12] = v[3 * i], Qi[13] = v[3 * i + 1], Qi[14] = v[3 * i + 2];
+    for (int c = 0; c < 3; ++c) Qi[12 + c] = v ? v[3 * i + c] : 0.0;
     s.a += m.mirror.weight.empty() ? psi : m.mirror.weight[i] * psi;
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;

@@ -28,8 +28,8 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     const double* Ai = m.Ainv.data() + 9 * i;
     const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
     double dQ[9];
-    const double* Hi = st.H.data() + 9 * i;
-    if (std::all_of(Hi, Hi + 9, [](double h) { return h == 0; })) {
+    const double* Hi = st.H.cols() == m.n ? st.H.data() + 9 * i : nullptr;  // null: reference
+    if (!Hi || std::all_of(Hi, Hi + 9, [](double h) { return h == 0; })) {
       // at the reference state (the linear analysis): F = I, S = 0, δP = δS = C : sym δH
       Eigen::Matrix3d dS = m.mu * (dHm + dHm.transpose());
       dS.diagonal().array() += m.lambda * dHm.trace();

@@ -18,7 +18,8 @@ struct TangentScratch {
 };
 
 /// Directional derivative of the elastic force per unit volume at the stresses of `state`
-/// (state.H current, i.e. after compute_stress): df = (∂f/∂u) du [N/m⁴ · m]. Exact (analytic):
+/// (state.H current, i.e. after compute_stress; a state with empty H, such as State{}, is the
+/// reference state H = 0): df = (∂f/∂u) du [N/m⁴ · m]. Exact (analytic):
 /// δH = [Σ_j (δu_j − δu_i) ⊗ w r0] A⁻¹, δE = ½(δHᵀF + FᵀδH), δS = 2μ δE + λ tr(δE) I,
 /// δP = δH S + F δS, then the force formula with δP A⁻¹. The stiffness K = −V ∂f/∂u is
 /// symmetric. Writes `df` (3×n); parallel over particles.
