@@ -16,8 +16,9 @@ int run_analyze(const AnalyzeArgs& a) {
   using namespace hmps::io;
   PreparedCase pc;
   try {
-    pc = prepare_case(load_case(a.case_file),
-                      a.max_particles > 0 ? a.max_particles : default_particle_limit());
+    pc = prepare_case(
+        load_case(a.case_file),
+        a.max_particles > 0 ? a.max_particles : default_particle_limit(kAnalysisBytesPerParticle));
   } catch (const InputError& e) {
     std::fprintf(stderr, "hmps analyze: %s: %s\n", a.case_file.c_str(), e.what());
     return 2;

@@ -37,14 +37,15 @@ CLI::Validator within(double lo, double hi) {
 }
 
 // --max-particles of a command that reads a case or a domain; `what` is "case" or "domain"
-void add_max_particles(CLI::App* command, double& limit, const std::string& what,
-                       bool memory_default = true) {
+// `kilobytes`: the memory per particle of the default limit (0: the fixed limit 2e7)
+void add_max_particles(CLI::App* command, double& limit, const std::string& what, int kilobytes) {
   command
-      ->add_option("--max-particles", limit,
-                   "refuse a " + what + " with more particles" +
-                       (memory_default ? std::string(" (default: what the memory holds at about "
-                                                     "12 kB per particle, at most 2e7)")
-                                       : std::string(" (default 2e7)")))
+      ->add_option(
+          "--max-particles", limit,
+          "refuse a " + what + " with more particles" +
+              (kilobytes > 0 ? " (default: what the memory holds at about " +
+                                   std::to_string(kilobytes) + " kB per particle, at most 2e7)"
+                             : std::string(" (default 2e7)")))
       ->check(within(1.0, 1e12));
 }
 
@@ -54,7 +55,7 @@ void add_analyze(CLI::App& app, Commands& commands) {
   analyze->add_option("case", a->case_file, "analysis JSON")->required();
   analyze->add_option("--out", a->out_dir, "output folder (created)")->required();
   analyze->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
-  add_max_particles(analyze, a->max_particles, "case");
+  add_max_particles(analyze, a->max_particles, "case", 2);
   commands.emplace_back(analyze, [a] { return hmps::app::run_analyze(*a); });
 }
 
@@ -114,7 +115,7 @@ void add_buckle(CLI::App& app, Commands& commands) {
                    "free length L [m] of a clamped-free column: add its post-buckling elastica "
                    "at the same P / lambda1 to path.csv, path.svg and stdout")
       ->check(within(0.0, 1e6));
-  add_max_particles(buckle, a->max_particles, "case");
+  add_max_particles(buckle, a->max_particles, "case", 12);
   commands.emplace_back(buckle, [a] { return hmps::app::run_buckle(*a); });
 }
 
@@ -123,7 +124,7 @@ void add_voxelize(CLI::App& app, Commands& commands) {
   CLI::App* voxelize = app.add_subcommand("voxelize", "voxelise a design-domain JSON");
   voxelize->add_option("domain", a->domain_file, "design-domain JSON")->required();
   voxelize->add_option("--out", a->out_dir, "output folder (created)")->required();
-  add_max_particles(voxelize, a->max_particles, "domain", false);
+  add_max_particles(voxelize, a->max_particles, "domain", 0);
   voxelize
       ->add_option("--particles", a->particles,
                    "choose l0 for about this many particles (printed; the domain's l0 stays)")
@@ -167,7 +168,7 @@ void add_formfind(CLI::App& app, Commands& commands) {
   formfind->add_option("--threads", a->threads, "threads (0: all cores)")
       ->check(CLI::Range(0, 256));
   formfind->add_flag("--quiet", a->quiet, "no progress lines");
-  add_max_particles(formfind, a->max_particles, "domain");
+  add_max_particles(formfind, a->max_particles, "domain", 12);
   formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)")
       ->check(CLI::Range(0, 1000000));
   formfind->add_flag("--whole", a->whole,

@@ -69,7 +69,7 @@ int run_picture(const PictureArgs& a) {
   if (is_stl(a.vtu_file)) return stl_picture(a);
   io::VtuPoints v;
   try {
-    v = io::read_vtu_points(a.vtu_file, a.field);
+    v = io::read_vtu_points(a.vtu_file, std::vector<std::string>{a.field, "displacement"});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmps picture: %s: %s\n", a.vtu_file.c_str(), e.what());
     return 2;
@@ -84,11 +84,8 @@ int run_picture(const PictureArgs& a) {
   if (v.array.rows() == 1) value = v.array.row(0).transpose();
   // a frame holds deformed positions: its lattice is that of the reference positions
   Eigen::Matrix3Xd lattice = v.points;
-  try {
-    const io::VtuPoints u = io::read_vtu_points(a.vtu_file, "displacement");
-    if (u.array.rows() == 3 && u.array.cols() == lattice.cols()) lattice -= u.array;
-  } catch (const std::exception&) {
-  }
+  const Eigen::MatrixXd& u = v.arrays[1];
+  if (u.rows() == 3 && u.cols() == lattice.cols()) lattice -= u;
   double size = io::lattice_spacing(lattice);
   if (!std::isfinite(size)) size = 1;  // one particle, or all on one site
   if (const std::string err = output_folder_problem(a.out_file); !err.empty()) {

@@ -41,7 +41,7 @@ void print_preview(const io::Domain& d, const geometry::ParticleSet& ps,
   for (const auto& lc : d.load_cases)
     if (lc.self_weight)
       std::printf("  load case %s: self-weight %.4g N per particle\n", lc.name.c_str(),
-                  d.material.density * std::pow(d.l0, 3) * io::kGravity);
+                  io::particle_self_weight(d));
   // the cost model of the bundled cantilevers (2 cores): about 11 µs per solid particle and
   // iteration with the symmetric half solved; the solid design shrinks geometrically by the
   // evolution rate to the target, then about 15 iterations settle the objective
@@ -67,8 +67,7 @@ io::Image domain_picture(const io::Domain& d, const geometry::ParticleSet& ps) {
     bool loaded = false;
     for (size_t c = 0; c < ps.loads.size(); ++c) {
       Eigen::Vector3d f = ps.loads[c].col(i);
-      if (d.load_cases[c].self_weight)
-        f.z() += d.material.density * std::pow(d.l0, 3) * io::kGravity;
+      if (d.load_cases[c].self_weight) f.z() += io::particle_self_weight(d);
       loaded = loaded || f.norm() > 1e-9 * (1 + ps.loads[c].col(i).norm());
     }
     colour[i] = loaded        ? std::array<double, 3>{0.90, 0.25, 0.20}

@@ -8,29 +8,27 @@ void build_filter(Sites& s, double radius) {
   for (int i = 0; i < s.n; ++i)
     for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
       s.filter_weight[e] = radius - (s.x.col(s.filter_index[e]) - s.x.col(i)).norm();
+  s.filter_weight_sum.assign(s.n, 0.0);
+  for (int i = 0; i < s.n; ++i)
+    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
+      s.filter_weight_sum[i] += s.filter_weight[e];
 }
 
 Eigen::VectorXd filter_sensitivity(const Sites& s, const Eigen::VectorXd& a) {
   Eigen::VectorXd out(s.n);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < s.n; ++i) {
-    double num = 0, den = 0;
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) {
+    double num = 0;
+    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
       num += s.filter_weight[e] * a[s.filter_index[e]];
-      den += s.filter_weight[e];
-    }
-    out[i] = num / den;
+    out[i] = num / s.filter_weight_sum[i];
   }
   return out;
 }
 
 Eigen::VectorXd filter_transpose(const Sites& s, const Eigen::VectorXd& d) {
-  Eigen::VectorXd wsum(s.n), out(s.n);
-  for (int i = 0; i < s.n; ++i) {
-    double w = 0;
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) w += s.filter_weight[e];
-    wsum[i] = w;
-  }
+  Eigen::VectorXd out(s.n);
+  const double* wsum = s.filter_weight_sum.data();
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < s.n; ++j) {
     double sum = 0;

@@ -9,7 +9,8 @@
 namespace hmps::formfinding {
 
 /// Fills sites.filter_offset, filter_index and filter_weight: per site, the sites within
-/// `radius` [m] (itself included) with the weights radius − distance [m].
+/// `radius` [m] (itself included) with the weights radius − distance [m]; and per site their
+/// sum, filter_weight_sum [m].
 void build_filter(Sites& sites, double radius);
 
 /// Filtered sensitivity: out_k = Σ_j w_kj a_j / Σ_j w_kj over the filter neighbourhood, with

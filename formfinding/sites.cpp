@@ -78,7 +78,7 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
 
   // frozen: non-design, carrying an explicit load (self-weight does not freeze), or supported
   // when supports are frozen (otherwise a support region is an attachment zone)
-  const double sw = d.material.density * io::kGravity * std::pow(s.l0, 3);
+  const double sw = io::particle_self_weight(d);
   for (const auto& lc : d.load_cases) s.self_weight.push_back(lc.self_weight ? sw : 0.0);
   s.frozen.assign(s.n, 0);
   for (int i = 0; i < s.n; ++i) {

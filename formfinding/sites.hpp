@@ -39,6 +39,7 @@ struct Sites {
   /// weights r_min − d [m].
   std::vector<int> filter_offset, filter_index;
   std::vector<double> filter_weight;
+  std::vector<double> filter_weight_sum;    ///< per site, Σ of its filter weights [m]
   std::vector<int> orbit;                   ///< smallest site index of the site's mirror orbit
   std::vector<solver::MirrorPlane> planes;  ///< the symmetry planes (the domain's or detected)
   bool planes_detected = false;             ///< the planes were detected (Domain::symmetry_auto)

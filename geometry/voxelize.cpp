@@ -389,11 +389,10 @@ ParticleSet voxelize(const io::Domain& d, VoxelizeStats* stats, double max_parti
       for (int i : sel) f.col(i) += l.force / double(sel.size());
       if (stats) stats->loads.push_back({l.path, long(sel.size()), l.force / double(sel.size())});
     }
-    if (lc.self_weight) f.row(2).array() -= d.material.density * l0 * l0 * l0 * io::kGravity;
+    if (lc.self_weight) f.row(2).array() -= io::particle_self_weight(d);
     if (f.isZero(0))
       throw InputError(lc.path, "every force of the load case is zero: nothing to carry");
-    if (const std::string why =
-            solver::excessive_particle_force(f, d.material.youngs_modulus, l0);
+    if (const std::string why = solver::excessive_particle_force(f, d.material.youngs_modulus, l0);
         !why.empty())
       throw InputError(lc.path + "/loads", why);
     ps.loads.push_back(std::move(f));

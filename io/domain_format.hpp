@@ -114,6 +114,11 @@ struct Domain {
   nlohmann::json document;  ///< the document as read (its digest identifies the domain on resume)
 };
 
+/// The self-weight of one particle of the domain, ρ g l0³ [N] (acting in −z).
+inline double particle_self_weight(const Domain& d) {
+  return d.material.density * kGravity * d.l0 * d.l0 * d.l0;
+}
+
 /// Reads and validates a domain JSON; throws InputError with the JSON path.
 Domain load_domain(const std::filesystem::path& file);
 

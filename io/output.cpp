@@ -369,6 +369,13 @@ long long count_of(const std::string& text) {
 }  // namespace
 
 VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name) {
+  VtuPoints out = read_vtu_points(file, std::vector<std::string>{array_name});
+  out.arrays.clear();
+  return out;
+}
+
+VtuPoints read_vtu_points(const std::filesystem::path& file,
+                          const std::vector<std::string>& array_names) {
   const std::string name = file.string();
   auto bad = [&](const std::string& why) { return std::runtime_error(name + ": " + why); };
   std::error_code ec;
@@ -404,6 +411,7 @@ VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& 
     return start + static_cast<size_t>(off) + 8;
   };
   VtuPoints out;
+  out.arrays.resize(array_names.size());
   bool have_points = false;
   const size_t pts_open = header.find("<Points>"), pts_close = header.find("</Points>");
   const size_t fd_open = header.find("<FieldData>"), fd_close = header.find("</FieldData>");
@@ -437,7 +445,8 @@ VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& 
     const std::string array = attribute(tag, "Name");
     if (is_points && (comps != 3 || type != "Float64"))
       throw bad("has points that are not 3 Float64 components");
-    if (is_points || (!array_name.empty() && array == array_name && type == "Float64")) {
+    const auto wanted = std::find(array_names.begin(), array_names.end(), array);
+    if (is_points || (!array.empty() && wanted != array_names.end() && type == "Float64")) {
       Eigen::MatrixXd m(comps, n);
       if (n > 0) std::memcpy(m.data(), data.data() + first, size_t(n) * size_t(comps) * 8);
       if (!m.allFinite()) throw bad("array \"" + array + "\" has a value that is not finite");
@@ -446,10 +455,12 @@ VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& 
       else if (is_points)
         throw bad("has more than one points array");
       else
-        out.array = m;
+        for (size_t k = 0; k < array_names.size(); ++k)  // a name may be asked for twice
+          if (array_names[k] == array) out.arrays[k] = m;
     }
   }
   if (!have_points) throw bad("has no <Points> array");
+  if (!out.arrays.empty()) out.array = out.arrays[0];
   return out;
 }
 

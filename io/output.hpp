@@ -109,6 +109,8 @@ constexpr std::uintmax_t kMaxVtuBytes = std::uintmax_t(4) << 30;
 struct VtuPoints {
   Eigen::Matrix3Xd points;  ///< 3×n [file units]
   Eigen::MatrixXd array;    ///< components×n of the requested array (empty when absent)
+  /// With several names requested: components×n per name, in their order (empty when absent).
+  std::vector<Eigen::MatrixXd> arrays;
   /// The file's field data metres_per_unit (0.001: millimetres); 0 when the file has none
   /// (files of hmps before units: metres).
   double metres_per_unit = 0;
@@ -118,5 +120,9 @@ struct VtuPoints {
 /// vtu_points. Throws std::runtime_error naming the file for other layouts, for arrays that do
 /// not lie inside the data with their stated sizes, and for values that are not finite.
 VtuPoints read_vtu_points(const std::filesystem::path& file, const std::string& array_name = "");
+
+/// The same with several arrays, read in one pass (VtuPoints::arrays; `array` is the first).
+VtuPoints read_vtu_points(const std::filesystem::path& file,
+                          const std::vector<std::string>& array_names);
 
 }  // namespace hmps::io

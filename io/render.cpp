@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "solver/lattice.hpp"
+
 namespace hmps::io {
 
 namespace {
@@ -156,12 +158,8 @@ Image coloured_cubes_picture(const Eigen::Matrix3Xd& X,
   auto key = [&](Eigen::Index i) {
     return Eigen::Vector3i(((L.col(i) - origin) / size).array().round().cast<int>());
   };
-  auto pack = [](const Eigen::Vector3i& k) {
-    return (std::uint64_t(std::uint32_t(k[0]) & 0x1FFFFF) << 42) |
-           (std::uint64_t(std::uint32_t(k[1]) & 0x1FFFFF) << 21) |
-           std::uint64_t(std::uint32_t(k[2]) & 0x1FFFFF);
-  };
-  std::unordered_set<std::uint64_t> site;
+  const auto pack = solver::lattice_key;
+  std::unordered_set<std::int64_t> site;
   site.reserve(2 * n);
   for (Eigen::Index i = 0; i < n; ++i) site.insert(pack(key(i)));
   // the exposed faces: two triangles each, outward

@@ -20,9 +20,10 @@ double physical_memory() {
   return pages > 0 && size > 0 ? double(pages) * double(size) : 0.0;
 }
 
-double default_particle_limit() {
+double default_particle_limit(double bytes_per_particle) {
   const double memory = physical_memory();
-  return memory > 0 ? std::min(kDefaultMaxParticles, memory / 12e3) : kDefaultMaxParticles;
+  return memory > 0 ? std::min(kDefaultMaxParticles, memory / bytes_per_particle)
+                    : kDefaultMaxParticles;
 }
 
 Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0) {

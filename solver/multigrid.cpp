@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "block_jacobi.hpp"
+#include "lattice.hpp"
 
 namespace hmps::solver {
 
@@ -17,12 +18,6 @@ int floor_div2(int k) { return k >= 0 ? k / 2 : -((1 - k) / 2); }
 
 // particle loops of the cycle run in parallel above this size
 constexpr int kParallelMin = 2048;
-
-std::int64_t pack(const Eigen::Vector3i& k) {
-  const std::int64_t b = 1 << 20;
-  return ((std::int64_t(k[0]) + b) << 42) | ((std::int64_t(k[1]) + b) << 21) |
-         (std::int64_t(k[2]) + b);
-}
 
 }  // namespace
 
@@ -104,7 +99,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       coarse_key.clear();
       for (int i = 0; i < nr; ++i) {
         for (int a = 0; a < 3; ++a) parent[i][a] = f[a] == 2 ? floor_div2(key[i][a]) : key[i][a];
-        if (id.emplace(pack(parent[i]), static_cast<int>(coarse_key.size())).second)
+        if (id.emplace(lattice_key(parent[i]), static_cast<int>(coarse_key.size())).second)
           coarse_key.push_back(parent[i]);
       }
       const int nc = static_cast<int>(coarse_key.size());
@@ -124,7 +119,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       std::vector<double> share(nc, 0);  // children's stiffness over the coarse cell's volume
       const double child = 1.0 / f.prod();
       for (int i = 0; i < nr; ++i) {
-        const int J = id[pack(parent[i])];
+        const int J = id[lattice_key(parent[i])];
         fixed[J] |= m.fixed[i];
         share[J] += child * (m.scale.empty() ? 1.0 : m.scale[i]);
       }
@@ -139,7 +134,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       const bool reuse = attempt == 3 && lifted_full;  // the first attempt's model, same coarsening
       if (o.connected_bonds && !reuse) {
         std::vector<int> cidx(nr);
-        for (int i = 0; i < nr; ++i) cidx[i] = id[pack(parent[i])];
+        for (int i = 0; i < nr; ++i) cidx[i] = id[lattice_key(parent[i])];
         conn.resize(nc);
         for (int i = 0; i < nr; ++i)
           for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
@@ -156,7 +151,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
           if (linked(I, J)) return true;
           const Eigen::Vector3i d = coarse_key[J] - coarse_key[I];
           if (d[0] % 2 || d[1] % 2 || d[2] % 2) return false;
-          const auto it = id.find(pack(coarse_key[I] + d / 2));
+          const auto it = id.find(lattice_key(coarse_key[I] + d / 2));
           return it != id.end() && linked(I, it->second) && linked(it->second, J);
         };
       }
@@ -230,7 +225,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
           w *= side ? 0.25 : 0.75;
         }
         if (!used) continue;
-        const auto it = id.find(pack(q));
+        const auto it = id.find(lattice_key(q));
         if (it == id.end()) continue;
         F.p_idx.push_back(it->second);
         F.p_w.push_back(w);
