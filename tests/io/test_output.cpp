@@ -63,6 +63,15 @@ TEST_CASE("a streamed VTU reads back as written, across its chunks", "[output]")
   REQUIRE((d.points - 1e3 * x).cwiseAbs().maxCoeff() < 1e-12);
   REQUIRE((d.array - 1e3 * u).cwiseAbs().maxCoeff() < 1e-15);
   REQUIRE((read_vtu_points(file, "von_mises").array.transpose() - s).norm() == 0);
+  // several arrays in one pass, a name asked for twice, an absent one empty
+  const VtuPoints several = read_vtu_points(
+      file, std::vector<std::string>{"von_mises", "displacement", "none", "von_mises"});
+  REQUIRE(several.arrays.size() == 4);
+  REQUIRE((several.arrays[0].transpose() - s).norm() == 0);
+  REQUIRE(several.arrays[1] == d.array);
+  REQUIRE(several.arrays[2].size() == 0);
+  REQUIRE(several.arrays[3] == several.arrays[0]);
+  REQUIRE(several.array == several.arrays[0]);
   // the same bytes as the file held in memory
   std::ifstream in(file, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
