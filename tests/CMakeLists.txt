@@ -71,6 +71,14 @@ add_test(NAME cli_user_domains
                  $<TARGET_FILE:hmps> ${PROJECT_SOURCE_DIR}/cases)
 set_tests_properties(cli_user_domains PROPERTIES LABELS slow TIMEOUT 1200)
 
+# the inner model against CalculiX FE of the same voxels beyond the cantilevers (the L-bracket
+# and the three-particle strip of scripts/verify_suite.py, within their measured bounds)
+add_test(NAME verify_suite_quick
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/verify_suite.py
+                 --hmps $<TARGET_FILE:hmps> --out ${CMAKE_CURRENT_BINARY_DIR}/verify_suite
+                 --only l_bracket,strip_t3 --check)
+set_tests_properties(verify_suite_quick PROPERTIES LABELS quick TIMEOUT 900)
+
 # the bad-input corpus (tests/cli/hostile_corpus.py): hundreds of hostile inputs to every
 # command that reads a file, each with its expected exit code, message and "nothing written"
 add_test(NAME cli_hostile_corpus
