@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "solver/kernels.hpp"
+#include "solver/quadratic.hpp"
 #include "test_helpers.hpp"
 
 using namespace hmps;
@@ -128,4 +129,42 @@ TEST_CASE("the geometric stiffness is symmetric and linear in the stress", "[new
   solver::geometric_product(m, S12, a, scratch, k12);
   k1 = ka;
   REQUIRE((k12 - (2 * k1 - 3 * k2)).cwiseAbs().maxCoeff() <= 1e-9 * k12.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE("a static state and an empty reference state give the same products", "[newton]") {
+  // a stabilised block with surface particles, linear and quadratic fit
+  const double l0 = 0.001;
+  const Eigen::Matrix3Xd X =
+      solver::fill_boxes({solver::Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 5, 4) * l0}}, l0);
+  solver::Model m =
+      solver::build_model(X, l0, 2.1, solver::Material{}, std::vector<std::uint8_t>(X.cols(), 0),
+                          Eigen::Matrix3Xd::Zero(3, X.cols()));
+  m.stabilisation = solver::kDefaultStabilisation;
+  if (GENERATE(false, true)) solver::make_quadratic(m);
+  CAPTURE(m.quadratic());
+  const Eigen::Matrix3Xd du = test::random_field(m.n, 1e-3 * l0, 5);
+  // the reference tangent: a zero-filled dynamic state, a static state, and an empty state
+  solver::State dynamic = solver::make_state(m);
+  solver::State statics = solver::make_state(m, solver::Motion::statics);
+  REQUIRE(statics.v.size() == 0);
+  REQUIRE(statics.f.size() == 0);
+  solver::compute_stress(m, dynamic);
+  solver::compute_stress(m, statics);
+  solver::TangentScratch sc;
+  Eigen::Matrix3Xd a, b, c;
+  solver::tangent_product(m, dynamic, du, sc, a);
+  solver::tangent_product(m, statics, du, sc, b);
+  solver::tangent_product(m, solver::State{}, du, sc, c);
+  REQUIRE(a.norm() > 0);
+  REQUIRE((a - b).norm() == 0);
+  REQUIRE((a - c).norm() == 0);
+  // deformed: the static state's stresses are the dynamic state's
+  dynamic.u = statics.u = test::random_field(m.n, 1e-3 * l0, 6);
+  solver::compute_stress(m, dynamic);
+  solver::compute_stress(m, statics);
+  REQUIRE((dynamic.H - statics.H).norm() == 0);
+  REQUIRE((dynamic.Q - statics.Q).norm() == 0);  // at rest: the velocity rows are zero in both
+  // a time step needs velocities
+  solver::StepParams p;
+  REQUIRE_THROWS_AS(solver::force_and_update(m, statics, p), std::logic_error);
 }
