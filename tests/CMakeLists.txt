@@ -96,6 +96,7 @@ set_tests_properties(cli_resume_kill PROPERTIES LABELS corpus TIMEOUT 1200)
 if(HMPS_SANITIZE)
   set_tests_properties(cli_hostile_corpus PROPERTIES ENVIRONMENT HMPS_SANITIZED=1 TIMEOUT 14400)
   set_tests_properties(cli_resume_kill PROPERTIES TIMEOUT 7200)
+  set_tests_properties(cli_user_domains PROPERTIES TIMEOUT 7200)  # 1200 s ran out at stop 29
 endif()
 
 # the Python module (tests/python, pytest): its contract and the same form as the command line;
