@@ -119,11 +119,12 @@ void write_frame_vtu(const std::filesystem::path& file, const Model& m, State& s
   Eigen::VectorXd fixed(m.n);
   for (int i = 0; i < m.n; ++i) fixed[i] = m.fixed[i];
   const Eigen::Matrix3Xd x = m.X + st.u;
-  const Eigen::Matrix3Xd rest =
-      st.v.cols() == m.n ? Eigen::Matrix3Xd() : Eigen::Matrix3Xd::Zero(3, m.n);
+  // a static state has no velocities: at rest
+  const bool moving = st.v.cols() == m.n;
+  const Eigen::Matrix3Xd rest = moving ? Eigen::Matrix3Xd() : Eigen::Matrix3Xd::Zero(3, m.n);
   write_vtu_points(file, x,
                    {{"displacement", 3, st.u.data()},
-                    {"velocity", 3, st.v.cols() == m.n ? st.v.data() : rest.data()},
+                    {"velocity", 3, moving ? st.v.data() : rest.data()},
                     {"von_mises", 1, vm.data()},
                     {"stress", 9, sig.data()},
                     {"det_F", 1, det.data()},

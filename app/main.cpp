@@ -1,6 +1,7 @@
 // hmps: the command line. Each subcommand is registered by one function below with its
 // options; main only parses and runs the chosen one.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -15,6 +16,7 @@
 
 #include "app/commands.hpp"
 #include "bench/bench.hpp"
+#include "solver/lattice.hpp"
 #include "studies/studies.hpp"
 
 namespace {
@@ -37,15 +39,16 @@ CLI::Validator within(double lo, double hi) {
 }
 
 // --max-particles of a command that reads a case or a domain; `what` is "case" or "domain"
-// `kilobytes`: the memory per particle of the default limit (0: the fixed limit 2e7)
-void add_max_particles(CLI::App* command, double& limit, const std::string& what, int kilobytes) {
+// `bytes`: the memory per particle of the default limit (solver::default_particle_limit; 0: the
+// fixed limit 2e7)
+void add_max_particles(CLI::App* command, double& limit, const std::string& what, double bytes) {
   command
-      ->add_option(
-          "--max-particles", limit,
-          "refuse a " + what + " with more particles" +
-              (kilobytes > 0 ? " (default: what the memory holds at about " +
-                                   std::to_string(kilobytes) + " kB per particle, at most 2e7)"
-                             : std::string(" (default 2e7)")))
+      ->add_option("--max-particles", limit,
+                   "refuse a " + what + " with more particles" +
+                       (bytes > 0 ? " (default: what the memory holds at about " +
+                                        std::to_string(std::lround(bytes / 1e3)) +
+                                        " kB per particle, at most 2e7)"
+                                  : std::string(" (default 2e7)")))
       ->check(within(1.0, 1e12));
 }
 
@@ -55,7 +58,7 @@ void add_analyze(CLI::App& app, Commands& commands) {
   analyze->add_option("case", a->case_file, "analysis JSON")->required();
   analyze->add_option("--out", a->out_dir, "output folder (created)")->required();
   analyze->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
-  add_max_particles(analyze, a->max_particles, "case", 2);
+  add_max_particles(analyze, a->max_particles, "case", hmps::solver::kAnalysisBytesPerParticle);
   commands.emplace_back(analyze, [a] { return hmps::app::run_analyze(*a); });
 }
 
@@ -115,7 +118,7 @@ void add_buckle(CLI::App& app, Commands& commands) {
                    "free length L [m] of a clamped-free column: add its post-buckling elastica "
                    "at the same P / lambda1 to path.csv, path.svg and stdout")
       ->check(within(0.0, 1e6));
-  add_max_particles(buckle, a->max_particles, "case", 12);
+  add_max_particles(buckle, a->max_particles, "case", hmps::solver::kFormFindBytesPerParticle);
   commands.emplace_back(buckle, [a] { return hmps::app::run_buckle(*a); });
 }
 
@@ -168,7 +171,7 @@ void add_formfind(CLI::App& app, Commands& commands) {
   formfind->add_option("--threads", a->threads, "threads (0: all cores)")
       ->check(CLI::Range(0, 256));
   formfind->add_flag("--quiet", a->quiet, "no progress lines");
-  add_max_particles(formfind, a->max_particles, "domain", 12);
+  add_max_particles(formfind, a->max_particles, "domain", hmps::solver::kFormFindBytesPerParticle);
   formfind->add_option("--stop-after", a->stop_after, "stop after this many iterations (tests)")
       ->check(CLI::Range(0, 1000000));
   formfind->add_flag("--whole", a->whole,

@@ -5,13 +5,12 @@ namespace hmps::formfinding {
 void build_filter(Sites& s, double radius) {
   sites_within(s.x, radius, true, s.filter_offset, s.filter_index);
   s.filter_weight.resize(s.filter_index.size());
-  for (int i = 0; i < s.n; ++i)
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
-      s.filter_weight[e] = radius - (s.x.col(s.filter_index[e]) - s.x.col(i)).norm();
   s.filter_weight_sum.assign(s.n, 0.0);
   for (int i = 0; i < s.n; ++i)
-    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e)
+    for (int e = s.filter_offset[i]; e < s.filter_offset[i + 1]; ++e) {
+      s.filter_weight[e] = radius - (s.x.col(s.filter_index[e]) - s.x.col(i)).norm();
       s.filter_weight_sum[i] += s.filter_weight[e];
+    }
 }
 
 Eigen::VectorXd filter_sensitivity(const Sites& s, const Eigen::VectorXd& a) {

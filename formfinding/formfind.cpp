@@ -121,9 +121,9 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
     // the default limit comes from this machine's memory: say so
     char extra[160];
     std::snprintf(extra, sizeof extra,
-                  " (the default limit: this machine's %.1f GB of memory at about 12 kB per "
+                  " (the default limit: this machine's %.1f GB of memory at about %.0f kB per "
                   "particle)",
-                  solver::physical_memory() / 1e9);
+                  solver::physical_memory() / 1e9, solver::kFormFindBytesPerParticle / 1e3);
     throw io::InputError(e.path(), what.substr(what.find(": ") + 2) + extra);
   }
   for (const std::string& note : vs.notes)

@@ -322,15 +322,14 @@ void Multigrid::update(const State& state) {
     return;
   }
   at_reference_ = reference;
-  // restrict the displacement level by level: weighted averages of the children (an empty
-  // state is the reference state, u = 0)
-  const Eigen::Matrix3Xd zero =
-      state.u.cols() == 0 ? Eigen::Matrix3Xd::Zero(3, levels_[0]->m->n) : Eigen::Matrix3Xd();
-  const Eigen::Matrix3Xd* u = state.u.cols() == 0 ? &zero : &state.u;
+  // restrict the displacement level by level: weighted averages of the children (at the
+  // reference state, an empty one included, every level's is zero)
+  const Eigen::Matrix3Xd* u = &state.u;
   for (size_t l = 1; l < levels_.size(); ++l) {
     const Level& F = *levels_[l - 1];
     Level& C = *levels_[l];
-    for (int J = 0; J < C.m->real(); ++J) {  // ghosts follow (compute_stress)
+    if (reference) C.st.u.setZero();
+    for (int J = 0; J < C.m->real() && !reference; ++J) {  // ghosts follow (compute_stress)
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       double w = 0;
       for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {
