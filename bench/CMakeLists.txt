@@ -5,6 +5,7 @@ add_library(hmps_bench STATIC
   memory_bench.cpp
   multigrid_bench.cpp
   quality_bench.cpp
+  rows.cpp
   speed_bench.cpp
   static_bench.cpp
   voxel_bench.cpp

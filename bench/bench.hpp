@@ -2,6 +2,7 @@
 /// \file The benchmarks behind `hmps bench`: each prints a markdown table, optionally writes
 /// its rows as JSON, and returns an exit code (0 success, 1 a run failed, 2 bad input).
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace hmps::bench {
@@ -19,6 +20,10 @@ struct BenchOptions {
   bool progress = false;  ///< quality: the SIMP reference's iterations on stderr
 };
 int run_kernel(const BenchOptions& args);
+
+/// Writes a bench's rows (a JSON array) to `file` atomically, creating its folder; nothing when
+/// `file` is empty (no --json). Throws std::runtime_error (the OS error) when it cannot be written.
+void write_rows(const std::string& file, const nlohmann::json& rows);
 
 /// `hmps bench static [--full] [--model seed|stabilised]`: time against error per strategy.
 int run_static(const BenchOptions& args);

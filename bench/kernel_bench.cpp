@@ -81,11 +81,7 @@ int run_kernel(const BenchOptions& a) {
                       {"cores", cores}});
     }
   }
-  if (!a.json_file.empty()) {
-    std::filesystem::path p(a.json_file);
-    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-    write_file_atomic(p, io::json_text(rows, 2) + "\n");
-  }
+  write_rows(a.json_file, rows);
   return 0;
 }
 

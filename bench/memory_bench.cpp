@@ -183,11 +183,7 @@ int run_memory(const BenchOptions& a) {
     }
   }
   fs::remove_all(dir);
-  if (!a.json_file.empty()) {
-    fs::path p(a.json_file);
-    if (p.has_parent_path()) fs::create_directories(p.parent_path());
-    io::write_file_atomic(p, io::json_text(rows, 2) + "\n");
-  }
+  write_rows(a.json_file, rows);
   return rc;
 }
 

@@ -115,7 +115,7 @@ int run_multigrid(const BenchOptions& a) {
   }
   std::printf("%s", md.str().c_str());
   write_file_atomic(out / "multigrid.md", md.str());
-  if (!a.json_file.empty()) write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
+  write_rows(a.json_file, rows);
   return 0;
 }
 

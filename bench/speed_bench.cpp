@@ -136,7 +136,7 @@ int run_speed(const BenchOptions& a) {
   }
   std::printf("%s", md.str().c_str());
   io::write_file_atomic(out / "speed.md", md.str());
-  if (!a.json_file.empty()) io::write_file_atomic(a.json_file, io::json_text(rows, 2) + "\n");
+  write_rows(a.json_file, rows);
   return failures == 0 ? 0 : 1;
 }
 

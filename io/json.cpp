@@ -130,65 +130,100 @@ json read_json_file(const std::string& file) {
   return parse_json_text(ss.str(), file);
 }
 
+namespace {
+
+/// Builds the DOM from SAX events as nlohmann's own DOM parser does, and also names the JSON
+/// path of a duplicate key and refuses nesting beyond kMaxJsonDepth. (nlohmann's callback parser
+/// would do the same checks, but it scans the enclosing container after every closed object: a
+/// quadratic cost that took 4 s on an array of 10^5 objects.)
+class DomBuilder : public nlohmann::json_sax<json> {
+ public:
+  DomBuilder(json& root, const std::string& file) : root_(root), file_(file) {}
+
+  bool null() override { return put(nullptr); }
+  bool boolean(bool v) override { return put(v); }
+  bool number_integer(number_integer_t v) override { return put(v); }
+  bool number_unsigned(number_unsigned_t v) override { return put(v); }
+  bool number_float(number_float_t v, const string_t&) override { return put(v); }
+  bool string(string_t& v) override { return put(std::move(v)); }
+  bool binary(binary_t& v) override { return put(json::binary(std::move(v))); }
+  bool start_object(std::size_t) override { return open(json::object()); }
+  bool start_array(std::size_t) override { return open(json::array()); }
+  bool end_object() override { return close(); }
+  bool end_array() override { return close(); }
+  bool key(string_t& k) override {
+    Frame& f = stack_.back();
+    if (f.value->contains(k))
+      throw InputError(f.path + "/" + k,
+                       "duplicate key in " + file_ + " (JSON keeps only one of them)");
+    key_ = std::move(k);
+    return true;
+  }
+  bool parse_error(std::size_t byte, const std::string&,
+                   const nlohmann::detail::exception& e) override {
+    throw InputError("", "malformed JSON in " + file_ + " (byte " + std::to_string(byte) +
+                             "): " + e.what());
+  }
+
+ private:
+  struct Frame {
+    json* value;       // the open object or array
+    std::string path;  // its JSON path
+  };
+
+  // the slot of the next value and its JSON path: the root, the next array entry or the key
+  json& slot(std::string* path) {
+    if (stack_.empty()) {
+      if (path) path->clear();
+      return root_;
+    }
+    Frame& f = stack_.back();
+    if (f.value->is_array()) {
+      if (path) *path = f.path + "/" + std::to_string(f.value->size());
+      f.value->push_back(nullptr);
+      return f.value->back();
+    }
+    if (path) *path = f.path + "/" + key_;
+    return (*f.value)[key_];
+  }
+  template <class T>
+  bool put(T&& v) {
+    slot(nullptr) = std::forward<T>(v);
+    return true;
+  }
+  bool open(json empty) {
+    std::string path;
+    json& s = slot(&path);
+    if (stack_.size() >= kMaxJsonDepth)
+      throw InputError(path.substr(0, 60) + "...", "nested deeper than " +
+                                                       std::to_string(kMaxJsonDepth) +
+                                                       " levels in " + file_);
+    s = std::move(empty);
+    stack_.push_back({&s, std::move(path)});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    return true;
+  }
+
+  json& root_;
+  const std::string& file_;
+  std::vector<Frame> stack_;
+  std::string key_;
+};
+
+}  // namespace
+
 json parse_json_text(const std::string& text, const std::string& file) {
   if (text.size() > kMaxJsonBytes)
     throw InputError("", file + " is larger than " + std::to_string(kMaxJsonBytes >> 20) +
                              " MiB, the limit of a JSON input");
-  // duplicate keys: nlohmann keeps the last silently; a stack of the open containers (their
-  // keys seen, or the next array index) names the JSON path of the second occurrence
-  struct Frame {
-    bool array = false;
-    long index = 0;
-    std::set<std::string> keys;
-    std::string name;  // this container's path
-  };
-  std::vector<Frame> stack;
-  std::string pending_key, duplicate;
-  auto child_path = [&]() -> std::string {
-    if (stack.empty()) return "";
-    Frame& f = stack.back();
-    return f.name + "/" + (f.array ? std::to_string(f.index++) : pending_key);
-  };
-  const json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
-    switch (ev) {
-      case json::parse_event_t::object_start:
-      case json::parse_event_t::array_start: {
-        Frame f;
-        f.array = ev == json::parse_event_t::array_start;
-        f.name = child_path();
-        if (stack.size() >= kMaxJsonDepth)
-          throw InputError(
-              f.name.substr(0, 60) + "...",
-              "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels in " + file);
-        stack.push_back(std::move(f));
-        break;
-      }
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        if (!stack.empty()) stack.pop_back();
-        break;
-      case json::parse_event_t::key:
-        pending_key = parsed.get<std::string>();
-        if (!stack.back().keys.insert(pending_key).second && duplicate.empty())
-          duplicate = stack.back().name + "/" + pending_key;
-        break;
-      case json::parse_event_t::value:
-        if (!stack.empty() && stack.back().array) ++stack.back().index;
-        break;
-    }
-    return true;
-  };
-  try {
-    json j = json::parse(text, cb, true, true);
-    if (!duplicate.empty())
-      throw InputError(duplicate, "duplicate key in " + file + " (JSON keeps only one of them)");
-    return j;
-  } catch (const json::parse_error& e) {
-    throw InputError(
-        "", "malformed JSON in " + file + " (byte " + std::to_string(e.byte) + "): " + e.what());
-  } catch (const json::exception& e) {  // e.g. a number beyond the range of a double
-    throw InputError("", "malformed JSON in " + file + ": " + e.what());
-  }
+  // comments allowed; a number beyond the range of a double is a parse error of the lexer
+  json root;
+  DomBuilder builder(root, file);
+  json::sax_parse(text, &builder, json::input_format_t::json, true, true);
+  return root;
 }
 
 void check_count(const nlohmann::json& value, std::size_t most, const std::string& path) {
