@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <unordered_map>
 
 #include "solver/quadratic.hpp"
 
@@ -41,6 +42,50 @@ void check_rigid_motion(const Eigen::Matrix3Xd& X, const std::vector<std::uint8_
                                              motion + "); add supports");
 }
 
+// lattice index k of a centre (k + 1/2) l0
+Eigen::Vector3i lattice_index(const Eigen::Vector3d& x, double l0) {
+  return (x / l0).array().floor().cast<int>();
+}
+
+// a face load's share on particle i: it acts on the displacement extrapolated to the outer face
+// of i's voxel by i's own gradient fit, u_face = u_i + H_i d (d = ±l0/2 along the axis), with
+// H_i = Σ_j w_ij (u_j − u_i) ⊗ A_i⁻¹ r0_ij: neighbour j carries c_j = w_ij r0_ijᵀ A_i⁻¹ d of it and
+// i the rest, the same resultant, and the first moment of the share placed on the face
+// (Σ_j c_j r0_ij = d); its work is share · u_face. Checks that i lies on such a face.
+struct FaceShare {
+  int particle;
+  Eigen::Vector3d share;  // [N]
+  Eigen::Vector3d d;      // particle centre to face centre [m]
+};
+
+void check_on_face(const Eigen::Matrix3Xd& X, double l0,
+                   const std::unordered_map<std::int64_t, int>& index, const LoadSpec& s, int i) {
+  Eigen::Vector3i out = lattice_index(X.col(i), l0);
+  out[s.face_axis] += s.face_side;
+  if (!index.count(lattice_key(out))) return;
+  char msg[300];
+  std::snprintf(msg, sizeof msg,
+                "the particle at (%g, %g, %g) m has a neighbour on its %c%c side: the region's "
+                "particles must lie on a %c%c face of the lattice",
+                X(0, i), X(1, i), X(2, i), s.face_side > 0 ? '+' : '-', 'x' + s.face_axis,
+                s.face_side > 0 ? '+' : '-', 'x' + s.face_axis);
+  throw InputError(s.path + "/face", msg);
+}
+
+void add_face_loads(const std::vector<FaceShare>& shares, Model& m) {
+  for (const FaceShare& f : shares) {
+    const int i = f.particle;
+    const Eigen::Vector3d g = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.col(i).data()) * f.d;
+    double rest = 1;
+    for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+      const double c = m.pair_table.col(m.pair[e]).head<3>().dot(g);
+      m.load.col(m.neighbor[e]) += c * f.share;
+      rest -= c;
+    }
+    m.load.col(i) += rest * f.share;
+  }
+}
+
 }  // namespace
 
 CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
@@ -65,18 +110,26 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   }
   check_rigid_motion(X, fixed);
   Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, n);
+  std::unordered_map<std::int64_t, int> index;  // lattice key -> particle (face loads only)
+  std::vector<FaceShare> face;                  // face loads, placed once the fits exist
   for (const LoadSpec& s : c.loads) {
     const std::vector<int> sel = select(X, s.region, c.l0);
     if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
-    for (int i : sel) load.col(i) += s.force / static_cast<double>(sel.size());
+    const Eigen::Vector3d share = s.force / static_cast<double>(sel.size());
+    if (s.face_axis < 0) {
+      for (int i : sel) load.col(i) += share;
+      continue;
+    }
+    if (index.empty())
+      for (int i = 0; i < n; ++i) index[lattice_key(lattice_index(X.col(i), c.l0))] = i;
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d[s.face_axis] = 0.5 * s.face_side * c.l0;
+    for (int i : sel) {
+      check_on_face(X, c.l0, index, s, i);
+      face.push_back({i, share, d});
+    }
   }
   if (c.loads.empty()) throw InputError("/loads", "no load given: the static solution is zero");
-  if (load.isZero(0))
-    throw InputError("/loads", "every force is zero: the static solution is zero");
-  if (const std::string why =
-          solver::excessive_particle_force(load, c.material.youngs_modulus, c.l0);
-      !why.empty())
-    throw InputError("/loads", why);
   CaseModel cm;
   for (const ProbeSpec& p : c.output.probes) {
     std::vector<int> sel = select(X, p.region, c.l0);
@@ -86,10 +139,17 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   try {
     cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
     cm.model.stabilisation = c.stabilisation;
+    add_face_loads(face, cm.model);
     if (c.fit == solver::Fit::quadratic) solver::make_quadratic(cm.model);
   } catch (const ModelError& e) {
     throw InputError("/lattice", e.message);
   }
+  if (cm.model.load.isZero(0))
+    throw InputError("/loads", "every force is zero: the static solution is zero");
+  if (const std::string why =
+          solver::excessive_particle_force(cm.model.load, c.material.youngs_modulus, c.l0);
+      !why.empty())
+    throw InputError("/loads", why);
   return cm;
 }
 

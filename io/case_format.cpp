@@ -172,6 +172,11 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
       if (!reg) throw InputError(p + "/region", "missing required object");
       s.region = read_region(*reg, p + "/region");
       s.force = r.vector3("force");
+      if (r.has("face")) {
+        const std::string f = r.string("face", "", {"+x", "-x", "+y", "-y", "+z", "-z"});
+        s.face_side = f[0] == '+' ? 1 : -1;
+        s.face_axis = f[1] - 'x';
+      }
       r.finish();
       c.loads.push_back(s);
     }

@@ -29,11 +29,14 @@ struct ConstraintSpec {
   std::string path;      ///< JSON pointer, for messages
 };
 
-/// A total force spread evenly over the particles of a region.
+/// A total force spread evenly over the particles of a region, acting on their centres or, with
+/// a face, on the outer faces of their voxels on that side (see analysis::build_case_model).
 struct LoadSpec {
   Region region;
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< total force [N]
-  std::string path;                                 ///< JSON pointer, for messages
+  int face_axis = -1;  ///< "face": the axis of the loaded face (0 x, 1 y, 2 z); −1 the centres
+  int face_side = 0;   ///< "face": +1 the face on the axis's positive side, −1 the negative one
+  std::string path;    ///< JSON pointer, for messages
 };
 
 /// A region average written to history and summary.

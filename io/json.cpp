@@ -161,8 +161,8 @@ class DomBuilder : public nlohmann::json_sax<json> {
   }
   bool parse_error(std::size_t byte, const std::string&,
                    const nlohmann::detail::exception& e) override {
-    throw InputError("", "malformed JSON in " + file_ + " (byte " + std::to_string(byte) +
-                             "): " + e.what());
+    throw InputError(
+        "", "malformed JSON in " + file_ + " (byte " + std::to_string(byte) + "): " + e.what());
   }
 
  private:
@@ -195,9 +195,9 @@ class DomBuilder : public nlohmann::json_sax<json> {
     std::string path;
     json& s = slot(&path);
     if (stack_.size() >= kMaxJsonDepth)
-      throw InputError(path.substr(0, 60) + "...", "nested deeper than " +
-                                                       std::to_string(kMaxJsonDepth) +
-                                                       " levels in " + file_);
+      throw InputError(
+          path.substr(0, 60) + "...",
+          "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels in " + file_);
     s = std::move(empty);
     stack_.push_back({&s, std::move(path)});
     return true;

@@ -13,7 +13,8 @@ Two placements of supports and loads:
              face only: its particles' voxel nodes on the face are fixed, or share the load's
              total force equally (the clamp on the nodes of a cantilever's x = 0 face and the
              line load on the nodes of its edge x = max, z = min: the SIMP benchmark's
-             definition).
+             definition). An analysis case (with "constraints" and "loads") is judged by its own
+             regions; a design domain's form needs --domain.
 --full-box also solves the whole bounding box of the form (every lattice site solid) with the
 same placement and prints C / C_thinning = C n_box / (C_box n_form) (equal-mass uniform thinning:
 E scaled by the volume ratio; linear, so C_thinning = C_box n_box / n_form).
@@ -180,9 +181,9 @@ def main():
     a = ap.parse_args()
     doc = json.load(open(a.form))
     regions = None
-    if a.placement == "faces":
-        if not a.domain:
-            sys.exit("fe_judge: --placement faces needs --domain")
+    if a.placement == "faces" and not a.domain and "constraints" not in doc:
+        sys.exit("fe_judge: --placement faces needs --domain (or an analysis case of its own)")
+    if a.placement == "faces" and a.domain:
         dom = json.load(open(a.domain))
         sc = 1e-3 if dom.get("units", "m") == "mm" else 1.0
 

@@ -1,6 +1,7 @@
 find_package(ZLIB REQUIRED)  # the PNG test decodes the image
 add_executable(hmps_tests
   main.cpp
+  analysis/test_case_model.cpp
   formfinding/test_filter.cpp
   formfinding/test_formfind.cpp
   formfinding/test_inner.cpp

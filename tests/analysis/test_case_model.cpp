@@ -1,0 +1,92 @@
+// Loads placed on faces (analysis/case_model.cpp): the resultant, the first moment on the face,
+// the refusal of a region off its face, and the convergence against beam theory.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <string>
+
+#include "analysis/analysis.hpp"
+#include "solver/newton.hpp"
+
+using namespace hmps::solver;
+using namespace hmps::analysis;
+using namespace hmps::io;
+using nlohmann::json;
+
+namespace {
+
+// the input tests' cantilever (clamped layers x < 0, square section b), length L, loaded by
+// `force` on its last layer, on the +x face when `face`
+json bar(double L, double l0, double b, const Eigen::Vector3d& force, bool face) {
+  json d = read_json_file(HMPS_TEST_DATA "/small_cantilever.json");
+  d["lattice"]["l0"] = l0;
+  d["lattice"]["boxes"][0]["max"] = {L, b, b};
+  d["constraints"][0]["region"]["box"]["max"] = {0, b, b};
+  d["loads"][0]["region"]["box"] = {{"min", {L - l0, 0, 0}}, {"max", {L, b, b}}};
+  d["loads"][0]["force"] = {force[0], force[1], force[2]};
+  if (face) d["loads"][0]["face"] = "+x";
+  d.erase("output");
+  return d;
+}
+
+// the linear compliance f · u [J]
+double compliance(const json& doc) {
+  const PreparedCase pc = prepare_case(parse_case(doc, "test.json"));
+  const Model& m = pc.cm.model;
+  State st = make_state(m, Motion::statics);
+  NewtonOptions o;
+  o.linear = true;
+  o.tolerance = 1e-9;
+  REQUIRE(solve_newton(m, st, o).stop == Stop::converged);
+  return (m.load.array() * st.u.array()).sum();
+}
+
+}  // namespace
+
+TEST_CASE("a face load keeps its resultant and has its first moment on the face", "[input]") {
+  const double L = 0.04, l0 = 0.004;
+  const Eigen::Vector3d F(0.3, -0.2, -1.0);
+  const Model m = prepare_case(parse_case(bar(L, l0, 0.012, F, true), "t.json")).cm.model;
+  const Eigen::Vector3d sum = m.load.rowwise().sum();
+  REQUIRE((sum - F).norm() < 1e-12 * F.norm());
+  // Σ_k x_k f_k = x_face F: the load acts at x = L, not at the centres x = L − l0/2
+  const Eigen::Matrix3d moment = m.X * m.load.transpose();
+  for (int a = 0; a < 3; ++a) REQUIRE(std::abs(moment(0, a) - L * F[a]) < 1e-12 * L);
+  // the centre-placed load's moment is l0/2 short
+  const Model c = prepare_case(parse_case(bar(L, l0, 0.012, F, false), "t.json")).cm.model;
+  REQUIRE(std::abs((c.X * c.load.transpose())(0, 2) - (L - l0 / 2) * F[2]) < 1e-12 * L);
+}
+
+TEST_CASE("a face load on particles off that face is refused with its path", "[input]") {
+  json d = bar(0.04, 0.004, 0.012, Eigen::Vector3d(0, 0, -1), true);
+  d["loads"][0]["face"] = "-x";
+  REQUIRE_THROWS_WITH(prepare_case(parse_case(d, "t.json")),
+                      Catch::StartsWith("/loads/0/face: the particle at") &&
+                          Catch::Contains("neighbour on its -x side"));
+  d["loads"][0]["face"] = "+y";  // the tip layer's inner particles have +y neighbours
+  REQUIRE_THROWS_WITH(prepare_case(parse_case(d, "t.json")), Catch::StartsWith("/loads/0/face"));
+  d["loads"][0]["face"] = "x";
+  REQUIRE_THROWS_WITH(parse_case(d, "t.json"), Catch::StartsWith("/loads/0/face"));
+}
+
+TEST_CASE("an end load on the face converges to beam theory faster than one on the centres",
+          "[physics]") {
+  // a clamped bar 0.04 × 0.012 × 0.012 m (three particles across at l0 = 0.004): an end shear
+  // against Timoshenko (κ = 5/6) and an end pull against F L / (E A); the continuum FE of the
+  // same stated problem (CalculiX, docs/results.md "Where the load acts") lies 0–2 % above both
+  const double L = 0.04, b = 0.012, E = 210e9, G = E / 2.6, A = b * b, I = b * b * b * b / 12;
+  const double bending = L * L * L / (3 * E * I) + L / (5.0 / 6 * G * A);  // per N²
+  const double tension = L / (E * A);
+  for (double l0 : {0.004, 0.002}) {
+    const double bc = compliance(bar(L, l0, b, {0, 0, -1}, false)) / bending;
+    const double bf = compliance(bar(L, l0, b, {0, 0, -1}, true)) / bending;
+    const double tc = compliance(bar(L, l0, b, {1, 0, 0}, false)) / tension;
+    const double tf = compliance(bar(L, l0, b, {1, 0, 0}, true)) / tension;
+    INFO("l0 " << l0 << ": bending centre " << bc << " face " << bf << ", tension centre " << tc
+               << " face " << tf);
+    // measured: bending 0.837 / 0.965 (l0 = 0.004), 0.915 / 0.984 (0.002); tension
+    // 0.961 / 1.045, 0.972 / 1.015
+    REQUIRE(std::abs(bf - 1) < 0.5 * std::abs(bc - 1));
+    REQUIRE(std::abs(bf - 1) < 0.04);
+    REQUIRE(std::abs(tf - 1) < 0.05);
+  }
+}
