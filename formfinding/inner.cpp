@@ -6,6 +6,7 @@
 
 #include "solver/block_jacobi.hpp"
 #include "solver/buckling.hpp"
+#include "solver/cg.hpp"
 #include "solver/kernels.hpp"
 #include "solver/model.hpp"
 #include "solver/newton.hpp"
@@ -179,6 +180,8 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.tolerance = o.tolerance;
   no.max_cg = o.max_cg;
   no.linear = o.linear;
+  // one preconditioner (the multigrid hierarchy) for every solve on this form
+  solver::TangentCG cg(model, no.preconditioner, no.multigrid);
   for (int c = 0; c < cases; ++c) {
     // the self-weight a particle carries in this case [N], in −z (thinned with site_scale)
     const double sw = c < static_cast<int>(s.self_weight.size()) ? s.self_weight[c] : 0.0;
@@ -201,7 +204,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     }
     solver::zero_fixed(model, st.u);
     solver::NewtonStats ns;
-    solver::StaticResult res = solver::solve_newton(model, st, no, &ns);
+    solver::StaticResult res = solver::solve_newton(model, st, no, &ns, &cg);
     if (res.stop != solver::Stop::converged && !o.linear) {
       // the warm start can sit where the tangent is indefinite (particles whose neighbourhood
       // changed carry strains of the old form): restart from this form's linear solution, and
@@ -210,13 +213,13 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       st.u.setZero();
       solver::NewtonOptions lin = no;
       lin.linear = true;
-      res = solver::solve_newton(model, st, lin, &ns);
-      if (res.stop == solver::Stop::converged) res = solver::solve_newton(model, st, no, &ns);
+      res = solver::solve_newton(model, st, lin, &ns, &cg);
+      if (res.stop == solver::Stop::converged) res = solver::solve_newton(model, st, no, &ns, &cg);
       if (res.stop != solver::Stop::converged) {
         st.u.setZero();
         solver::PathOptions po;
         po.newton = no;
-        res = solver::solve_newton_path(model, st, 0, 1, po, &ns);
+        res = solver::solve_newton_path(model, st, 0, 1, po, &ns, {}, &cg);
       }
     }
     r.newton += ns.newton_iterations;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "cg.hpp"
@@ -23,14 +24,17 @@ double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums
 
 }  // namespace
 
-StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats) {
+StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats,
+                          TangentCG* reuse) {
   StaticResult res;
   NewtonStats local;
   NewtonStats& ns = stats ? *stats : local;
   const double fnorm = o.load_scale * m.load_norm();
   Eigen::Matrix3Xd r(3, m.n), x(3, m.n), z(3, m.n), u0(3, m.n);
   StressSums ss;
-  TangentCG cg(m, o.preconditioner, o.multigrid);
+  std::unique_ptr<TangentCG> own;
+  if (!reuse) own = std::make_unique<TangentCG>(m, o.preconditioner, o.multigrid);
+  TangentCG& cg = reuse ? *reuse : *own;
   TangentScratch& scratch = cg.scratch();
   // linear: the tangent at the reference state (an empty state: H = 0, see tangent_product),
   // and the residual f_ext − K0 u
@@ -115,7 +119,11 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
 }
 
 StaticResult solve_newton_path(const Model& m, State& st, double from, double to,
-                               const PathOptions& o, NewtonStats* stats, const PathObserver& obs) {
+                               const PathOptions& o, NewtonStats* stats, const PathObserver& obs,
+                               TangentCG* reuse) {
+  std::unique_ptr<TangentCG> own;
+  if (!reuse) own = std::make_unique<TangentCG>(m, o.newton.preconditioner, o.newton.multigrid);
+  TangentCG* cg = reuse ? reuse : own.get();
   NewtonStats local;
   NewtonStats& ns = stats ? *stats : local;
   StaticResult res;
@@ -139,12 +147,12 @@ StaticResult solve_newton_path(const Model& m, State& st, double from, double to
       NewtonOptions lin = no;
       lin.linear = true;
       st.u = u_ok;
-      solve_newton(m, st, lin, &inc);
+      solve_newton(m, st, lin, &inc, cg);
     }
-    StaticResult r = solve_newton(m, st, no, &inc);
+    StaticResult r = solve_newton(m, st, no, &inc, cg);
     if (r.stop != Stop::converged && (lambda > 0 || !std::isnan(lambda_prev))) {
       st.u = u_ok;  // the predictor can overshoot: retry from the last equilibrium
-      r = solve_newton(m, st, no, &inc);
+      r = solve_newton(m, st, no, &inc, cg);
     }
     ns.newton_iterations += inc.newton_iterations;
     ns.cg_iterations += inc.cg_iterations;

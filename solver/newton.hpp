@@ -10,6 +10,8 @@
 
 namespace hmps::solver {
 
+class TangentCG;
+
 /// Settings of solve_newton.
 struct NewtonOptions {
   double tolerance = 1e-6;  ///< stop when |V f + f_ext| / |f_ext| < tolerance [-]
@@ -36,8 +38,12 @@ struct NewtonStats {
 /// conjugate gradients with a forcing tolerance that aims at the final tolerance, then backtracks
 /// on |r|. The same discrete equilibrium as the dynamic strategies. Stop::diverged when K is not
 /// positive definite along a search direction (a stability loss) or no step reduces the residual.
+/// `cg`: a solver built for `model` with options' preconditioner and multigrid settings, whose
+/// preconditioner (the multigrid hierarchy, built from the model alone) and work vectors are
+/// reused, e.g. across the load cases of one form or the increments of a load path; nullptr: one
+/// of its own.
 StaticResult solve_newton(const Model& model, State& state, const NewtonOptions& options,
-                          NewtonStats* stats = nullptr);
+                          NewtonStats* stats = nullptr, TangentCG* cg = nullptr);
 
 /// Settings of solve_newton_path.
 struct PathOptions {
@@ -58,8 +64,9 @@ using PathObserver = std::function<void(double load_factor, const State& state)>
 /// through the last two equilibria. Stop::diverged when the step falls
 /// below min_step (the message names the load factor reached); the state is then the last
 /// converged one.
+/// Every increment reuses `cg` (as solve_newton does), or one solver built for the whole path.
 StaticResult solve_newton_path(const Model& model, State& state, double from, double to,
                                const PathOptions& options, NewtonStats* stats = nullptr,
-                               const PathObserver& observer = {});
+                               const PathObserver& observer = {}, TangentCG* cg = nullptr);
 
 }  // namespace hmps::solver

@@ -233,6 +233,12 @@ sem_case = {
     "poisson 0.4999999": (set_at(CASE, "/material/poisson", 0.4999999), "/material/poisson"),
     "load point far away": (set_at(CASE, "/loads/0/region", {"point": [1, 1, 1]}),
                             "/loads/0/region"),
+    "face load off its face": (set_at(CASE, "/loads/0/face", "-x"), "/loads/0/face"),
+    "face load on a side it does not touch": (set_at(CASE, "/loads/0/face", "+y"),
+                                              "/loads/0/face"),
+    "face not an axis": (set_at(CASE, "/loads/0/face", "x"), "/loads/0/face"),
+    "face of a point load inside": (set_at(set_at(CASE, "/loads/0/face", "+z"), "/loads/0/region",
+                                           {"point": [0.01, 0.006, 0.006]}), "/loads/0/face"),
 }
 for name, (doc, expect) in sem_case.items():
     case("semantics", name, doc, expect)
