@@ -72,7 +72,8 @@ TEST_CASE("an end load on the face converges to beam theory faster than one on t
           "[physics]") {
   // a clamped bar 0.04 × 0.012 × 0.012 m (three particles across at l0 = 0.004): an end shear
   // against Timoshenko (κ = 5/6) and an end pull against F L / (E A); the continuum FE of the
-  // same stated problem (CalculiX, docs/results.md "Where the load acts") lies 0–2 % above both
+  // same stated problem (CalculiX, docs/results.md "Where the load acts") lies 2.0 % (bending) and
+  // 0.6 % (tension) below them
   const double L = 0.04, b = 0.012, E = 210e9, G = E / 2.6, A = b * b, I = b * b * b * b / 12;
   const double bending = L * L * L / (3 * E * I) + L / (5.0 / 6 * G * A);  // per N²
   const double tension = L / (E * A);
