@@ -98,6 +98,7 @@ if(HMPS_SANITIZE)
   set_tests_properties(cli_hostile_corpus PROPERTIES ENVIRONMENT HMPS_SANITIZED=1 TIMEOUT 14400)
   set_tests_properties(cli_resume_kill PROPERTIES TIMEOUT 7200)
   set_tests_properties(cli_user_domains PROPERTIES TIMEOUT 7200)  # 1200 s ran out at stop 29
+  set_tests_properties(verify_suite_quick PROPERTIES TIMEOUT 7200)  # 900 s ran out at stop 30
 endif()
 
 # the Python module (tests/python, pytest): its contract and the same form as the command line;
