@@ -4,15 +4,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
 #include <vector>
 
 #include "bench/bench.hpp"
-#include "io/json.hpp"
-#include "io/output.hpp"
 #include "solver/kernels.hpp"
 #include "solver/lattice.hpp"
 
@@ -21,7 +18,6 @@ namespace hmps::bench {
 namespace {
 
 using namespace hmps::solver;
-using namespace hmps::io;
 
 Model cube_model(int side, double l0) {
   const Box b{Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(side * l0)};

@@ -328,16 +328,18 @@ void Multigrid::update(const State& state) {
   for (size_t l = 1; l < levels_.size(); ++l) {
     const Level& F = *levels_[l - 1];
     Level& C = *levels_[l];
-    if (reference) C.st.u.setZero();
-    for (int J = 0; J < C.m->real() && !reference; ++J) {  // ghosts follow (compute_stress)
-      Eigen::Vector3d s = Eigen::Vector3d::Zero();
-      double w = 0;
-      for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {
-        s += double(F.r_w[e]) * u->col(F.r_idx[e]);
-        w += F.r_w[e];
+    if (reference)
+      C.st.u.setZero();
+    else
+      for (int J = 0; J < C.m->real(); ++J) {  // ghosts follow (compute_stress)
+        Eigen::Vector3d s = Eigen::Vector3d::Zero();
+        double w = 0;
+        for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {
+          s += double(F.r_w[e]) * u->col(F.r_idx[e]);
+          w += F.r_w[e];
+        }
+        C.st.u.col(J) = s / w;
       }
-      C.st.u.col(J) = s / w;
-    }
     compute_stress(*C.m, C.st);
     u = &C.st.u;
   }
