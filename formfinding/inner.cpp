@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
+#include <memory>
 
 #include "solver/block_jacobi.hpp"
 #include "solver/buckling.hpp"
@@ -143,17 +144,37 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   InnerResult r;
   const auto t0 = std::chrono::steady_clock::now();
   const bool scaled = !o.site_scale.empty();
-  SolidModel sm;
   r.mirrored = o.mirror && !scaled && s.symmetric_loads && symmetric_form(s, solid);
-  try {
-    sm = solid_model(s, solid, material, o.stabilisation, o.fit, r.mirrored,
-                     scaled ? nullptr : cache, &r.reused_rows);
-  } catch (const solver::ModelError& e) {
-    r.message = e.message;
-    return r;
+  // the model (and its solver) of this form: the cached one when it is this form's, else a new
+  // one, built incrementally from the cache's and left there
+  const bool same_form =
+      cache && !scaled && cache->valid && cache->mirrored == r.mirrored &&
+      cache->model.stabilisation == o.stabilisation && cache->model.fit == o.fit &&
+      cache->solid == solid;
+  SolidModel sm;
+  if (same_form) {
+    r.reused_rows = cache->model.real();
+    ++cache->reused_models;
+  } else {
+    try {
+      sm = solid_model(s, solid, material, o.stabilisation, o.fit, r.mirrored,
+                       scaled ? nullptr : cache, &r.reused_rows);
+    } catch (const solver::ModelError& e) {
+      r.message = e.message;
+      return r;
+    }
+    if (cache && !scaled) {
+      cache->cg.reset();  // it refers to the cached model
+      cache->model = std::move(sm.model);
+      cache->site = std::move(sm.site);
+      cache->solid = solid;
+      cache->mirrored = r.mirrored;
+      cache->valid = true;  // the model is the form's whatever its solves give
+    }
   }
-  solver::Model& model = sm.model;
-  const std::vector<int>& site = sm.site;
+  const bool cached = cache && !scaled;  // the model and its solver live in the cache
+  solver::Model& model = cached ? cache->model : sm.model;
+  const std::vector<int>& site = cached ? cache->site : sm.site;
   if (scaled) {
     model.scale.resize(model.n);
     for (int p = 0; p < model.n; ++p) model.scale[p] = o.site_scale[site[p]];
@@ -180,8 +201,13 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.tolerance = o.tolerance;
   no.max_cg = o.max_cg;
   no.linear = o.linear;
-  // one preconditioner (the multigrid hierarchy) for every solve on this form
-  solver::TangentCG cg(model, no.preconditioner, no.multigrid);
+  // one preconditioner (the multigrid hierarchy) for every solve on this form, the cached
+  // model's kept with it
+  std::unique_ptr<solver::TangentCG> own;
+  if (cached && !cache->cg)
+    cache->cg = std::make_unique<solver::TangentCG>(model, no.preconditioner, no.multigrid);
+  if (!cached) own = std::make_unique<solver::TangentCG>(model, no.preconditioner, no.multigrid);
+  solver::TangentCG& cg = cached ? *cache->cg : *own;
   for (int c = 0; c < cases; ++c) {
     // the self-weight a particle carries in this case [N], in −z (thinned with site_scale)
     const double sw = c < static_cast<int>(s.self_weight.size()) ? s.self_weight[c] : 0.0;
@@ -269,15 +295,11 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   }
   r.solve_s = seconds_since(t1);
   r.ok = true;
-  if (cache) {  // the next analysis's rows come from this model where nothing changed
-    cache->model = std::move(model);
-    cache->site = std::move(sm.site);
-    cache->solid = solid;
-    cache->mirrored = r.mirrored;
-    cache->valid = true;
-  }
   return r;
 }
+
+InnerCache::InnerCache() = default;
+InnerCache::~InnerCache() = default;
 
 BucklingPass buckling_pass(const Sites& s, const std::vector<std::uint8_t>& solid,
                            const solver::Material& material, double stabilisation,

@@ -3,12 +3,17 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sites.hpp"
 #include "solver/material.hpp"
 #include "solver/model.hpp"
+
+namespace hmps::solver {
+class TangentCG;
+}
 
 namespace hmps::formfinding {
 
@@ -62,13 +67,22 @@ struct InnerResult {
 };
 
 /// What the next inner analysis of a run may reuse: the last model built and its sites, so that
-/// only the particles near the changed surface get new neighbour rows and moment matrices.
+/// only the particles near the changed surface get new neighbour rows and moment matrices; and
+/// its solver (the multigrid hierarchy), so that a second analysis of the same form (the
+/// nonlinearity check after a linear one) builds neither the model nor the preconditioner.
 struct InnerCache {
+  InnerCache();
+  ~InnerCache();
+  InnerCache(const InnerCache&) = delete;
+  InnerCache& operator=(const InnerCache&) = delete;
   bool valid = false;
   solver::Model model;              ///< the last inner model
   std::vector<int> site;            ///< its particles' sites (ghosts too)
   std::vector<std::uint8_t> solid;  ///< the solid set it was built for
   bool mirrored = false;            ///< it was the symmetric part's
+  /// The CG solver built for `model` (its preconditioner); null until an analysis builds one.
+  std::unique_ptr<solver::TangentCG> cg;
+  int reused_models = 0;  ///< analyses that took the whole model and solver from the cache
 };
 
 /// Builds the model of the solid sites and solves each load case by Newton–CG (block-Jacobi
@@ -76,7 +90,9 @@ struct InnerCache {
 /// sites without a previous value take the mean of their solid face neighbours'). On success
 /// `warm` holds the new solutions.
 /// With a cache, rows whose neighbourhood (within re) did not change since the cached model are
-/// taken from it (renumbered) instead of rebuilt, and the new model is left in it.
+/// taken from it (renumbered) instead of rebuilt, and the new model is left in it; when the form
+/// and the way it is solved (whole or symmetric part) are those of the cached model, the model
+/// and its CG solver are used as they are.
 InnerResult analyse(const Sites& sites, const std::vector<std::uint8_t>& solid,
                     const solver::Material& material, const InnerOptions& options,
                     std::vector<Eigen::Matrix3Xd>& warm,

@@ -106,10 +106,24 @@ TEST_CASE("the incremental model update gives the same analysis as a fresh build
     REQUIRE(inc.cg == fresh.cg);
     REQUIRE(inc.sensitivity == fresh.sensitivity);
     REQUIRE(inc.displacement == fresh.displacement);
-    // the same form again: every row is kept
-    std::vector<Eigen::Matrix3Xd> w3 = w;
-    const InnerResult again = analyse(s, b, d.material, io, w3, nullptr, &cache);
-    REQUIRE(again.reused_rows == again.solved);
+    // the same form again (the nonlinearity check after a linear analysis): the model and its
+    // solver are the cache's, and the analysis is a fresh one's
+    for (const bool linear : {true, false}) {
+      CAPTURE(linear);
+      InnerOptions o2 = io;
+      o2.linear = linear;
+      std::vector<Eigen::Matrix3Xd> w3 = w1, w4 = w1;
+      const int before = cache.reused_models;
+      const InnerResult again = analyse(s, b, d.material, o2, w3, nullptr, &cache);
+      const InnerResult new_model = analyse(s, b, d.material, o2, w4, nullptr, nullptr);
+      REQUIRE(again.ok);
+      REQUIRE(cache.reused_models == before + 1);
+      REQUIRE(again.reused_rows == again.solved);
+      REQUIRE(again.compliance[0] == new_model.compliance[0]);
+      REQUIRE(again.cg == new_model.cg);
+      REQUIRE(again.sensitivity == new_model.sensitivity);
+      REQUIRE(again.displacement == new_model.displacement);
+    }
   }
 }
 
