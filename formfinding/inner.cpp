@@ -147,10 +147,9 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   r.mirrored = o.mirror && !scaled && s.symmetric_loads && symmetric_form(s, solid);
   // the model (and its solver) of this form: the cached one when it is this form's, else a new
   // one, built incrementally from the cache's and left there
-  const bool same_form =
-      cache && !scaled && cache->valid && cache->mirrored == r.mirrored &&
-      cache->model.stabilisation == o.stabilisation && cache->model.fit == o.fit &&
-      cache->solid == solid;
+  const bool same_form = cache && !scaled && cache->valid && cache->mirrored == r.mirrored &&
+                         cache->model.stabilisation == o.stabilisation &&
+                         cache->model.fit == o.fit && cache->solid == solid;
   SolidModel sm;
   if (same_form) {
     r.reused_rows = cache->model.real();
