@@ -23,7 +23,7 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
     ak = alpha(k);
     const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
     for (int e = m.offset[k]; e < m.offset[k + 1]; ++e)
-      add(m.neighbor[e], Ak * m.pair_table.col(m.pair[e]).head<3>());
+      add(m.neighbor[e], Ak * m.pair_table.col(m.pair_of(k, e)).head<3>());
     add(k, -(Ak * m.wr_sum.col(k)));
   }
   // the penalty's diagonal: V c_s [Σ_j w (α_k + α_j) − α_k gᵀ A_k⁻¹ g − Σ_j α_j w² r0ᵀ A_j⁻¹ r0] I,
@@ -33,7 +33,7 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
       const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
       double sum = 0;
       for (int e = m.offset[k]; e < m.offset[k + 1]; ++e) {
-        const Eigen::Vector4d t = m.pair_table.col(m.pair[e]);
+        const Eigen::Vector4d t = m.pair_table.col(m.pair_of(k, e));
         const Eigen::Vector3d wr = t.head<3>();
         const int j = m.neighbor[e];
         const Eigen::Map<const Eigen::Matrix3d> Aj(m.Ainv.col(j).data());

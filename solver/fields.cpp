@@ -93,7 +93,7 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
     const Eigen::Vector3d ui(u + 3 * i);
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
       const int j = m.neighbor[e];
-      const Eigen::Vector4d tij = m.pair_table.col(m.pair[e]);
+      const Eigen::Vector4d tij = m.pair_table.col(m.pair_of(i, e));
       const Eigen::Vector3d t = -tij.head<3>();  // w r0_ji
       const double w = tij[3];
       const Eigen::Map<const Eigen::Matrix3d> Ainv(m.Ainv.data() + 9 * j);
@@ -148,8 +148,8 @@ Eigen::VectorXd hourglass_indicator(const Model& m, const State& st) {
     double sw = 0;
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
       const int j = m.neighbor[e];
-      const double w = m.weight(e);
-      acc += w * (st.u.col(j) - st.u.col(i) - H * m.r0(e));
+      const double w = m.weight(i, e);
+      acc += w * (st.u.col(j) - st.u.col(i) - H * m.r0(i, e));
       sw += w;
     }
     hg[i] = sw > 0 ? acc.norm() / sw : 0.0;

@@ -42,8 +42,10 @@ inline double laplacian_row(const Model& m, const double* u, int i, double* lap)
   lap[0] = lap[1] = lap[2] = 0;
   double sq = 0;
   const double* ui = u + 3 * i;
-  for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
-    const double w = table[4 * m.pair[e] + 3];
+  const int b = m.offset[i];
+  const int* pid = m.pair_ids(i);
+  for (int e = b; e < m.offset[i + 1]; ++e) {
+    const double w = table[4 * pid[e - b] + 3];
     const double* uj = u + 3 * m.neighbor[e];
     const double d0 = uj[0] - ui[0], d1 = uj[1] - ui[1], d2 = uj[2] - ui[2];
     lap[0] += w * d0, lap[1] += w * d1, lap[2] += w * d2;
@@ -63,10 +65,12 @@ inline void bond_row(const Model& m, const double* u, const double* H, int i, co
   const Eigen::Vector3d ui(u + 3 * i);
   Eigen::Matrix3d X = Eigen::Matrix3d::Zero();
   double sum = 0;
-  for (int ee = m.offset[i]; ee < m.offset[i + 1]; ++ee) {
+  const int b = m.offset[i];
+  const int* pid = m.pair_ids(i);
+  for (int ee = b; ee < m.offset[i + 1]; ++ee) {
     const int j = m.neighbor[ee];
     if (j == skip) continue;
-    const double* t = table + 4 * m.pair[ee];
+    const double* t = table + 4 * pid[ee - b];
     const double w = t[3];
     const Eigen::Vector3d r(t[0] / w, t[1] / w, t[2] / w);
     const Eigen::Map<const Eigen::Matrix3d> Hj(H + 9 * j);
@@ -88,9 +92,11 @@ inline void laplacian_row_scaled(const Model& m, const double* u, int i, double*
   const double ai = m.scale[i];
   lap[0] = lap[1] = lap[2] = 0;
   const double* ui = u + 3 * i;
-  for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+  const int b = m.offset[i];
+  const int* pid = m.pair_ids(i);
+  for (int e = b; e < m.offset[i + 1]; ++e) {
     const int j = m.neighbor[e];
-    const double w = table[4 * m.pair[e] + 3] * 0.5 * (ai + m.scale[j]);
+    const double w = table[4 * pid[e - b] + 3] * 0.5 * (ai + m.scale[j]);
     const double* uj = u + 3 * j;
     lap[0] += w * (uj[0] - ui[0]), lap[1] += w * (uj[1] - ui[1]), lap[2] += w * (uj[2] - ui[2]);
   }
@@ -204,7 +210,7 @@ inline void force_at(const Model& m, const double* Q, int i, double* f, double* 
   if (m.kind[i] == StencilKind::full && cnt == 32) {
     force_row<32, Visc>(nb, nullptr, table, cnt, Q, vi, f, lv);
   } else {
-    force_row<0, Visc>(nb, m.pair.data() + b, table, cnt, Q, vi, f, lv);
+    force_row<0, Visc>(nb, m.pair_ids(i), table, cnt, Q, vi, f, lv);
     // own term Q_i Σ_j w r0 (zero for complete stencils)
     const double* Qi = Q + kQStride * i;
     const double* s = m.wr_sum.data() + 3 * i;
@@ -250,7 +256,7 @@ inline void delta_h(const Model& m, const double* d, int i, double* dH, double* 
     moment_row<32, Lap>(m.neighbor.data() + b, nullptr, m.pair_table.data(), 32, d, d + 3 * i, dM,
                         lap);
   else
-    moment_row<0, Lap>(m.neighbor.data() + b, m.pair.data() + b, m.pair_table.data(),
+    moment_row<0, Lap>(m.neighbor.data() + b, m.pair_ids(i), m.pair_table.data(),
                        m.offset[i + 1] - b, d, d + 3 * i, dM, lap);
   mul33(dM, m.Ainv.data() + 9 * i, dH);
 }

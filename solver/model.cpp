@@ -204,8 +204,9 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     aligned[i] = (q - r).cwiseAbs().maxCoeff() < 1e-6;
   }
 
-  // pair ids; complete rows are reordered into stencil order
-  m.pair.assign(E, -1);
+  // pair ids (per entry while building, compacted to the partial rows' below); complete rows
+  // are reordered into stencil order
+  std::vector<int> pid(E, -1);
   m.kind.assign(m.n, StencilKind::partial);
   const bool reusing = options.previous && options.reuse_from && options.renumber;
   std::vector<int> from(reusing ? m.n : 0, -1);  // the earlier model's particle of a reused row
@@ -218,11 +219,12 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     const int p = (*options.reuse_from)[i], pb = pm.offset[p];
     if (pm.offset[p + 1] - pb != cnt)
       throw ModelError{"build_model: a reused row does not match its neighbour list"};
+    const int* ids = pm.pair_ids(p);
     for (int k = 0; k < cnt; ++k)
-      if (pm.pair[pb + k] >= K || (*options.renumber)[pm.neighbor[pb + k]] < 0) return false;
+      if (ids[k] >= K || (*options.renumber)[pm.neighbor[pb + k]] < 0) return false;
     for (int k = 0; k < cnt; ++k) {
       m.neighbor[b + k] = (*options.renumber)[pm.neighbor[pb + k]];
-      m.pair[b + k] = pm.pair[pb + k];
+      pid[b + k] = ids[k];
     }
     m.kind[i] = pm.kind[p];
     from[i] = p;
@@ -236,24 +238,40 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
       const int j = m.neighbor[e];
       const int s = aligned[i] && aligned[j] ? st.lookup(key[j] - key[i]) : -1;
       if (s >= 0) {
-        m.pair[e] = s;
+        pid[e] = s;
       } else {
         const Eigen::Vector3d r = X.col(j) - X.col(i);
         const double w = m.re / r.norm() - 1;
-        m.pair[e] = static_cast<int>(table.size());
+        pid[e] = static_cast<int>(table.size());
         table.emplace_back(w * r[0], w * r[1], w * r[2], w);
       }
     }
     bool complete = cnt == K;
-    for (int e = b; e < b + cnt && complete; ++e) complete = m.pair[e] < K;
+    for (int e = b; e < b + cnt && complete; ++e) complete = pid[e] < K;
     if (!complete) continue;
     std::vector<int> row(K, -1);
-    for (int e = b; e < b + cnt; ++e) row[m.pair[e]] = m.neighbor[e];
+    for (int e = b; e < b + cnt; ++e) row[pid[e]] = m.neighbor[e];
     if (std::find(row.begin(), row.end(), -1) != row.end()) continue;
     std::copy(row.begin(), row.end(), m.neighbor.begin() + b);
-    for (int k = 0; k < K; ++k) m.pair[b + k] = k;
+    for (int k = 0; k < K; ++k) pid[b + k] = k;
     m.kind[i] = StencilKind::full;
   }
+  // only the partial rows keep their ids
+  m.stencil_ids.resize(K);
+  for (int k = 0; k < K; ++k) m.stencil_ids[k] = k;
+  m.pair_offset.assign(m.n + 1, 0);
+  for (int i = 0; i < m.n; ++i)
+    m.pair_offset[i + 1] = m.pair_offset[i] + (m.kind[i] == StencilKind::full
+                                                   ? 0
+                                                   : m.offset[i + 1] - m.offset[i]);
+  m.pair.clear();
+  m.pair.shrink_to_fit();
+  m.pair.resize(m.pair_offset[m.n]);
+  for (int i = 0; i < m.n; ++i)
+    if (m.kind[i] != StencilKind::full)
+      std::copy(pid.begin() + m.offset[i], pid.begin() + m.offset[i + 1],
+                m.pair.begin() + m.pair_offset[i]);
+  std::vector<int>().swap(pid);
   m.pair_table.resize(4, static_cast<Eigen::Index>(table.size()));
   for (size_t t = 0; t < table.size(); ++t)
     m.pair_table.col(static_cast<Eigen::Index>(t)) = table[t];
@@ -281,7 +299,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     }
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
-      const Eigen::Vector4d t = m.pair_table.col(m.pair[e]);
+      const Eigen::Vector4d t = m.pair_table.col(m.pair_of(i, e));
       const Eigen::Vector3d wr = t.head<3>();
       A += wr * wr.transpose() / t[3];
       m.wr_sum.col(i) += wr;

@@ -118,7 +118,11 @@ struct Model {
   Eigen::Matrix3Xd X;         ///< reference positions [m], 3×n
   std::vector<int> offset;    ///< neighbour row starts, n + 1
   std::vector<int> neighbor;  ///< neighbour indices j, one per entry e
-  std::vector<int> pair;      ///< column of `pair_table` for each entry e
+  /// Columns of `pair_table` of the partial rows' entries, row after row (a full row's are its
+  /// stencil order 0..K−1 and are not stored: 4 bytes per entry saved); read them by pair_ids().
+  std::vector<int> pair;
+  std::vector<int> pair_offset;  ///< start of each row's ids in `pair`, n + 1 (full rows: none)
+  std::vector<int> stencil_ids;  ///< 0..K−1, the ids of every full row
   /// Per-pair constants (w0 r0_ij [m], w0 [-]) as columns. The first K columns are the
   /// complete lattice stencil shared by every on-lattice pair; off-lattice pairs append theirs.
   Eigen::Matrix4Xd pair_table;
@@ -159,10 +163,19 @@ struct Model {
   std::vector<std::uint8_t> fixed;  ///< FixedBits per particle
   Eigen::Matrix3Xd load;            ///< external force per particle at full load [N], 3×n
 
-  /// Weight w0 of entry e.
-  double weight(int e) const { return pair_table(3, pair[e]); }
-  /// Reference vector r0 of entry e [m].
-  Eigen::Vector3d r0(int e) const { return pair_table.col(pair[e]).head<3>() / weight(e); }
+  /// Pair-table columns of row i's entries, in row order (offset[i] .. offset[i + 1] − 1).
+  const int* pair_ids(int i) const {
+    return kind[i] == StencilKind::full ? stencil_ids.data() : pair.data() + pair_offset[i];
+  }
+  /// Pair-table column of entry e of row i.
+  int pair_of(int i, int e) const { return pair_ids(i)[e - offset[i]]; }
+  /// Weight w0 of entry e of row i.
+  double weight(int i, int e) const { return pair_table(3, pair_of(i, e)); }
+  /// Reference vector r0 of entry e of row i [m].
+  Eigen::Vector3d r0(int i, int e) const {
+    const int p = pair_of(i, e);
+    return pair_table.col(p).head<3>() / pair_table(3, p);
+  }
   /// Number of neighbour entries.
   int entries() const { return static_cast<int>(neighbor.size()); }
   /// Number of free (unconstrained) displacement components.

@@ -37,9 +37,9 @@ ModesResult lowest_frequencies(const Model& m, const ModesOptions& o) {
       const Eigen::Map<const Eigen::Matrix3d> H(s.H.data() + 9 * i);
       for (int e2 = m.offset[i]; e2 < m.offset[i + 1]; ++e2) {
         const int j = m.neighbor[e2];
-        const double wgt = m.weight(e2);
+        const double wgt = m.weight(i, e2);
         const Eigen::Vector3d du = phi.col(j) - phi.col(i);
-        na += wgt * (du - H * m.r0(e2)).squaredNorm();
+        na += wgt * (du - H * m.r0(i, e2)).squaredNorm();
         all += wgt * du.squaredNorm();
       }
     }

@@ -157,7 +157,7 @@ double penalty_row(const Model& m, const double* u, const double* Hf, int i, dou
   const bool scaled = !m.scale.empty();
   double t[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, gs[3] = {0, 0, 0}, e2 = 0;
   for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
-    const int j = m.neighbor[e], p = m.pair[e];
+    const int j = m.neighbor[e], p = m.pair_of(i, e);
     // stiffness factors: the pair's (α_i + α_j) / 2 (the two rows' terms of one bond)
     const double w = table[4 * p + 3] * (scaled ? 0.5 * (m.scale[i] + m.scale[j]) : 1.0);
     const double* r = r0 + 3 * p;
@@ -220,17 +220,17 @@ void make_quadratic(Model& m) {
     Mat3 A = Mat3::Zero();
     Eigen::Matrix<double, 3, 6> S = Eigen::Matrix<double, 3, 6>::Zero();
     for (int e = b; e < b + cnt; ++e) {
-      const Vec3 r = m.r0(e) / l0;
-      const double w = m.weight(e);
+      const Vec3 r = m.r0(i, e) / l0;
+      const double w = m.weight(i, e);
       A += w * r * r.transpose();
       S += w * r * monomials(r).transpose();
     }
     const Mat3 Ai = A.inverse();
     Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
     for (int e = b; e < b + cnt; ++e) {
-      const Vec3 r = m.r0(e) / l0;
+      const Vec3 r = m.r0(i, e) / l0;
       const Eigen::Matrix<double, 6, 1> qp = monomials(r) - S.transpose() * (Ai * r);
-      G += m.weight(e) * qp * qp.transpose();
+      G += m.weight(i, e) * qp * qp.transpose();
     }
     // pseudo-inverse: directions the stencil does not resolve stay out of the fit
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
@@ -245,8 +245,8 @@ void make_quadratic(Model& m) {
     const Eigen::Matrix<double, 6, 6> Gp =
         es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
     for (int e = b; e < b + cnt; ++e) {
-      const Vec3 r = m.r0(e) / l0;
-      const double w = m.weight(e);
+      const Vec3 r = m.r0(i, e) / l0;
+      const double w = m.weight(i, e);
       const Eigen::Matrix<double, 6, 1> qp = monomials(r) - S.transpose() * (Ai * r);
       const Eigen::Matrix<double, 6, 1> y = w * (Gp * qp);
       q.w.col(e).head<3>() = Ai * (w * r - S * y) / l0;
@@ -476,7 +476,7 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> quadratic_diagonal_blocks(const Model& 
     for (int i = 0; i < m.real(); ++i) {
       double sw = 0;
       for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
-        sw += m.weight(e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[m.neighbor[e]]));
+        sw += m.weight(i, e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[m.neighbor[e]]));
       Eigen::Map<Mat3>(D.col(i).data()).diagonal().array() += m.volume * 2 * cs * sw;
     }
   if (m.mirrored())

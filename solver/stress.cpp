@@ -28,7 +28,6 @@ StressSums compute_stress(const Model& m, State& st) {
   const double* u = st.u.data();
   const double* v = st.v.cols() == m.n ? st.v.data() : nullptr;  // null: at rest
   const int* nbr = m.neighbor.data();
-  const int* pid = m.pair.data();
   const int* off = m.offset.data();
   const StencilKind* kind = m.kind.data();
   const double cs = m.stab_coef();
@@ -42,7 +41,7 @@ StressSums compute_stress(const Model& m, State& st) {
     if (kind[i] == StencilKind::full && K == 32)
       moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
     else
-      moment_row<0>(nbr + b, pid + b, table, off[i + 1] - b, u, ui, M);
+      moment_row<0>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M);
     const double* Ai = m.Ainv.data() + 9 * i;
     double* H = st.H.data() + 9 * i;
     mul33(M, Ai, H);

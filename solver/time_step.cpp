@@ -66,7 +66,7 @@ Spectrum estimate_spectrum(const Model& m) {
     y.setZero(3, m.n);
     for (int i = 0; i < m.n; ++i)
       for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
-        y.col(i) += k * m.weight(e) * (x.col(i) - x.col(m.neighbor[e]));
+        y.col(i) += k * m.weight(i, e) * (x.col(i) - x.col(m.neighbor[e]));
   };
   const double lam_v = lanczos_max(m, viscous);
   const double margin = 1.03;

@@ -103,13 +103,22 @@ TEST_CASE("a model from given neighbour lists equals the searched one", "[model]
   REQUIRE(b.offset == a.offset);
   REQUIRE(b.neighbor == a.neighbor);
   REQUIRE(b.pair == a.pair);
+  REQUIRE(b.pair_offset == a.pair_offset);
   REQUIRE(b.Ainv == a.Ainv);
-  // every row's A_i⁻¹ (the full rows take the stencil's) against its own sum Σ w r0 r0ᵀ
+  // only the partial rows store pair ids
+  long partial_entries = 0;
+  for (int i = 0; i < a.n; ++i)
+    if (a.kind[i] != solver::StencilKind::full) partial_entries += a.offset[i + 1] - a.offset[i];
+  REQUIRE(static_cast<long>(a.pair.size()) == partial_entries);
+  REQUIRE(partial_entries < a.entries());
+  // every row's A_i⁻¹ (the full rows take the stencil's) against its own sum Σ w r0 r0ᵀ, and
+  // every entry's r0 (from its pair id, implied or stored) against the positions
   for (int i = 0; i < a.n; ++i) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     for (int e = a.offset[i]; e < a.offset[i + 1]; ++e) {
-      const Eigen::Vector3d r = a.r0(e);
-      A += a.weight(e) * r * r.transpose();
+      const Eigen::Vector3d r = a.r0(i, e);
+      REQUIRE((r - (a.X.col(a.neighbor[e]) - a.X.col(i))).norm() < 1e-12 * a.l0);
+      A += a.weight(i, e) * r * r.transpose();
     }
     const Eigen::Map<const Eigen::Matrix3d> Ai(a.Ainv.col(i).data());
     REQUIRE((Ai * A - Eigen::Matrix3d::Identity()).norm() < 1e-12);
