@@ -261,9 +261,8 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   for (int k = 0; k < K; ++k) m.stencil_ids[k] = k;
   m.pair_offset.assign(m.n + 1, 0);
   for (int i = 0; i < m.n; ++i)
-    m.pair_offset[i + 1] = m.pair_offset[i] + (m.kind[i] == StencilKind::full
-                                                   ? 0
-                                                   : m.offset[i + 1] - m.offset[i]);
+    m.pair_offset[i + 1] =
+        m.pair_offset[i] + (m.kind[i] == StencilKind::full ? 0 : m.offset[i + 1] - m.offset[i]);
   m.pair.clear();
   m.pair.shrink_to_fit();
   m.pair.resize(m.pair_offset[m.n]);

@@ -476,7 +476,8 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> quadratic_diagonal_blocks(const Model& 
     for (int i = 0; i < m.real(); ++i) {
       double sw = 0;
       for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
-        sw += m.weight(i, e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[m.neighbor[e]]));
+        sw +=
+            m.weight(i, e) * (m.scale.empty() ? 1.0 : 0.5 * (m.scale[i] + m.scale[m.neighbor[e]]));
       Eigen::Map<Mat3>(D.col(i).data()).diagonal().array() += m.volume * 2 * cs * sw;
     }
   if (m.mirrored())
