@@ -52,6 +52,7 @@ Eigen::Vector3i lattice_index(const Eigen::Vector3d& x, double l0) {
 // H_i = Σ_j w_ij (u_j − u_i) ⊗ A_i⁻¹ r0_ij: neighbour j carries c_j = w_ij r0_ijᵀ A_i⁻¹ d of it and
 // i the rest, the same resultant, and the first moment of the share placed on the face
 // (Σ_j c_j r0_ij = d); its work is share · u_face. Checks that i lies on such a face.
+// (With the quadratic fit, its quadratic: see add_face_loads.)
 struct FaceShare {
   int particle;
   Eigen::Vector3d share;  // [N]
@@ -72,13 +73,19 @@ void check_on_face(const Eigen::Matrix3Xd& X, double l0,
   throw InputError(s.path + "/face", msg);
 }
 
+// with the quadratic fit the extrapolation is the fitted quadratic's, u_face = u_i + H_i d +
+// c_i · (d_x², d_y², d_z², d_x d_y, d_x d_z, d_y d_z): c_j = g_e · d + y_e · monomials(d)
 void add_face_loads(const std::vector<FaceShare>& shares, Model& m) {
   for (const FaceShare& f : shares) {
     const int i = f.particle;
     const Eigen::Vector3d g = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.col(i).data()) * f.d;
+    Eigen::Matrix<double, 9, 1> dq;
+    dq << f.d, f.d[0] * f.d[0], f.d[1] * f.d[1], f.d[2] * f.d[2], f.d[0] * f.d[1], f.d[0] * f.d[2],
+        f.d[1] * f.d[2];
     double rest = 1;
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
-      const double c = m.pair_table.col(m.pair[e]).head<3>().dot(g);
+      const double c = m.quadratic() ? m.quad.w.col(e).dot(dq)
+                                     : m.pair_table.col(m.pair_of(i, e)).head<3>().dot(g);
       m.load.col(m.neighbor[e]) += c * f.share;
       rest -= c;
     }
@@ -139,8 +146,8 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   try {
     cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
     cm.model.stabilisation = c.stabilisation;
-    add_face_loads(face, cm.model);
     if (c.fit == solver::Fit::quadratic) solver::make_quadratic(cm.model);
+    add_face_loads(face, cm.model);
   } catch (const ModelError& e) {
     throw InputError("/lattice", e.message);
   }

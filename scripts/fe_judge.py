@@ -13,8 +13,10 @@ Two placements of supports and loads:
              face only: its particles' voxel nodes on the face are fixed, or share the load's
              total force equally (the clamp on the nodes of a cantilever's x = 0 face and the
              line load on the nodes of its edge x = max, z = min: the SIMP benchmark's
-             definition). An analysis case (with "constraints" and "loads") is judged by its own
-             regions; a design domain's form needs --domain.
+             definition). A load with a "face" ("+x" ... "-z", analysis cases) acts as a
+             uniform traction on the loaded voxels' faces on that side, by the consistent
+             nodal loads of the element faces. An analysis case (with "constraints" and
+             "loads") is judged by its own regions; a design domain's form needs --domain.
 --full-box also solves the whole bounding box of the form (every lattice site solid) with the
 same placement and prints C / C_thinning = C n_box / (C_box n_form) (equal-mass uniform thinning:
 E scaled by the volume ratio; linear, so C_thinning = C_box n_box / n_form).
@@ -113,6 +115,22 @@ def solve(l0, pts, doc, placement, etype, regions=None):
                     acc = forces.setdefault(n, [0.0, 0.0, 0.0])
                     for a in range(3):
                         acc[a] += per[a] / len(ns)
+        elif "face" in ld:
+            # a load on a named face (an analysis case's "face": "+x"): a uniform traction on
+            # the loaded voxels' faces on that side, each face's share at its nodes by the
+            # consistent load of the element face (bilinear: a quarter per corner; serendipity:
+            # -1/12 per corner, 1/3 per edge midpoint)
+            a_ax, side = AXES[ld["face"][1]], ld["face"][0]
+            share = [f / len(sel) for f in ld["force"]]
+            for p in sel:
+                plane = 2 * p[a_ax] + (2 if side == "+" else 0)
+                fn = [k for k in voxel_nodes[p] if k[a_ax] == plane]
+                for k in fn:
+                    corner = all((k[t] - 2 * p[t]) % 2 == 0 for t in range(3))
+                    wgt = (0.25 if etype == "C3D8I" else (-1 / 12 if corner else 1 / 3))
+                    acc = forces.setdefault(nid[k], [0.0, 0.0, 0.0])
+                    for t in range(3):
+                        acc[t] += wgt * share[t]
         else:
             ns = sorted({nid[k] for p in sel for k in voxel_nodes[p] if on_faces(k, box)})
             for n in ns:

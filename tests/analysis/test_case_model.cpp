@@ -54,6 +54,22 @@ TEST_CASE("a face load keeps its resultant and has its first moment on the face"
   // the centre-placed load's moment is l0/2 short
   const Model c = prepare_case(parse_case(bar(L, l0, 0.012, F, false), "t.json")).cm.model;
   REQUIRE(std::abs((c.X * c.load.transpose())(0, 2) - (L - l0 / 2) * F[2]) < 1e-12 * L);
+  // with the quadratic fit the load also does the work of a quadratic field at the face:
+  // Σ_k x_k² f_k = L² F (the linear fit's extrapolation is only exact for linear fields)
+  json q = bar(L, l0, 0.012, F, true);
+  q["lattice"]["fit"] = "quadratic";
+  const Model mq = prepare_case(parse_case(q, "t.json")).cm.model;
+  REQUIRE((Eigen::Vector3d(mq.load.rowwise().sum()) - F).norm() < 1e-12 * F.norm());
+  const Eigen::Matrix3d mq1 = mq.X * mq.load.transpose();
+  const Eigen::RowVectorXd x2 = mq.X.row(0).array().square();
+  const Eigen::MatrixXd x2f = x2 * mq.load.transpose();
+  const Eigen::MatrixXd x2f_linear =
+      Eigen::RowVectorXd(m.X.row(0).array().square()) * m.load.transpose();
+  for (int a = 0; a < 3; ++a) {
+    REQUIRE(std::abs(mq1(0, a) - L * F[a]) < 1e-10 * L);
+    REQUIRE(std::abs(x2f(0, a) - L * L * F[a]) < 1e-10 * L * L);
+  }
+  REQUIRE(std::abs(x2f_linear(0, 2) - L * L * F[2]) > 1e-4 * L * L * std::abs(F[2]));
 }
 
 TEST_CASE("a face load on particles off that face is refused with its path", "[input]") {

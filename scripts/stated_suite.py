@@ -1,0 +1,220 @@
+#!/usr/bin/env python3
+"""The reference suite as the problems are stated: each shape clamped on a face and loaded on a
+face, solved by hmps at three spacings (5, 10 and 20 particles across its thinnest dimension,
+where the FE of the finest spacing stays affordable) and compared with the continuum FE of the
+stated problem on the finest grid, with the observed convergence order of the error.
+
+The total error a designer gets: model error and placement error together. In hmps the clamp is
+a block of fixed particles four layers thick outside the body (so that the particles next to the
+clamped face see zero displacement beyond it) and each load acts on its face ("face": "+x"); in
+the FE (scripts/fe_judge.py --placement faces, CalculiX C3D8I, one hexahedron per voxel) the
+clamp block's nodes are fixed (the body is clamped on the face) and each load's force is shared
+by the nodes of the loaded face inside its region. The FE of the finest spacing is the
+reference; the FE of the middle spacing shows how far that is from converged.
+
+Usage: stated_suite.py [--hmps build/app/hmps] [--out results/stated_suite] [--only A,B]
+                       [--json FILE] [--fits linear,quadratic] [--coarse]
+--coarse: only the two coarser spacings, the reference FE on the middle one (a quick look).
+Prints markdown tables; exit 1 if a run fails.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
+
+
+def box(lo, hi):
+    return {"min": list(lo), "max": list(hi)}
+
+
+def region(lo, hi):
+    return {"box": box(lo, hi)}
+
+
+def face_load(lo, hi, force, face):
+    return {"region": region(lo, hi), "force": force, "face": face}
+
+
+def shapes():
+    """(name, thinnest dimension [m], builder(l0) -> (boxes, clamp box, loads)). Lengths in m,
+    forces in N (small: a linear response)."""
+    out = []
+
+    # L-bracket: horizontal arm 0.4 along x, vertical arm 0.4 high, sections 0.1 x 0.1; clamped
+    # on the top face of the vertical arm (z = 0.4), loaded downward on the end face x = 0.4
+    def l_bracket(l0):
+        return ([box((0, 0, 0), (0.4, 0.1, 0.1)), box((0, 0, 0.1), (0.1, 0.1, 0.4))],
+                box((0, 0, 0.4), (0.1, 0.1, 0.4 + 4 * l0)),
+                [face_load((0.4 - l0, 0, 0), (0.4, 0.1, 0.1), [0, 0, -1000.0], "+x")])
+    out.append(("l_bracket", 0.1, l_bracket))
+
+    # plate 0.4 x 0.2 x 0.04 with a 0.08 square hole at its centre, clamped on x = 0, pulled on
+    # x = 0.4
+    def plate_hole(l0):
+        t = 0.04
+        return ([box((0, 0, 0), (0.16, 0.2, t)), box((0.24, 0, 0), (0.4, 0.2, t)),
+                 box((0.16, 0, 0), (0.24, 0.06, t)), box((0.16, 0.14, 0), (0.24, 0.2, t))],
+                box((-4 * l0, 0, 0), (0, 0.2, t)),
+                [face_load((0.4 - l0, 0, 0), (0.4, 0.2, t), [10000.0, 0, 0], "+x")])
+    out.append(("plate_hole", 0.04, plate_hole))
+
+    # torsion bar 0.5 x 0.1 x 0.1, clamped on x = 0; on the end face the outer fifths of the
+    # width carry opposite vertical forces (a couple of 0.08 m lever arm)
+    def torsion_bar(l0):
+        return ([box((0, 0, 0), (0.5, 0.1, 0.1))],
+                box((-4 * l0, 0, 0), (0, 0.1, 0.1)),
+                [face_load((0.5 - l0, 0, 0), (0.5, 0.02, 0.1), [0, 0, -1000.0], "+x"),
+                 face_load((0.5 - l0, 0.08, 0), (0.5, 0.1, 0.1), [0, 0, 1000.0], "+x")])
+    out.append(("torsion_bar", 0.1, torsion_bar))
+
+    # deep cantilever L / h = 2: 0.4 x 0.1 x 0.2, clamped on x = 0, end-face shear load
+    def deep_beam(l0):
+        return ([box((0, 0, 0), (0.4, 0.1, 0.2))],
+                box((-4 * l0, 0, 0), (0, 0.1, 0.2)),
+                [face_load((0.4 - l0, 0, 0), (0.4, 0.1, 0.2), [0, 0, -1000.0], "+x")])
+    out.append(("deep_beam", 0.1, deep_beam))
+
+    # slender cantilever L / h = 8: 0.8 x 0.1 x 0.1, clamped on x = 0, end-face shear load
+    def slender_beam(l0):
+        return ([box((0, 0, 0), (0.8, 0.1, 0.1))],
+                box((-4 * l0, 0, 0), (0, 0.1, 0.1)),
+                [face_load((0.8 - l0, 0, 0), (0.8, 0.1, 0.1), [0, 0, -100.0], "+x")])
+    out.append(("slender_beam", 0.1, slender_beam))
+    return out
+
+
+def case_doc(name, l0, build, fit):
+    boxes, clamp, loads = build(l0)
+    doc = {"name": name, "material": STEEL,
+           "description": f"{name} as stated (clamp block outside the clamped face, face loads)",
+           "lattice": {"l0": l0, "boxes": boxes + [clamp]},
+           "constraints": [{"region": {"box": clamp}, "fix": ["x", "y", "z"]}],
+           "loads": loads,
+           "solver": {"strategy": "newton", "tolerance": 1e-9}}
+    if fit == "quadratic":
+        doc["lattice"]["fit"] = "quadratic"
+    return doc
+
+
+def write(doc, out, stem):
+    file = os.path.join(out, stem + ".json")
+    with open(file, "w") as f:
+        json.dump(doc, f, indent=1)
+    return file
+
+
+def hmps_c(hmps, file, out):
+    r = subprocess.run([hmps, "analyze", file, "--out", out], capture_output=True,
+                       text=True)
+    if r.returncode != 0:
+        lines = (r.stderr.strip() or r.stdout.strip()).splitlines()
+        return None, None, lines[-1] if lines else f"exit {r.returncode}"
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    return s["compliance_J"], s["particles"], None
+
+
+def fe_c(file):
+    r = subprocess.run([sys.executable, os.path.join(HERE, "fe_judge.py"), file, "--placement",
+                        "faces"], capture_output=True, text=True)
+    if r.returncode != 0:
+        return None, r.stderr.strip()[-300:]
+    return json.loads(r.stdout)["compliance"], None
+
+
+def order(e_coarse, e_fine):
+    """Observed order of a halved spacing: log2 of the error ratio (None where undefined)."""
+    if e_coarse is None or e_fine is None or e_fine == 0 or e_coarse / e_fine <= 0:
+        return None
+    return math.log2(e_coarse / e_fine)
+
+
+def pct(v):
+    return "" if v is None else f"{100 * v:+.2f} %"
+
+
+def num(v, fmt="{:.2f}"):
+    return "" if v is None else fmt.format(v)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--hmps", default=os.path.join(HERE, "..", "build", "app", "hmps"))
+    ap.add_argument("--out", default=os.path.join(HERE, "..", "results", "stated_suite"))
+    ap.add_argument("--only", default="", help="comma-separated parts of case names")
+    ap.add_argument("--json")
+    ap.add_argument("--fits", default="linear,quadratic")
+    ap.add_argument("--coarse", action="store_true")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    fits = a.fits.split(",")
+    rows, failed = [], False
+    head = "| case | particles across | l0 [m] | particles | " + " | ".join(
+        f"hmps {f} fit / FE - 1 | order" for f in fits) + " |"
+    print(head)
+    print("|" + "---|" * (4 + 2 * len(fits)))
+    for name, thin, build in shapes():
+        if a.only and not any(part in name for part in a.only.split(",")):
+            continue
+        across = [5, 10] if a.coarse else [5, 10, 20]
+        # the finest spacing's FE of the plate (368,000 voxels) is beyond this machine's
+        # CalculiX in reasonable time: its reference is the 10-across grid
+        if name == "plate_hole":
+            across = [5, 10]
+        spacings = [thin / k for k in across]
+        fe = {}
+        for k, l0 in zip(across[-2:], spacings[-2:]):
+            fe[k], err = fe_c(write(case_doc(name, l0, build, "linear"), a.out,
+                                    f"fe_{name}_{k}"))
+            if fe[k] is None:
+                print(f"| {name} | {k} | {l0:g} | FE failed: {err} |", flush=True)
+                failed = True
+        ref_k = across[-1]
+        ref = fe.get(ref_k)
+        if ref is None:
+            continue
+        errors = {f: [] for f in fits}
+        for k, l0 in zip(across, spacings):
+            cells, parts = [], None
+            row = {"case": name, "across": k, "l0": l0, "fe_C_reference": ref,
+                   "fe_reference_across": ref_k}
+            for f in fits:
+                stem = f"{name}_{k}_{f}"
+                c, p, err = hmps_c(a.hmps, write(case_doc(name, l0, build, f), a.out, stem),
+                                   os.path.join(a.out, stem))
+                if c is None:
+                    failed = True
+                    cells += [f"failed: {err}", ""]
+                    errors[f].append(None)
+                    continue
+                parts = p
+                e = c / ref - 1
+                prev = errors[f][-1] if errors[f] else None
+                o = order(abs(prev), abs(e)) if prev is not None else None
+                errors[f].append(e)
+                row[f"hmps_C_{f}"] = c
+                row[f"error_{f}"] = e
+                row[f"order_{f}"] = o
+                cells += [pct(e), num(o)]
+            row["particles"] = parts
+            rows.append(row)
+            print(f"| {name} | {k} | {l0:g} | {parts} | " + " | ".join(cells) + " |",
+                  flush=True)
+        if len(fe) == 2:
+            k0, k1 = sorted(fe)
+            print(f"| {name}: FE C3D8I {k0} across / {k1} across - 1 | "
+                  f"{pct(fe[k0] / fe[k1] - 1)} (reference {ref:.6g} J) |", flush=True)
+            rows.append({"case": name, "fe_C": fe, "fe_change": fe[k0] / fe[k1] - 1})
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(rows, f, indent=1)
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
