@@ -13,9 +13,11 @@ by the nodes of the loaded face inside its region. The FE of the finest spacing 
 reference; the FE of the middle spacing shows how far that is from converged.
 
 Usage: stated_suite.py [--hmps build/app/hmps] [--out results/stated_suite] [--only A,B]
-                       [--json FILE] [--fits linear,quadratic] [--coarse]
+                       [--json FILE] [--fits linear,quadratic] [--coarse] [--check]
 --coarse: only the two coarser spacings, the reference FE on the middle one (a quick look).
-Prints markdown tables; exit 1 if a run fails.
+--check (with --coarse): fail where an error leaves the bounds measured on 2026-12-16 (COARSE_CHECKS;
+the ctest entry stated_suite_quick).
+Prints markdown tables; exit 1 if a run fails or a check does.
 """
 import argparse
 import json
@@ -26,6 +28,19 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
+
+
+# --check with --coarse: the largest |hmps C / FE C - 1| per (case, particles across, fit), a
+# little above what was measured (docs/results.md "The suite as stated"; the coarse mode's
+# reference is the 10-across FE)
+COARSE_CHECKS = {
+    ("l_bracket", 5, "linear"): 0.09, ("l_bracket", 10, "linear"): 0.03,
+    ("l_bracket", 5, "quadratic"): 0.025, ("l_bracket", 10, "quadratic"): 0.005,
+    ("torsion_bar", 5, "linear"): 0.23, ("torsion_bar", 10, "linear"): 0.075,
+    ("torsion_bar", 5, "quadratic"): 0.06, ("torsion_bar", 10, "quadratic"): 0.015,
+    ("plate_hole", 10, "quadratic"): 0.005, ("deep_beam", 10, "quadratic"): 0.02,
+    ("slender_beam", 10, "quadratic"): 0.01,
+}
 
 
 def box(lo, hi):
@@ -150,7 +165,10 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--fits", default="linear,quadratic")
     ap.add_argument("--coarse", action="store_true")
+    ap.add_argument("--check", action="store_true", help="with --coarse: the measured bounds")
     a = ap.parse_args()
+    if a.check and not a.coarse:
+        sys.exit("stated_suite: --check needs --coarse (its bounds are against the 10-across FE)")
     os.makedirs(a.out, exist_ok=True)
     fits = a.fits.split(",")
     rows, failed = [], False
@@ -201,6 +219,11 @@ def main():
                 row[f"error_{f}"] = e
                 row[f"order_{f}"] = o
                 cells += [pct(e), num(o)]
+                bound = COARSE_CHECKS.get((name, k, f)) if a.check else None
+                if bound is not None and not abs(e) <= bound:
+                    failed = True
+                    print(f"check failed: {name}, {k} across, {f} fit: error {100 * e:+.2f} % "
+                          f"beyond {100 * bound:.1f} %", file=sys.stderr)
             row["particles"] = parts
             rows.append(row)
             print(f"| {name} | {k} | {l0:g} | {parts} | " + " | ".join(cells) + " |",

@@ -80,6 +80,14 @@ add_test(NAME verify_suite_quick
                  --only l_bracket,strip_t3 --check)
 set_tests_properties(verify_suite_quick PROPERTIES LABELS quick TIMEOUT 900)
 
+# the L-bracket and the torsion bar as stated (clamped and loaded on faces) at 5 and 10 particles
+# across, both fits, against CalculiX of the stated problem (scripts/stated_suite.py --coarse)
+add_test(NAME stated_suite_quick
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/stated_suite.py
+                 --hmps $<TARGET_FILE:hmps> --out ${CMAKE_CURRENT_BINARY_DIR}/stated_suite
+                 --only l_bracket,torsion --coarse --check)
+set_tests_properties(stated_suite_quick PROPERTIES LABELS quick TIMEOUT 900)
+
 # the bad-input corpus (tests/cli/hostile_corpus.py): hundreds of hostile inputs to every
 # command that reads a file, each with its expected exit code, message and "nothing written"
 add_test(NAME cli_hostile_corpus
@@ -99,6 +107,7 @@ if(HMPS_SANITIZE)
   set_tests_properties(cli_resume_kill PROPERTIES TIMEOUT 7200)
   set_tests_properties(cli_user_domains PROPERTIES TIMEOUT 7200)  # 1200 s ran out at stop 29
   set_tests_properties(verify_suite_quick PROPERTIES TIMEOUT 7200)  # 900 s ran out at stop 30
+  set_tests_properties(stated_suite_quick PROPERTIES TIMEOUT 7200)
 endif()
 
 # the Python module (tests/python, pytest): its contract and the same form as the command line;
