@@ -10,8 +10,9 @@ hmps / FE - 1 columns. Usage: placement_study.py [--hmps PATH] [--out DIR] [--js
 import argparse
 import json
 import os
-import subprocess
 import sys
+
+from case_runs import analyze, fe_compliance, write_case as write
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 L, B, E, NU = 0.04, 0.012, 210e9, 0.3
@@ -29,27 +30,18 @@ def case(l0, force, face):
     return doc
 
 
-def write(doc, out, name):
-    file = os.path.join(out, name + ".json")
-    with open(file, "w") as f:
-        json.dump(doc, f, indent=1)
-    return file
-
-
 def hmps_c(hmps, file, out):
-    r = subprocess.run([hmps, "analyze", file, "--out", out], capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit("placement_study: hmps failed on %s: %s" % (file, r.stderr.strip()))
-    with open(os.path.join(out, "summary.json")) as f:
-        return json.load(f)["compliance_J"]
+    s, err = analyze(hmps, file, out)
+    if s is None:
+        sys.exit("placement_study: hmps failed on %s: %s" % (file, err))
+    return s["compliance_J"]
 
 
 def fe_c(file):
-    r = subprocess.run([sys.executable, os.path.join(HERE, "fe_judge.py"), file, "--placement",
-                        "faces"], capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit("placement_study: fe_judge failed on %s: %s" % (file, r.stderr.strip()))
-    return json.loads(r.stdout)["compliance"]
+    c, err = fe_compliance(file, "faces")
+    if c is None:
+        sys.exit("placement_study: fe_judge failed on %s: %s" % (file, err))
+    return c
 
 
 def main():

@@ -23,8 +23,9 @@ import argparse
 import json
 import math
 import os
-import subprocess
 import sys
+
+from case_runs import analyze, fe_compliance, write_case
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
@@ -116,32 +117,6 @@ def case_doc(name, l0, build, fit):
     return doc
 
 
-def write(doc, out, stem):
-    file = os.path.join(out, stem + ".json")
-    with open(file, "w") as f:
-        json.dump(doc, f, indent=1)
-    return file
-
-
-def hmps_c(hmps, file, out):
-    r = subprocess.run([hmps, "analyze", file, "--out", out], capture_output=True,
-                       text=True)
-    if r.returncode != 0:
-        lines = (r.stderr.strip() or r.stdout.strip()).splitlines()
-        return None, None, lines[-1] if lines else f"exit {r.returncode}"
-    with open(os.path.join(out, "summary.json")) as f:
-        s = json.load(f)
-    return s["compliance_J"], s["particles"], None
-
-
-def fe_c(file):
-    r = subprocess.run([sys.executable, os.path.join(HERE, "fe_judge.py"), file, "--placement",
-                        "faces"], capture_output=True, text=True)
-    if r.returncode != 0:
-        return None, r.stderr.strip()[-300:]
-    return json.loads(r.stdout)["compliance"], None
-
-
 def order(e_coarse, e_fine):
     """Observed order of a halved spacing: log2 of the error ratio (None where undefined)."""
     if e_coarse is None or e_fine is None or e_fine == 0 or e_coarse / e_fine <= 0:
@@ -187,8 +162,8 @@ def main():
         spacings = [thin / k for k in across]
         fe = {}
         for k, l0 in zip(across[-2:], spacings[-2:]):
-            fe[k], err = fe_c(write(case_doc(name, l0, build, "linear"), a.out,
-                                    f"fe_{name}_{k}"))
+            fe[k], err = fe_compliance(write_case(case_doc(name, l0, build, "linear"), a.out,
+                                                  f"fe_{name}_{k}"), "faces")
             if fe[k] is None:
                 print(f"| {name} | {k} | {l0:g} | FE failed: {err} |", flush=True)
                 failed = True
@@ -203,14 +178,14 @@ def main():
                    "fe_reference_across": ref_k}
             for f in fits:
                 stem = f"{name}_{k}_{f}"
-                c, p, err = hmps_c(a.hmps, write(case_doc(name, l0, build, f), a.out, stem),
-                                   os.path.join(a.out, stem))
-                if c is None:
+                sm, err = analyze(a.hmps, write_case(case_doc(name, l0, build, f), a.out, stem),
+                                  os.path.join(a.out, stem))
+                if sm is None:
                     failed = True
                     cells += [f"failed: {err}", ""]
                     errors[f].append(None)
                     continue
-                parts = p
+                c, parts = sm["compliance_J"], sm["particles"]
                 e = c / ref - 1
                 prev = errors[f][-1] if errors[f] else None
                 o = order(abs(prev), abs(e)) if prev is not None else None

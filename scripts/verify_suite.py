@@ -18,8 +18,9 @@ the bounds measured on 2026-12-16 (CHECKS below; the regression test of the suit
 import argparse
 import json
 import os
-import subprocess
 import sys
+
+from case_runs import analyze, fe_compliance, write_case
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
@@ -113,26 +114,6 @@ def cases():
     return out
 
 
-def run_hmps(hmps, file, out_dir):
-    r = subprocess.run([hmps, "analyze", file, "--out", out_dir], capture_output=True, text=True)
-    if r.returncode != 0:
-        lines = (r.stderr.strip() or r.stdout.strip()).splitlines()
-        return None, lines[-1] if lines else f"exit {r.returncode}"
-    with open(os.path.join(out_dir, "summary.json")) as f:
-        s = json.load(f)
-    return s, None
-
-
-def run_fe(file, c3d20r=False):
-    cmd = [sys.executable, os.path.join(HERE, "fe_judge.py"), file, "--placement", "particles"]
-    if c3d20r:
-        cmd.append("--c3d20r")
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        return None
-    return json.loads(r.stdout)["compliance"]
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--hmps", default=os.path.join(HERE, "..", "build", "app", "hmps"))
@@ -150,23 +131,19 @@ def main():
         name = doc["name"]
         if a.only and not any(part in name for part in a.only.split(",")):
             continue
-        file = os.path.join(a.out, name + ".json")
-        with open(file, "w") as f:
-            json.dump(doc, f, indent=1)
+        file = write_case(doc, a.out, name)
         quad = json.loads(json.dumps(doc))
         quad["lattice"]["fit"] = "quadratic"
-        qfile = os.path.join(a.out, name + "_quadratic.json")
-        with open(qfile, "w") as f:
-            json.dump(quad, f, indent=1)
-        s, err = run_hmps(a.hmps, file, os.path.join(a.out, name))
+        qfile = write_case(quad, a.out, name + "_quadratic")
+        s, err = analyze(a.hmps, file, os.path.join(a.out, name))
         if s is None:
             # a problem the program refuses (it says why) is reported, not a failure
             print(f"| {name} | | | | refused: {err} | |")
             rows.append({"case": name, "refused": err})
             continue
-        sq, errq = run_hmps(a.hmps, qfile, os.path.join(a.out, name + "_quadratic"))
-        fe8 = run_fe(file)
-        fe20 = run_fe(file, c3d20r=True)
+        sq, errq = analyze(a.hmps, qfile, os.path.join(a.out, name + "_quadratic"))
+        fe8, _ = fe_compliance(file, "particles")
+        fe20, _ = fe_compliance(file, "particles", c3d20r=True)
         if fe8 is None or fe20 is None:
             failed = True
             print(f"| {name} | {s['particles']} | FE failed | | | |")
