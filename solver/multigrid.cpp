@@ -174,9 +174,20 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
         Xm << Xc, mi.x;
         fixed.resize(nc + cmirror.ghosts, 0);
         bo.mirror = &cmirror;
-        if (bo.keep)  // bonds to images are all kept (the children's bonds are not at hand)
-          bo.keep = [nc, inner = bo.keep](int I, int J) {
-            return I >= nc || J >= nc || inner(I, J);
+        // bonds to images are kept (the children's bonds are not at hand), except where the
+        // image's bond is the mirror of a real one: I on every plane that made the image of J
+        // is its own image, so I–J' mirrors I–J and must follow its rule (else the body the
+        // level stands for is not symmetric, nor is its operator)
+        if (bo.keep)
+          bo.keep = [nc, &cmirror, &Xc, tol = 1e-6 * hc.minCoeff(), inner = bo.keep](int I, int J) {
+            if (I >= nc && J >= nc) return true;
+            if (I >= nc) std::swap(I, J);
+            if (J < nc) return inner(I, J);
+            const int g = J - nc;
+            for (const MirrorPlane& pl : cmirror.planes)
+              if ((cmirror.flip[g] >> pl.axis & 1) && std::abs(Xc(pl.axis, I) - pl.at) > tol)
+                return true;
+            return inner(I, cmirror.source[g]);
           };
       }
       try {
@@ -294,7 +305,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
       if (!(cm.fixed[i] >> c & 1)) dof_[3 * i + c] = nd_++;
   dense_ = cm.n <= 4 * o.coarsest_particles;
   factorise();
-  llt_ref_ = llt_;
+  factor_ref_ = factor_;
   fine_state_ = nullptr;
 }
 
@@ -304,6 +315,7 @@ MultigridInfo Multigrid::info() const {
   MultigridInfo in;
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
   in.dense_coarsest = dense_;
+  in.dropped_modes = factor_ref_.dropped;
   return in;
 }
 
@@ -344,7 +356,30 @@ void Multigrid::update(const State& state) {
     u = &C.st.u;
   }
   factorise();
-  use_ref_ = dense_ && llt_.info() != Eigen::Success;
+  use_ref_ = dense_ && !factor_.definite;
+}
+
+void CoarseFactor::compute(const Eigen::MatrixXd& K) {
+  ldlt.compute(K);
+  const Eigen::VectorXd d = ldlt.vectorD();
+  const double top = d.size() ? d.cwiseAbs().maxCoeff() : 0.0;
+  dinv.resize(d.size());
+  definite = true, dropped = 0;
+  for (Eigen::Index k = 0; k < d.size(); ++k) {
+    definite = definite && d[k] >= -drop * top && std::isfinite(d[k]);
+    const bool keep = d[k] > drop * top;
+    dinv[k] = keep ? 1 / d[k] : 0.0;
+    dropped += !keep;
+  }
+}
+
+Eigen::VectorXd CoarseFactor::solve(const Eigen::VectorXd& b) const {
+  // x = Pᵀ L⁻ᵀ D⁺ L⁻¹ P b
+  Eigen::VectorXd x = ldlt.transpositionsP() * b;
+  ldlt.matrixL().solveInPlace(x);
+  x = dinv.cwiseProduct(x);
+  ldlt.matrixU().solveInPlace(x);
+  return ldlt.transpositionsP().transpose() * x;
 }
 
 void Multigrid::factorise() {
@@ -363,7 +398,7 @@ void Multigrid::factorise() {
     for (int q = 0; q < 3 * n; ++q)
       if (dof_[q] >= 0) K(dof_[q], dof_[k]) = ke.data()[q];
   }
-  llt_.compute(0.5 * (K + K.transpose()));
+  factor_.compute(0.5 * (K + K.transpose()));
 }
 
 void Multigrid::coarsest(int l) {
@@ -379,7 +414,7 @@ void Multigrid::coarsest(int l) {
   Eigen::VectorXd rhs(nd_);
   for (int q = 0; q < 3 * n; ++q)
     if (dof_[q] >= 0) rhs[dof_[q]] = L.b.data()[q];
-  const Eigen::VectorXd sol = (use_ref_ ? llt_ref_ : llt_).solve(rhs);
+  const Eigen::VectorXd sol = (use_ref_ ? factor_ref_ : factor_).solve(rhs);
   L.x.setZero();
   for (int q = 0; q < 3 * n; ++q)
     if (dof_[q] >= 0) L.x.data()[q] = sol[dof_[q]];

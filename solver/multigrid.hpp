@@ -47,7 +47,24 @@ struct MultigridOptions {
 /// What the hierarchy looks like (for reports and tests).
 struct MultigridInfo {
   std::vector<int> particles;   ///< particles per level, fine first
-  bool dense_coarsest = false;  ///< the coarsest level is solved by a Cholesky factorisation
+  bool dense_coarsest = false;  ///< the coarsest level is solved by a factorisation
+  int dropped_modes = 0;        ///< pivots of the coarsest reference factorisation dropped
+};
+
+/// The coarsest level's factorisation: pivoted LDLᵀ of the assembled tangent whose pivots at or
+/// below `drop` × the largest are left out of the solve (that component of the correction is
+/// zero). A coarse model can have a mechanism that the fine form does not (a support or a thin
+/// member lost in the rediscretisation): a plain Cholesky factorisation then fails and its solve
+/// is not finite, this one stays a positive semidefinite correction and leaves that mode to the
+/// smoother.
+struct CoarseFactor {
+  static constexpr double drop = 1e-12;  ///< relative pivot below which a mode is dropped [-]
+  Eigen::LDLT<Eigen::MatrixXd> ldlt;
+  Eigen::VectorXd dinv;  ///< 1 / D_k, 0 for a dropped pivot
+  bool definite = true;  ///< no pivot below −drop × the largest (an indefinite tangent)
+  int dropped = 0;       ///< pivots dropped
+  void compute(const Eigen::MatrixXd& K);
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 };
 
 /// A geometric multigrid V-cycle for K = −V ∂f/∂u. The coarse levels are the same HMPS model
@@ -59,7 +76,8 @@ struct MultigridInfo {
 /// the coarse cell centres (weights ¾ and ¼ per axis, renormalised over the coarse sites that
 /// exist) and restriction by its transpose. Smoother: Chebyshev on block-Jacobi, the same
 /// polynomial before and after the coarse correction, so that the cycle is a fixed symmetric
-/// positive definite operator as conjugate gradients need. The coarsest level is factorised.
+/// positive definite operator as conjugate gradients need. The coarsest level is factorised
+/// (CoarseFactor).
 /// update() carries the fine state's deformation to the coarse levels (weighted averages of the
 /// displacement), so that every level uses the tangent at the current deformation.
 class Multigrid {
@@ -90,8 +108,8 @@ class Multigrid {
   MultigridOptions o_;
   std::vector<std::unique_ptr<Level>> levels_;
   const State* fine_state_ = nullptr;
-  Eigen::LLT<Eigen::MatrixXd> llt_;      // coarsest level, current tangent
-  Eigen::LLT<Eigen::MatrixXd> llt_ref_;  // coarsest level, reference tangent (fallback)
+  CoarseFactor factor_;      // coarsest level, current tangent
+  CoarseFactor factor_ref_;  // coarsest level, reference tangent (fallback)
   bool use_ref_ = false;
   bool at_reference_ = true;
   std::vector<int> dof_;  // coarsest: free dof index per component, or −1

@@ -150,3 +150,40 @@ TEST_CASE("uniform thinning spreads the same mass: E and the self-weight scale t
     REQUIRE(r.baseline_objective / r.solid_objective == Approx(expected).epsilon(1e-3));
   }
 }
+
+TEST_CASE("the MBB beam's forms keep a multigrid hierarchy that converges", "[formfinding]") {
+  // 60 × 10 × 10 sites, mirrored about y = 0.25 m: the coarse levels have sites on the plane
+  // and are semi-coarsened; before the coarse bonds there followed their mirror's rule, the
+  // cycle was not symmetric and iteration 16's solve ran into the CG cap and failed
+  const double l0 = 0.05;
+  auto box = [](std::vector<double> lo, std::vector<double> hi) {
+    return json{{"box", {{"min", lo}, {"max", hi}}}};
+  };
+  const json dj = {
+      {"name", "mbb_coarse"},
+      {"units", "m"},
+      {"l0", l0},
+      {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
+      {"bodies", {{{"name", "beam"}, {"box", {{"min", {0, 0, 0}}, {"max", {3, 0.5, 0.5}}}}}}},
+      {"supports",
+       {{{"name", "pin"}, {"region", box({0, 0, 0}, {l0, 0.5, l0})}, {"fix", {"x", "y", "z"}}},
+        {{"name", "roller"}, {"region", box({3 - l0, 0, 0}, {3, 0.5, l0})}, {"fix", {"z"}}}}},
+      {"load_cases",
+       {{{"name", "midspan"},
+         {"loads",
+          {{{"region", box({1.5 - l0, 0, 0.5 - l0}, {1.5 + l0, 0.5, 0.5})},
+            {"force", {0, 0, -1e6}}}}}}}},
+      {"form_finding", {{"target_volume_fraction", 0.12}, {"filter_radius", 3 * l0}}}};
+  const io::Domain d = write_domain(dj, "mbb_coarse");
+  FormFindOptions o;
+  o.stop_after = 30;
+  const FormFindResult r = form_find(d, read_settings(d), o);
+  INFO(r.message);
+  REQUIRE(r.status == Status::interrupted);
+  REQUIRE(r.history.size() == 30);
+  REQUIRE(r.history.back().volume_fraction < 0.6);
+  for (const IterationRecord& h : r.history) {
+    CAPTURE(h.iteration);
+    REQUIRE(h.cg <= 40 * h.newton);  // multigrid: 10–30 per solve here, block Jacobi ~400
+  }
+}

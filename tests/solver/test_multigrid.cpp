@@ -1,6 +1,7 @@
 // The multigrid preconditioner: a symmetric positive definite cycle, the same equilibrium as
 // block Jacobi in far fewer CG iterations, slow growth with the particle count, thin bodies.
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <string>
 
 #include "analysis/analysis.hpp"
@@ -213,4 +214,114 @@ TEST_CASE("a frame of two-particle bars gets a complete hierarchy from lifted mo
                                        << sc.cg_iterations);
   REQUIRE((b.u - c.u).norm() < 1e-5 * c.u.norm());
   REQUIRE(sb.cg_iterations * 3 < sa.cg_iterations);
+}
+
+namespace {
+
+// the half y ≤ 5 l0 of a 48 × 10 × 16 cantilever perforated by random z-columns (a fifth of
+// them; none for seed 0), with its mirror images across y = 5 l0: the 2× coarser lattice has a
+// layer of sites on the plane, and the next, semi-coarsened (three sites thick), keeps it there
+// with coarse pairs that no child bond connects
+Model perforated_half(unsigned seed) {
+  const double l0 = 1e-3;
+  const MirrorPlane plane{1, 5 * l0};
+  Eigen::Matrix3Xd all =
+      fill_boxes({Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(48, 5, 16) * l0}}, l0);
+  std::vector<int> keep;
+  std::srand(seed);
+  std::vector<std::uint8_t> hole(48 * 5);
+  for (auto& h : hole) h = seed > 0 && std::rand() % 10 < 2;
+  for (int i = 0; i < all.cols(); ++i) {
+    const int a = static_cast<int>(all(0, i) / l0), b = static_cast<int>(all(1, i) / l0);
+    if (a < 2 || a > 45 || !hole[a * 5 + b]) keep.push_back(i);
+  }
+  Eigen::Matrix3Xd X(3, keep.size());
+  for (size_t p = 0; p < keep.size(); ++p) X.col(p) = all.col(keep[p]);
+  const MirrorImages mi = mirror_images(X, {plane}, 2.1 * l0);
+  const int nr = static_cast<int>(X.cols()), ng = static_cast<int>(mi.source.size());
+  Eigen::Matrix3Xd Xm(3, nr + ng);
+  Xm << X, mi.x;
+  std::vector<std::uint8_t> fixed(nr + ng, 0);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, nr + ng);
+  for (int i = 0; i < nr; ++i) {
+    if (X(0, i) < 2e-3) fixed[i] = kFixX | kFixY | kFixZ;
+    if (X(0, i) > 46e-3) load(2, i) = -1.0;
+  }
+  Mirror mirror;
+  mirror.planes = {plane};
+  mirror.ghosts = ng;
+  mirror.source = mi.source;
+  mirror.flip = mi.flip;
+  BuildOptions bo;
+  bo.mirror = &mirror;
+  Model m = build_model(Xm, l0, 2.1, Material{}, fixed, load, bo);
+  m.stabilisation = kDefaultStabilisation;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a mirrored perforated form's V-cycle is symmetric, coarse sites on the plane included",
+          "[multigrid]") {
+  // a coarse site on the plane is its own image: its bond to the image J' of a site J mirrors
+  // its bond to J and must be kept or dropped with it (connected_bonds), else the coarse level
+  // stands for an asymmetric body and the cycle is not symmetric (a form of the MBB beam took
+  // 5,000 CG iterations per solve and failed)
+  for (unsigned seed = 0; seed < 4; ++seed) {  // 0: solid; the bug showed on 1, 2 and 3
+    CAPTURE(seed);
+    const Model m = perforated_half(seed);
+    MultigridOptions o;
+    o.min_particles = 0;
+    Multigrid mg(m, block_jacobi_inverse(m), o);
+    const MultigridInfo info = mg.info();
+    std::string levels;
+    for (int p : info.particles) levels += std::to_string(p) + " ";
+    INFO("levels " << levels);
+    REQUIRE(info.particles.size() >= 3);
+    Eigen::Matrix3Xd x = hmps::test::random_field(m.n, 1, 1),
+                     y = hmps::test::random_field(m.n, 1, 2);
+    zero_fixed(m, x);
+    zero_fixed(m, y);
+    Eigen::Matrix3Xd mx(3, m.n), my(3, m.n);
+    const State st = make_state(m);
+    mg.update(st);
+    mg.apply(x, mx);
+    mg.apply(y, my);
+    const double xy = (x.array() * my.array()).sum(), yx = (y.array() * mx.array()).sum();
+    const double xx = (x.array() * mx.array()).sum(), yy = (y.array() * my.array()).sum();
+    INFO("x.My " << xy << ", y.Mx " << yx);
+    REQUIRE(std::abs(xy - yx) < 1e-9 * std::sqrt(xx * yy));
+    REQUIRE(xx > 0);
+    REQUIRE(yy > 0);
+  }
+}
+
+TEST_CASE("the coarsest factorisation drops the modes of a singular level", "[multigrid]") {
+  // a chain of springs fixed at one end, plus a node attached to nothing (a mechanism)
+  const int n = 6;
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i + 1 < n - 1; ++i) {
+    K(i, i) += 1, K(i + 1, i + 1) += 1, K(i, i + 1) -= 1, K(i + 1, i) -= 1;
+  }
+  K(0, 0) += 1;  // the support
+  K *= 1e9;
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, 1, 2);
+  CoarseFactor f;
+  f.compute(K);
+  REQUIRE(f.definite);
+  REQUIRE(f.dropped == 1);
+  const Eigen::VectorXd x = f.solve(b);
+  REQUIRE(x.allFinite());
+  REQUIRE(x[n - 1] == 0.0);  // the free node gets no correction
+  // on the rest, the exact solve
+  const Eigen::VectorXd want = K.topLeftCorner(n - 1, n - 1).llt().solve(b.head(n - 1));
+  REQUIRE((x.head(n - 1) - want).norm() < 1e-12 * want.norm());
+  // a nonsingular matrix: the Cholesky solution; an indefinite one is reported
+  K(n - 1, n - 1) = 2e9;
+  f.compute(K);
+  REQUIRE(f.dropped == 0);
+  REQUIRE((f.solve(b) - K.llt().solve(b)).norm() < 1e-12 * K.llt().solve(b).norm());
+  K(n - 1, n - 1) = -2e9;
+  f.compute(K);
+  REQUIRE_FALSE(f.definite);
 }
