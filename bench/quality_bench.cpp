@@ -100,7 +100,7 @@ int run_quality(const BenchOptions& a) {
   for (int nx : {32, 64})
     domains.emplace_back("cantilever_" + std::to_string(nx), cantilever_domain(nx));
   if (a.full) domains.emplace_back("cantilever_128", cantilever_domain(128));
-  for (const char* stem : {"bridge", "canopy", "arch_stl", "torsion_bar"}) {
+  for (const char* stem : {"bridge", "canopy", "arch_stl", "torsion_bar", "mbb_beam"}) {
     std::ifstream f(fs::path(HMPS_CASES_DIR) / "domains" / (std::string(stem) + ".json"));
     json j = json::parse(f);
     domains.emplace_back(stem, j);
