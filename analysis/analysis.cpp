@@ -242,7 +242,8 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   nlohmann::json s;
   s["case"] = pc.spec.name;
   s["file"] = pc.spec.file.string();
-  s["particles"] = m.n;
+  s["particles"] = m.n - pc.cm.clamp_points;
+  if (pc.cm.clamp_points > 0) s["clamp_points"] = pc.cm.clamp_points;
   s["neighbor_entries"] = m.entries();
   s["l0"] = m.l0;
   s["re"] = m.re;

@@ -109,16 +109,43 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   const Eigen::Matrix3Xd X = fill_boxes(c.boxes, c.l0);
   const int n = static_cast<int>(X.cols());
   if (n == 0) throw InputError("/lattice/boxes", "the boxes contain no particle centre");
+  std::unordered_map<std::int64_t, int> index;  // lattice key -> particle (faces only)
+  auto index_lattice = [&] {
+    if (index.empty())
+      for (int i = 0; i < n; ++i) index[lattice_key(lattice_index(X.col(i), c.l0))] = i;
+  };
   std::vector<std::uint8_t> fixed(n, 0);
+  // face constraints: a fixed point at the centre of each held voxel face (after the lattice)
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::uint8_t> point_fix;
+  std::unordered_map<std::int64_t, int> point_of;  // the face (2 × lattice key + side) -> point
   for (const ConstraintSpec& s : c.constraints) {
     const std::vector<int> sel = select(X, s.region, c.l0);
     if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
-    for (int i : sel) fixed[i] |= s.fix;
+    if (s.face_axis < 0) {
+      for (int i : sel) fixed[i] |= s.fix;
+      continue;
+    }
+    index_lattice();
+    const LoadSpec held{s.region, Eigen::Vector3d::Zero(), s.face_axis, s.face_side, s.path};
+    for (int i : sel) {
+      check_on_face(X, c.l0, index, held, i);
+      Eigen::Vector3d p = X.col(i);
+      p[s.face_axis] += 0.5 * s.face_side * c.l0;
+      const Eigen::Vector3i k2 = (2.0 * p / c.l0).array().round().cast<int>();
+      const auto [it, fresh] = point_of.emplace(lattice_key(k2), static_cast<int>(points.size()));
+      if (fresh) points.push_back(p), point_fix.push_back(0);
+      point_fix[it->second] |= s.fix;
+    }
   }
-  check_rigid_motion(X, fixed);
-  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, n);
-  std::unordered_map<std::int64_t, int> index;  // lattice key -> particle (face loads only)
-  std::vector<FaceShare> face;                  // face loads, placed once the fits exist
+  const int np = static_cast<int>(points.size());
+  Eigen::Matrix3Xd Xall(3, n + np);
+  Xall.leftCols(n) = X;
+  for (int q = 0; q < np; ++q) Xall.col(n + q) = points[q];
+  fixed.insert(fixed.end(), point_fix.begin(), point_fix.end());
+  check_rigid_motion(Xall, fixed);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, n + np);
+  std::vector<FaceShare> face;  // face loads, placed once the fits exist
   for (const LoadSpec& s : c.loads) {
     const std::vector<int> sel = select(X, s.region, c.l0);
     if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
@@ -127,8 +154,7 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
       for (int i : sel) load.col(i) += share;
       continue;
     }
-    if (index.empty())
-      for (int i = 0; i < n; ++i) index[lattice_key(lattice_index(X.col(i), c.l0))] = i;
+    index_lattice();
     Eigen::Vector3d d = Eigen::Vector3d::Zero();
     d[s.face_axis] = 0.5 * s.face_side * c.l0;
     for (int i : sel) {
@@ -144,8 +170,13 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
     cm.probe_particles.push_back(std::move(sel));
   }
   try {
-    cm.model = build_model(X, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
+    cm.model = build_model(Xall, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
     cm.model.stabilisation = c.stabilisation;
+    cm.clamp_points = np;
+    if (np > 0) {  // the points: in the fits, without energy (their neighbours' fits hold them)
+      cm.model.scale.assign(n + np, 1.0);
+      std::fill(cm.model.scale.begin() + n, cm.model.scale.end(), 0.0);
+    }
     if (c.fit == solver::Fit::quadratic) solver::make_quadratic(cm.model);
     add_face_loads(face, cm.model);
   } catch (const ModelError& e) {

@@ -12,8 +12,11 @@ namespace hmps::analysis {
 
 /// The model of a case plus the particle sets of its probes.
 struct CaseModel {
+  /// The lattice's particles, then the clamp points of face constraints (fixed, stiffness
+  /// factor 0: points of the fits only, with no energy of their own).
   solver::Model model;
   std::vector<std::vector<int>> probe_particles;  ///< per probe, the selected particles
+  int clamp_points = 0;                           ///< the model's last particles that are points
 };
 
 /// Fills the lattice, applies constraints and loads, builds the model. Throws InputError when

@@ -156,6 +156,11 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
       const json* fix = r.get("fix");
       if (!fix) throw InputError(p + "/fix", "missing required array");
       s.fix = parse_fix(*fix, p + "/fix");
+      if (r.has("face")) {
+        const std::string f = r.string("face", "", {"+x", "-x", "+y", "-y", "+z", "-z"});
+        s.face_side = f[0] == '+' ? 1 : -1;
+        s.face_axis = f[1] - 'x';
+      }
       r.finish();
       c.constraints.push_back(s);
     }

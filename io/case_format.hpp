@@ -23,9 +23,13 @@ struct Region {
 };
 
 /// Fixed displacement components on a region.
+/// Fixed components on the particles of a region or, with a face, on the outer faces of their
+/// voxels on that side (a clamp that holds the face itself; see analysis::build_case_model).
 struct ConstraintSpec {
   Region region;
   std::uint8_t fix = 0;  ///< FixedBits
+  int face_axis = -1;    ///< "face": the axis of the held face (0 x, 1 y, 2 z); −1 the particles
+  int face_side = 0;     ///< "face": +1 the face on the axis's positive side, −1 the negative one
   std::string path;      ///< JSON pointer, for messages
 };
 

@@ -31,7 +31,7 @@ def shifted_doc(name, length, section, force, l0, shift, layers=4, fit="linear")
     boxes = [ss.box((-shift, 0, 0), (length, b, h))]
     clamp = ss.box((-shift - layers * l0, 0, 0), (-shift, b, h))
     loads = [ss.face_load((length - l0, 0, 0), (length, b, h), [0, 0, force], "+x")]
-    return ss.case_doc(name, l0, lambda _: (boxes, clamp, loads), fit)
+    return ss.case_doc(name, l0, lambda _: (boxes, clamp, loads), fit, "block")
 
 
 def main():

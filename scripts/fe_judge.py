@@ -15,7 +15,8 @@ Two placements of supports and loads:
              line load on the nodes of its edge x = max, z = min: the SIMP benchmark's
              definition). A load with a "face" ("+x" ... "-z", analysis cases) acts as a
              uniform traction on the loaded voxels' faces on that side, by the consistent
-             nodal loads of the element faces. An analysis case (with "constraints" and
+             nodal loads of the element faces; a constraint with a "face" fixes the nodes of the
+             selected voxels' faces on that side. An analysis case (with "constraints" and
              "loads") is judged by its own regions; a design domain's form needs --domain.
 --full-box also solves the whole bounding box of the form (every lattice site solid) with the
 same placement and prints C / C_thinning = C n_box / (C_box n_form) (equal-mass uniform thinning:
@@ -96,11 +97,16 @@ def solve(l0, pts, doc, placement, etype, regions=None):
     for c in supports:
         box = c["region"]["box"]
         dofs = {AXES[f] + 1 for f in c["fix"]}
+        held = c.get("face")  # an analysis case's face constraint: that face's nodes
         for p in pts:
             if not inside(p, l0, box):
                 continue
             for key in voxel_nodes[p]:
-                if placement == "faces" and not on_faces(key, box):
+                if held:
+                    a_ax = AXES[held[1]]
+                    if key[a_ax] != 2 * p[a_ax] + (2 if held[0] == "+" else 0):
+                        continue
+                elif placement == "faces" and not on_faces(key, box):
                     continue
                 fixed.setdefault(nid[key], set()).update(dofs)
     forces = {}  # node -> [fx, fy, fz]

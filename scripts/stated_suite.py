@@ -4,16 +4,18 @@ face, solved by hmps at three spacings (5, 10 and 20 particles across its thinne
 where the FE of the finest spacing stays affordable) and compared with the continuum FE of the
 stated problem on the finest grid, with the observed convergence order of the error.
 
-The total error a designer gets: model error and placement error together. In hmps the clamp is
-a block of fixed particles four layers thick outside the body (so that the particles next to the
-clamped face see zero displacement beyond it) and each load acts on its face ("face": "+x"); in
-the FE (scripts/fe_judge.py --placement faces, CalculiX C3D8I, one hexahedron per voxel) the
-clamp block's nodes are fixed (the body is clamped on the face) and each load's force is shared
-by the nodes of the loaded face inside its region. The FE of the finest spacing is the
+The total error a designer gets: model error and placement error together. In hmps the clamp
+holds the clamped face (a face constraint, "face": "-x": fixed points without energy at the
+face centres of the body's layer there; --clamp block: a block of fixed particles four layers
+thick outside the body instead, which acts about 0.23 l0 beyond the face, see clamp_offset.py)
+and each load acts on its face ("face": "+x"); in the FE (scripts/fe_judge.py --placement
+faces, CalculiX C3D8I, one hexahedron per voxel) the nodes of the clamped face are fixed and
+each load is a uniform traction on its face. The FE of the finest spacing is the
 reference; the FE of the middle spacing shows how far that is from converged.
 
 Usage: stated_suite.py [--hmps build/app/hmps] [--out results/stated_suite] [--only A,B]
-                       [--json FILE] [--fits linear,quadratic] [--coarse] [--check]
+                       [--json FILE] [--fits linear,quadratic] [--clamp face|block] [--coarse]
+                       [--check]
 --coarse: only the two coarser spacings, the reference FE on the middle one (a quick look).
 --check (with --coarse): fail where an error leaves the bounds measured on 2026-12-16 (COARSE_CHECKS;
 the ctest entry stated_suite_quick).
@@ -35,12 +37,22 @@ STEEL = {"E": 210e9, "poisson": 0.3, "density": 7850}
 # little above what was measured (docs/results.md "The suite as stated"; the coarse mode's
 # reference is the 10-across FE)
 COARSE_CHECKS = {
-    ("l_bracket", 5, "linear"): 0.09, ("l_bracket", 10, "linear"): 0.03,
-    ("l_bracket", 5, "quadratic"): 0.025, ("l_bracket", 10, "quadratic"): 0.005,
-    ("torsion_bar", 5, "linear"): 0.23, ("torsion_bar", 10, "linear"): 0.075,
-    ("torsion_bar", 5, "quadratic"): 0.06, ("torsion_bar", 10, "quadratic"): 0.015,
-    ("plate_hole", 10, "quadratic"): 0.005, ("deep_beam", 10, "quadratic"): 0.02,
-    ("slender_beam", 10, "quadratic"): 0.01,
+    ("l_bracket", 5, "linear", "block"): 0.09, ("l_bracket", 10, "linear", "block"): 0.03,
+    ("l_bracket", 5, "quadratic", "block"): 0.025, ("l_bracket", 10, "quadratic", "block"): 0.005,
+    ("torsion_bar", 5, "linear", "block"): 0.23, ("torsion_bar", 10, "linear", "block"): 0.075,
+    ("torsion_bar", 5, "quadratic", "block"): 0.06, ("torsion_bar", 10, "quadratic", "block"): 0.015,
+    ("plate_hole", 10, "quadratic", "block"): 0.005, ("deep_beam", 10, "quadratic", "block"): 0.02,
+    ("slender_beam", 10, "quadratic", "block"): 0.01,
+    # the face clamp (measured 2026-12-16 at 5 / 10 across: L-bracket -9.67 / -3.10 % linear,
+    # -2.18 / -0.50 % quadratic; torsion -22.73 / -7.26 %, -4.50 / +1.24 %; plate -0.12 % and deep
+    # beam +0.30 % quadratic at 10; deep beam linear -0.66 / +0.01 %; slender +0.11 % at 10)
+    ("l_bracket", 5, "linear", "face"): 0.10, ("l_bracket", 10, "linear", "face"): 0.035,
+    ("l_bracket", 5, "quadratic", "face"): 0.025, ("l_bracket", 10, "quadratic", "face"): 0.007,
+    ("torsion_bar", 5, "linear", "face"): 0.24, ("torsion_bar", 10, "linear", "face"): 0.08,
+    ("torsion_bar", 5, "quadratic", "face"): 0.05, ("torsion_bar", 10, "quadratic", "face"): 0.015,
+    ("plate_hole", 10, "quadratic", "face"): 0.004, ("deep_beam", 5, "linear", "face"): 0.01,
+    ("deep_beam", 10, "linear", "face"): 0.004, ("deep_beam", 5, "quadratic", "face"): 0.005,
+    ("deep_beam", 10, "quadratic", "face"): 0.005, ("slender_beam", 10, "quadratic", "face"): 0.004,
 }
 
 
@@ -104,12 +116,34 @@ def shapes():
     return out
 
 
-def case_doc(name, l0, build, fit):
+def held_face(clamp, l0):
+    """The clamped face of a builder's clamp block (4 l0 thick, outside the body): the body's
+    layer of particles on it (a box) and the face's name ("-x" ... "+z")."""
+    a = min(range(3), key=lambda t: abs(clamp["max"][t] - clamp["min"][t] - 4 * l0))
+    lo, hi = list(clamp["min"]), list(clamp["max"])
+    axis = "xyz"[a]
+    if clamp["max"][a] <= 1e-12:  # the block lies below the face at 0
+        lo[a], hi[a] = 0.0, l0
+        return box(lo, hi), "-" + axis
+    lo[a], hi[a] = clamp["min"][a] - l0, clamp["min"][a]
+    return box(lo, hi), "+" + axis
+
+
+def case_doc(name, l0, build, fit, clamp_kind="face"):
+    """The analysis case; clamp_kind "face": the clamped face held (a face constraint on the
+    body's layer there), "block": a block of fixed particles four layers thick outside it."""
     boxes, clamp, loads = build(l0)
+    if clamp_kind == "face":
+        layer, face = held_face(clamp, l0)
+        lattice = boxes
+        constraints = [{"region": {"box": layer}, "fix": ["x", "y", "z"], "face": face}]
+    else:
+        lattice = boxes + [clamp]
+        constraints = [{"region": {"box": clamp}, "fix": ["x", "y", "z"]}]
     doc = {"name": name, "material": STEEL,
-           "description": f"{name} as stated (clamp block outside the clamped face, face loads)",
-           "lattice": {"l0": l0, "boxes": boxes + [clamp]},
-           "constraints": [{"region": {"box": clamp}, "fix": ["x", "y", "z"]}],
+           "description": f"{name} as stated (clamp: {clamp_kind}, face loads)",
+           "lattice": {"l0": l0, "boxes": lattice},
+           "constraints": constraints,
            "loads": loads,
            "solver": {"strategy": "newton", "tolerance": 1e-9}}
     if fit == "quadratic":
@@ -141,6 +175,8 @@ def main():
     ap.add_argument("--fits", default="linear,quadratic")
     ap.add_argument("--coarse", action="store_true")
     ap.add_argument("--check", action="store_true", help="with --coarse: the measured bounds")
+    ap.add_argument("--clamp", choices=["face", "block"], default="face",
+                    help="face: the clamped face held (default); block: fixed particles beyond it")
     a = ap.parse_args()
     if a.check and not a.coarse:
         sys.exit("stated_suite: --check needs --coarse (its bounds are against the 10-across FE)")
@@ -162,8 +198,8 @@ def main():
         spacings = [thin / k for k in across]
         fe = {}
         for k, l0 in zip(across[-2:], spacings[-2:]):
-            fe[k], err = fe_compliance(write_case(case_doc(name, l0, build, "linear"), a.out,
-                                                  f"fe_{name}_{k}"), "faces")
+            fe[k], err = fe_compliance(write_case(case_doc(name, l0, build, "linear", a.clamp),
+                                                  a.out, f"fe_{name}_{k}"), "faces")
             if fe[k] is None:
                 print(f"| {name} | {k} | {l0:g} | FE failed: {err} |", flush=True)
                 failed = True
@@ -178,8 +214,8 @@ def main():
                    "fe_reference_across": ref_k}
             for f in fits:
                 stem = f"{name}_{k}_{f}"
-                sm, err = analyze(a.hmps, write_case(case_doc(name, l0, build, f), a.out, stem),
-                                  os.path.join(a.out, stem))
+                sm, err = analyze(a.hmps, write_case(case_doc(name, l0, build, f, a.clamp), a.out,
+                                                     stem), os.path.join(a.out, stem))
                 if sm is None:
                     failed = True
                     cells += [f"failed: {err}", ""]
@@ -194,7 +230,7 @@ def main():
                 row[f"error_{f}"] = e
                 row[f"order_{f}"] = o
                 cells += [pct(e), num(o)]
-                bound = COARSE_CHECKS.get((name, k, f)) if a.check else None
+                bound = COARSE_CHECKS.get((name, k, f, a.clamp)) if a.check else None
                 if bound is not None and not abs(e) <= bound:
                     failed = True
                     print(f"check failed: {name}, {k} across, {f} fit: error {100 * e:+.2f} % "

@@ -85,7 +85,7 @@ set_tests_properties(verify_suite_quick PROPERTIES LABELS quick TIMEOUT 900)
 add_test(NAME stated_suite_quick
          COMMAND ${HMPS_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/stated_suite.py
                  --hmps $<TARGET_FILE:hmps> --out ${CMAKE_CURRENT_BINARY_DIR}/stated_suite
-                 --only l_bracket,torsion --coarse --check)
+                 --only l_bracket,torsion,deep --coarse --check)
 set_tests_properties(stated_suite_quick PROPERTIES LABELS quick TIMEOUT 900)
 
 # the bad-input corpus (tests/cli/hostile_corpus.py): hundreds of hostile inputs to every

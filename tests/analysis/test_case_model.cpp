@@ -107,3 +107,82 @@ TEST_CASE("an end load on the face converges to beam theory faster than one on t
     REQUIRE(std::abs(tf - 1) < 0.05);
   }
 }
+
+namespace {
+
+// the stated suite's deep cantilever (0.4 × 0.1 × 0.2 m, L / h = 2, scripts/stated_suite.py),
+// the end face loaded by 1 kN in −z; clamped on x = 0 by a face constraint or by a block of
+// fixed particles four layers thick beyond it
+json deep_beam(double l0, bool face_clamp, bool quadratic) {
+  json d = read_json_file(HMPS_TEST_DATA "/small_cantilever.json");
+  d.erase("output");
+  d["lattice"]["l0"] = l0;
+  d["lattice"]["boxes"] = {{{"min", {face_clamp ? 0.0 : -4 * l0, 0, 0}}, {"max", {0.4, 0.1, 0.2}}}};
+  if (quadratic) d["lattice"]["fit"] = "quadratic";
+  d["constraints"][0]["region"]["box"] =
+      face_clamp ? json{{"min", {0, 0, 0}}, {"max", {l0, 0.1, 0.2}}}
+                 : json{{"min", {-4 * l0, 0, 0}}, {"max", {0, 0.1, 0.2}}};
+  if (face_clamp) d["constraints"][0]["face"] = "-x";
+  d["loads"][0]["region"]["box"] = {{"min", {0.4 - l0, 0, 0}}, {"max", {0.4, 0.1, 0.2}}};
+  d["loads"][0]["force"] = {0, 0, -1000};
+  d["loads"][0]["face"] = "+x";
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("a face clamp holds the face by fixed points without energy at its voxel faces",
+          "[input]") {
+  const double l0 = 0.02;
+  const PreparedCase pc = prepare_case(parse_case(deep_beam(l0, true, false), "t.json"));
+  const Model& m = pc.cm.model;
+  const int layer = 5 * 10;  // the particles of the clamped layer
+  REQUIRE(pc.cm.clamp_points == layer);
+  const int n = m.n - layer;
+  REQUIRE(m.scale.size() == static_cast<size_t>(m.n));
+  for (int i = 0; i < m.n; ++i) {
+    CAPTURE(i);
+    if (i < n) {  // the lattice: free (the layer too), full stiffness
+      REQUIRE(m.fixed[i] == 0);
+      REQUIRE(m.scale[i] == 1.0);
+    } else {  // a point on x = 0, every component fixed, no energy of its own
+      REQUIRE(m.X(0, i) == Approx(0).margin(1e-12));
+      REQUIRE(m.fixed[i] == (kFixX | kFixY | kFixZ));
+      REQUIRE(m.scale[i] == 0.0);
+    }
+  }
+  // a point enters its neighbours' fits but carries no strain energy of its own
+  State st = make_state(m, Motion::statics);
+  st.u.col(n).setConstant(1e-4);
+  const double fits_only = compute_stress(m, st).elastic_energy;
+  REQUIRE(fits_only > 0);
+  Model own = m;
+  own.scale[n] = 1;
+  State st2 = make_state(own, Motion::statics);
+  st2.u = st.u;
+  REQUIRE(compute_stress(own, st2).elastic_energy > 1.01 * fits_only);
+  // the held face must be a face of the lattice
+  json bad = deep_beam(l0, true, false);
+  bad["constraints"][0]["face"] = "+x";  // the layer's +x side has neighbours
+  REQUIRE_THROWS_WITH(prepare_case(parse_case(bad, "t.json")),
+                      Catch::StartsWith("/constraints/0/face: the particle at"));
+  bad["constraints"][0]["face"] = "x";
+  REQUIRE_THROWS_WITH(parse_case(bad, "t.json"), Catch::StartsWith("/constraints/0/face"));
+}
+
+TEST_CASE("a face clamp acts on the face: the deep cantilever within 1 % of FE at 5 across",
+          "[physics]") {
+  // CalculiX C3D8I of the stated problem at 10 across (scripts/clamp_offset.py; 20 across is
+  // 0.14 % lower): a block of fixed particles acts as a clamp about 0.23 l0 beyond the face, a
+  // first-order error of +3.1 % (quadratic fit) and +3.7 % (linear) here; measured with the face
+  // clamp: +0.30 % and −0.66 %
+  const double fe = 1.7822146e-3;
+  for (bool quadratic : {false, true}) {
+    CAPTURE(quadratic);
+    const double face = compliance(deep_beam(0.02, true, quadratic)) / fe - 1;
+    const double block = compliance(deep_beam(0.02, false, quadratic)) / fe - 1;
+    INFO("C / FE - 1: face clamp " << face << ", block " << block);
+    REQUIRE(std::abs(face) < 0.01);
+    REQUIRE(std::abs(face) < 0.3 * std::abs(block));
+  }
+}
