@@ -239,6 +239,10 @@ sem_case = {
     "face not an axis": (set_at(CASE, "/loads/0/face", "x"), "/loads/0/face"),
     "face of a point load inside": (set_at(set_at(CASE, "/loads/0/face", "+z"), "/loads/0/region",
                                            {"point": [0.01, 0.006, 0.006]}), "/loads/0/face"),
+    "face clamp on particles off that face": (set_at(CASE, "/constraints/0/face", "+x"),
+                                              "/constraints/0/face"),
+    "face clamp not an axis": (set_at(CASE, "/constraints/0/face", "z"), "/constraints/0/face"),
+    "face clamp a number": (set_at(CASE, "/constraints/0/face", 1), "/constraints/0/face"),
 }
 for name, (doc, expect) in sem_case.items():
     case("semantics", name, doc, expect)
