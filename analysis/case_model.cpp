@@ -60,17 +60,18 @@ struct FaceShare {
 };
 
 void check_on_face(const Eigen::Matrix3Xd& X, double l0,
-                   const std::unordered_map<std::int64_t, int>& index, const LoadSpec& s, int i) {
+                   const std::unordered_map<std::int64_t, int>& index, int axis, int side,
+                   const std::string& path, int i) {
   Eigen::Vector3i out = lattice_index(X.col(i), l0);
-  out[s.face_axis] += s.face_side;
+  out[axis] += side;
   if (!index.count(lattice_key(out))) return;
   char msg[300];
   std::snprintf(msg, sizeof msg,
                 "the particle at (%g, %g, %g) m has a neighbour on its %c%c side: the region's "
                 "particles must lie on a %c%c face of the lattice",
-                X(0, i), X(1, i), X(2, i), s.face_side > 0 ? '+' : '-', 'x' + s.face_axis,
-                s.face_side > 0 ? '+' : '-', 'x' + s.face_axis);
-  throw InputError(s.path + "/face", msg);
+                X(0, i), X(1, i), X(2, i), side > 0 ? '+' : '-', 'x' + axis, side > 0 ? '+' : '-',
+                'x' + axis);
+  throw InputError(path + "/face", msg);
 }
 
 // with the quadratic fit the extrapolation is the fitted quadratic's, u_face = u_i + H_i d +
@@ -127,9 +128,8 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
       continue;
     }
     index_lattice();
-    const LoadSpec held{s.region, Eigen::Vector3d::Zero(), s.face_axis, s.face_side, s.path};
     for (int i : sel) {
-      check_on_face(X, c.l0, index, held, i);
+      check_on_face(X, c.l0, index, s.face_axis, s.face_side, s.path, i);
       Eigen::Vector3d p = X.col(i);
       p[s.face_axis] += 0.5 * s.face_side * c.l0;
       const Eigen::Vector3i k2 = (2.0 * p / c.l0).array().round().cast<int>();
@@ -158,7 +158,7 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
     Eigen::Vector3d d = Eigen::Vector3d::Zero();
     d[s.face_axis] = 0.5 * s.face_side * c.l0;
     for (int i : sel) {
-      check_on_face(X, c.l0, index, s, i);
+      check_on_face(X, c.l0, index, s.face_axis, s.face_side, s.path, i);
       face.push_back({i, share, d});
     }
   }

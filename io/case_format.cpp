@@ -49,6 +49,18 @@ void read_component(ProbeSpec& p, const std::string& s, const std::string& path)
 
 }  // namespace
 
+namespace {
+
+// an optional "face" ("+x" ... "-z") of a constraint or load: its axis and side
+void read_face(ObjectReader& r, int& axis, int& side) {
+  if (!r.has("face")) return;
+  const std::string f = r.string("face", "", {"+x", "-x", "+y", "-y", "+z", "-z"});
+  side = f[0] == '+' ? 1 : -1;
+  axis = f[1] - 'x';
+}
+
+}  // namespace
+
 std::uint8_t parse_fix(const json& v, const std::string& path) {
   if (!v.is_array() || v.empty())
     throw InputError(path, "expected an array of \"x\", \"y\", \"z\"");
@@ -156,11 +168,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
       const json* fix = r.get("fix");
       if (!fix) throw InputError(p + "/fix", "missing required array");
       s.fix = parse_fix(*fix, p + "/fix");
-      if (r.has("face")) {
-        const std::string f = r.string("face", "", {"+x", "-x", "+y", "-y", "+z", "-z"});
-        s.face_side = f[0] == '+' ? 1 : -1;
-        s.face_axis = f[1] - 'x';
-      }
+      read_face(r, s.face_axis, s.face_side);
       r.finish();
       c.constraints.push_back(s);
     }
@@ -177,11 +185,7 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
       if (!reg) throw InputError(p + "/region", "missing required object");
       s.region = read_region(*reg, p + "/region");
       s.force = r.vector3("force");
-      if (r.has("face")) {
-        const std::string f = r.string("face", "", {"+x", "-x", "+y", "-y", "+z", "-z"});
-        s.face_side = f[0] == '+' ? 1 : -1;
-        s.face_axis = f[1] - 'x';
-      }
+      read_face(r, s.face_axis, s.face_side);
       r.finish();
       c.loads.push_back(s);
     }

@@ -22,7 +22,6 @@ struct Region {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< kind point: the nearest particle [m]
 };
 
-/// Fixed displacement components on a region.
 /// Fixed components on the particles of a region or, with a face, on the outer faces of their
 /// voxels on that side (a clamp that holds the face itself; see analysis::build_case_model).
 struct ConstraintSpec {

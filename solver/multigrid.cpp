@@ -315,7 +315,6 @@ MultigridInfo Multigrid::info() const {
   MultigridInfo in;
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
   in.dense_coarsest = dense_;
-  in.dropped_modes = factor_ref_.dropped;
   return in;
 }
 

@@ -48,7 +48,6 @@ struct MultigridOptions {
 struct MultigridInfo {
   std::vector<int> particles;   ///< particles per level, fine first
   bool dense_coarsest = false;  ///< the coarsest level is solved by a factorisation
-  int dropped_modes = 0;        ///< pivots of the coarsest reference factorisation dropped
 };
 
 /// The coarsest level's factorisation: pivoted LDLᵀ of the assembled tangent whose pivots at or
