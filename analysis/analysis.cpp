@@ -244,6 +244,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   s["file"] = pc.spec.file.string();
   s["particles"] = m.n - pc.cm.clamp_points;
   if (pc.cm.clamp_points > 0) s["clamp_points"] = pc.cm.clamp_points;
+  if (pc.cm.weighted_particles > 0) s["weighted_particles"] = pc.cm.weighted_particles;
   s["neighbor_entries"] = m.entries();
   s["l0"] = m.l0;
   s["re"] = m.re;

@@ -107,8 +107,17 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
                   est, c.l0, max_particles);
     throw InputError("/lattice/l0", msg);
   }
-  const Eigen::Matrix3Xd X = fill_boxes(c.boxes, c.l0);
+  const WeightedFill lattice = fill_boxes_weighted(c.boxes, c.l0);
+  const Eigen::Matrix3Xd& X = lattice.X;
   const int n = static_cast<int>(X.cols());
+  // where particle i's material ends on side s (±1) of axis a, and its cross-section normal to a
+  auto reach = [&](int i, int a, int s) { return lattice.reach(2 * a + (s > 0), i); };
+  auto face_area = [&](int i, int a) {  // [-], 1 for a whole voxel face
+    double f = 1;
+    for (int t = 0; t < 3; ++t)
+      if (t != a) f *= (reach(i, t, -1) + reach(i, t, 1)) / c.l0;
+    return f;
+  };
   if (n == 0) throw InputError("/lattice/boxes", "the boxes contain no particle centre");
   std::unordered_map<std::int64_t, int> index;  // lattice key -> particle (faces only)
   auto index_lattice = [&] {
@@ -130,8 +139,15 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
     index_lattice();
     for (int i : sel) {
       check_on_face(X, c.l0, index, s.face_axis, s.face_side, s.path, i);
+      // the face where the particle's material ends (its voxel's for voxel-aligned boxes); a
+      // face closer than l0/4 to the centre holds the particle itself
+      const double to_face = reach(i, s.face_axis, s.face_side);
+      if (to_face < 0.25 * c.l0) {
+        fixed[i] |= s.fix;
+        continue;
+      }
       Eigen::Vector3d p = X.col(i);
-      p[s.face_axis] += 0.5 * s.face_side * c.l0;
+      p[s.face_axis] += to_face * s.face_side;
       const Eigen::Vector3i k2 = (2.0 * p / c.l0).array().round().cast<int>();
       const auto [it, fresh] = point_of.emplace(lattice_key(k2), static_cast<int>(points.size()));
       if (fresh) points.push_back(p), point_fix.push_back(0);
@@ -149,17 +165,24 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
   for (const LoadSpec& s : c.loads) {
     const std::vector<int> sel = select(X, s.region, c.l0);
     if (sel.empty()) throw InputError(s.path + "/region", "selects no particle");
-    const Eigen::Vector3d share = s.force / static_cast<double>(sel.size());
-    if (s.face_axis < 0) {
-      for (int i : sel) load.col(i) += share;
+    if (s.face_axis < 0) {  // a resultant over the region's volume
+      double volume = 0;
+      for (int i : sel) volume += lattice.weight[i];
+      const Eigen::Vector3d share = s.force / volume;
+      for (int i : sel) load.col(i) += lattice.weight[i] * share;
       continue;
     }
+    // a uniform traction on the region's face, each particle's share its part of the face
     index_lattice();
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
-    d[s.face_axis] = 0.5 * s.face_side * c.l0;
+    double area = 0;
     for (int i : sel) {
       check_on_face(X, c.l0, index, s.face_axis, s.face_side, s.path, i);
-      face.push_back({i, share, d});
+      area += face_area(i, s.face_axis);
+    }
+    for (int i : sel) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d[s.face_axis] = reach(i, s.face_axis, s.face_side) * s.face_side;
+      face.push_back({i, face_area(i, s.face_axis) * (s.force / area), d});
     }
   }
   if (c.loads.empty()) throw InputError("/loads", "no load given: the static solution is zero");
@@ -173,9 +196,12 @@ CaseModel build_case_model(const AnalysisCase& c, double max_particles) {
     cm.model = build_model(Xall, c.l0, c.re_factor, c.material, std::move(fixed), std::move(load));
     cm.model.stabilisation = c.stabilisation;
     cm.clamp_points = np;
-    if (np > 0) {  // the points: in the fits, without energy (their neighbours' fits hold them)
-      cm.model.scale.assign(n + np, 1.0);
-      std::fill(cm.model.scale.begin() + n, cm.model.scale.end(), 0.0);
+    cm.weighted_particles = lattice.weighted;
+    if (np > 0 || lattice.weighted > 0) {
+      // the particles' volume weights; the points: in the fits, without energy (their
+      // neighbours' fits hold them)
+      cm.model.scale = lattice.weight;
+      cm.model.scale.resize(n + np, 0.0);
     }
     if (c.fit == solver::Fit::quadratic) solver::make_quadratic(cm.model);
     add_face_loads(face, cm.model);

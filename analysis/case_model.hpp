@@ -17,6 +17,9 @@ struct CaseModel {
   solver::Model model;
   std::vector<std::vector<int>> probe_particles;  ///< per probe, the selected particles
   int clamp_points = 0;                           ///< the model's last particles that are points
+  /// Particles whose volume weight (stiffness factor) is not 1: the outermost particles at box
+  /// faces that do not lie on voxel faces (solver::fill_boxes_weighted).
+  int weighted_particles = 0;
 };
 
 /// Fills the lattice, applies constraints and loads, builds the model. Throws InputError when

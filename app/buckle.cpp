@@ -54,7 +54,9 @@ int run_buckle(const BuckleArgs& a) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json s;
   s["case"] = pc.spec.name;
-  s["particles"] = m.n;
+  s["particles"] = m.n - pc.cm.clamp_points;
+  if (pc.cm.clamp_points > 0) s["clamp_points"] = pc.cm.clamp_points;
+  if (pc.cm.weighted_particles > 0) s["weighted_particles"] = pc.cm.weighted_particles;
   s["stabilisation"] = m.stabilisation;
   s["ok"] = br.ok;
   s["message"] = br.message;

@@ -42,6 +42,10 @@ def particles_of(doc):
     for b in doc["lattice"]["boxes"]:
         lo = [round(v / l0) for v in b["min"]]
         hi = [round(v / l0) for v in b["max"]]
+        off = [v for v in b["min"] + b["max"] if abs(v / l0 - round(v / l0)) > 1e-9]
+        if off:  # hmps weights such particles (solver::fill_boxes_weighted); one voxel each here
+            print(f"fe_judge: box faces {off} are not on voxel faces (k l0): the FE rounds them "
+                  "to the nearest, so it is not hmps's weighted lattice", file=sys.stderr)
         for i in range(lo[0], hi[0]):
             for j in range(lo[1], hi[1]):
                 for k in range(lo[2], hi[2]):

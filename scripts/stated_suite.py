@@ -51,6 +51,8 @@ COARSE_CHECKS = {
     ("torsion_bar", 5, "linear", "face"): 0.24, ("torsion_bar", 10, "linear", "face"): 0.08,
     ("torsion_bar", 5, "quadratic", "face"): 0.05, ("torsion_bar", 10, "quadratic", "face"): 0.015,
     ("plate_hole", 10, "quadratic", "face"): 0.004, ("deep_beam", 5, "linear", "face"): 0.01,
+    # the plate at 5 across with the volume weights at the hole's edges (-1.42 / -1.34 %)
+    ("plate_hole", 5, "linear", "face"): 0.02, ("plate_hole", 5, "quadratic", "face"): 0.02,
     ("deep_beam", 10, "linear", "face"): 0.004, ("deep_beam", 5, "quadratic", "face"): 0.005,
     ("deep_beam", 10, "quadratic", "face"): 0.005, ("slender_beam", 10, "quadratic", "face"): 0.004,
 }

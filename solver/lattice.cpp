@@ -48,4 +48,69 @@ Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0) {
   return x;
 }
 
+WeightedFill fill_boxes_weighted(const std::vector<Box>& boxes, double l0) {
+  const double eps = 1e-9;  // relative to l0: a centre within eps l0 of a face lies on it
+  // the sites inside or on the boundary of some box
+  std::vector<std::array<long, 3>> keys;
+  for (const Box& b : boxes) {
+    std::array<long, 3> k0{}, k1{};
+    for (int a = 0; a < 3; ++a) {
+      k0[a] = static_cast<long>(std::ceil(b.lo[a] / l0 - 0.5 - eps));
+      k1[a] = static_cast<long>(std::floor(b.hi[a] / l0 - 0.5 + eps));
+    }
+    for (long i = k0[0]; i <= k1[0]; ++i)
+      for (long j = k0[1]; j <= k1[1]; ++j)
+        for (long k = k0[2]; k <= k1[2]; ++k) keys.push_back({i, j, k});
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  auto has = [&](std::array<long, 3> k) { return std::binary_search(keys.begin(), keys.end(), k); };
+  // along the ray from centre c in direction side · e_a: how far the union of the boxes that
+  // hold the ray's other coordinates reaches, at most l0 (the boxes chained end to end)
+  auto reach = [&](const Eigen::Vector3d& c, int a, int side) {
+    double r = 0;
+    for (bool grew = true; grew && r < l0;) {
+      grew = false;
+      for (const Box& b : boxes) {
+        bool across = true;
+        for (int t = 0; t < 3; ++t)
+          if (t != a) across = across && c[t] >= b.lo[t] - eps * l0 && c[t] <= b.hi[t] + eps * l0;
+        if (!across) continue;
+        const double from = side > 0 ? b.lo[a] - c[a] : c[a] - b.hi[a];
+        const double to = side > 0 ? b.hi[a] - c[a] : c[a] - b.lo[a];
+        if (from <= r + eps * l0 && to > r + eps * l0) r = std::min(to, l0), grew = true;
+      }
+    }
+    return r < eps * l0 ? 0.0 : r;
+  };
+  WeightedFill f;
+  std::vector<double> reaches;
+  std::vector<std::array<long, 3>> kept;
+  for (const auto& k : keys) {
+    const Eigen::Vector3d c =
+        (Eigen::Vector3d(double(k[0]), double(k[1]), double(k[2])).array() + 0.5).matrix() * l0;
+    double w = 1, rr[6];
+    for (int a = 0; a < 3; ++a)
+      for (int s = 0; s < 2; ++s) {
+        std::array<long, 3> nb = k;
+        nb[a] += s ? 1 : -1;
+        double r = has(nb) ? 0.5 * l0 : std::min(reach(c, a, s ? 1 : -1), l0);
+        if (std::abs(r - 0.5 * l0) < eps * l0) r = 0.5 * l0;  // a voxel-aligned face
+        rr[2 * a + s] = r;
+      }
+    for (int a = 0; a < 3; ++a) w *= (rr[2 * a] + rr[2 * a + 1]) / l0;
+    if (!(w > eps)) continue;
+    kept.push_back(k);
+    f.weight.push_back(w);
+    if (w != 1) ++f.weighted;
+    reaches.insert(reaches.end(), rr, rr + 6);
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(kept.size());
+  f.X.resize(3, n);
+  for (Eigen::Index p = 0; p < n; ++p)
+    for (int a = 0; a < 3; ++a) f.X(a, p) = (kept[p][a] + 0.5) * l0;
+  f.reach = Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic>>(reaches.data(), 6, n);
+  return f;
+}
+
 }  // namespace hmps::solver

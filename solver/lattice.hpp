@@ -30,6 +30,28 @@ inline std::int64_t lattice_key(const Eigen::Vector3i& k) {
 /// fastest, so the order is exactly reproducible. Returns a 3×n matrix [m].
 Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0);
 
+/// A lattice filled into boxes with volume weights at faces that do not lie on voxel faces.
+struct WeightedFill {
+  Eigen::Matrix3Xd X;  ///< cell centres [m], 3×n, in fill_boxes's order
+  /// Per particle, the distance from the centre to where its material ends on each side [m],
+  /// 6×n (row 2a: the − side of axis a, row 2a + 1: the + side): l0/2 where the neighbouring
+  /// site exists, else the distance to the boxes' boundary along that ray, in [0, l0).
+  Eigen::Matrix<double, 6, Eigen::Dynamic> reach;
+  /// Volume weight α_i = Π_axes (reach⁻ + reach⁺) / l0 [-], 1 inside and at voxel-aligned faces.
+  std::vector<double> weight;
+  int weighted = 0;  ///< number of particles whose weight is not 1
+};
+
+/// Cell centres of the lattice of spacing l0 [m] inside or on the boundary of the union of the
+/// boxes, each with the share of material it stands for: a face of a box that falls between two
+/// lattice planes ends its outermost particles' material there (a face through the centres
+/// gives them half a voxel, a face a quarter spacing beyond them 3/4 more), so the material
+/// volume Σ α_i l0³ is the union's exactly for boxes that do not overlap at their edges, and
+/// it moves continuously with the faces. Where every face lies on voxel faces (k l0), the
+/// centres are fill_boxes's and every weight is 1. Centres whose weight would be 0 (a box of
+/// zero thickness through a row of centres) are left out.
+WeightedFill fill_boxes_weighted(const std::vector<Box>& boxes, double l0);
+
 /// Upper bound of the number of centres fill_boxes returns (the sum over the boxes, without
 /// allocating); +inf or NaN for boxes beyond any lattice.
 double estimate_box_sites(const std::vector<Box>& boxes, double l0);

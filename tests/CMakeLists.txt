@@ -21,6 +21,7 @@ add_executable(hmps_tests
   solver/test_buckling.cpp
   solver/test_dynamics.cpp
   solver/test_forces.cpp
+  solver/test_lattice.cpp
   solver/test_mirror.cpp
   solver/test_modes.cpp
   solver/test_multigrid.cpp

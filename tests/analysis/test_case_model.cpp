@@ -186,3 +186,35 @@ TEST_CASE("a face clamp acts on the face: the deep cantilever within 1 % of FE a
     REQUIRE(std::abs(face) < 0.3 * std::abs(block));
   }
 }
+
+TEST_CASE("a section between lattice planes is as stiff as its true area", "[input]") {
+  // a bar 0.2 m long, 0.04 m deep and b wide (l0 = 0.01: b = 0.045 puts a face through a row of
+  // centres), clamped on x = 0, pulled on its end face by 1 kN: the compliance times the area
+  // is the same for the voxel-aligned widths 0.04 and 0.05 and for 0.045, where the particles
+  // strictly inside make it 0.04 (12 % too stiff)
+  const double l0 = 0.01;
+  auto tension = [&](double b) {
+    json d = read_json_file(HMPS_TEST_DATA "/small_cantilever.json");
+    d.erase("output");
+    d["lattice"]["l0"] = l0;
+    d["lattice"]["boxes"] = {{{"min", {0, 0, 0}}, {"max", {0.2, b, 0.04}}}};
+    d["constraints"][0]["region"]["box"] = {{"min", {0, 0, 0}}, {"max", {l0, b, 0.04}}};
+    d["constraints"][0]["face"] = "-x";
+    d["loads"][0]["region"]["box"] = {{"min", {0.2 - l0, 0, 0}}, {"max", {0.2, b, 0.04}}};
+    d["loads"][0]["force"] = {1000, 0, 0};
+    d["loads"][0]["face"] = "+x";
+    const PreparedCase pc = prepare_case(parse_case(d, "t.json"));
+    // the face load keeps its resultant where its particles' face areas differ
+    REQUIRE(pc.cm.model.load.rowwise().sum()[0] == Approx(1000).epsilon(1e-12));
+    return std::make_pair(compliance(d) * b, pc.cm.weighted_particles);
+  };
+  const auto [c4, w4] = tension(0.04);
+  const auto [c5, w5] = tension(0.05);
+  const auto [c45, w45] = tension(0.045);
+  INFO("C b: " << c4 << " " << c45 << " " << c5);
+  REQUIRE(w4 == 0);
+  REQUIRE(w5 == 0);
+  REQUIRE(w45 == 20 * 4);  // the row on the face y = 0.045
+  REQUIRE(std::abs(c45 / c4 - 1) < 0.01);
+  REQUIRE(std::abs(c45 / c5 - 1) < 0.01);
+}
