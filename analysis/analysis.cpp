@@ -122,15 +122,15 @@ void write_frame_vtu(const std::filesystem::path& file, const Model& m, State& s
   // a static state has no velocities: at rest
   const bool moving = st.v.cols() == m.n;
   const Eigen::Matrix3Xd rest = moving ? Eigen::Matrix3Xd() : Eigen::Matrix3Xd::Zero(3, m.n);
-  write_vtu_points(file, x,
-                   {{"displacement", 3, st.u.data()},
-                    {"velocity", 3, moving ? st.v.data() : rest.data()},
-                    {"von_mises", 1, vm.data()},
-                    {"stress", 9, sig.data()},
-                    {"det_F", 1, det.data()},
-                    {"hourglass", 1, hg.data()},
-                    {"fixed", 1, fixed.data()},
-                    {"load", 3, m.load.data()}});
+  std::vector<VtuField> fields = {
+      {"displacement", 3, st.u.data()}, {"velocity", 3, moving ? st.v.data() : rest.data()},
+      {"von_mises", 1, vm.data()},      {"stress", 9, sig.data()},
+      {"det_F", 1, det.data()},         {"hourglass", 1, hg.data()},
+      {"fixed", 1, fixed.data()},       {"load", 3, m.load.data()}};
+  // the stiffness factors where some differ from 1: volume weights at unaligned faces, 0 at
+  // a face clamp's points
+  if (!m.scale.empty()) fields.push_back({"weight", 1, m.scale.data()});
+  write_vtu_points(file, x, fields);
 }
 
 }  // namespace

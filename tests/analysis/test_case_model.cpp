@@ -2,9 +2,11 @@
 // the refusal of a region off its face, and the convergence against beam theory.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "analysis/analysis.hpp"
+#include "io/output.hpp"
 #include "solver/newton.hpp"
 
 using namespace hmps::solver;
@@ -217,4 +219,30 @@ TEST_CASE("a section between lattice planes is as stiff as its true area", "[inp
   REQUIRE(w45 == 20 * 4);  // the row on the face y = 0.045
   REQUIRE(std::abs(c45 / c4 - 1) < 0.01);
   REQUIRE(std::abs(c45 / c5 - 1) < 0.01);
+}
+
+TEST_CASE("particles.vtu shows the weights where some differ from 1", "[input]") {
+  json d = read_json_file(HMPS_TEST_DATA "/small_cantilever.json");
+  d.erase("output");
+  d["lattice"]["l0"] = 0.01;
+  d["lattice"]["boxes"] = {{{"min", {-0.02, 0, 0}}, {"max", {0.1, 0.025, 0.02}}}};
+  d["constraints"][0]["region"]["box"] = {{"min", {-0.02, 0, 0}}, {"max", {0, 0.025, 0.02}}};
+  d["loads"][0]["region"]["box"] = {{"min", {0.09, 0, 0}}, {"max", {0.1, 0.025, 0.02}}};
+  d["solver"] = {{"strategy", "newton"}};
+  const auto dir = std::filesystem::temp_directory_path() / "hmps_test_weight_vtu";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  RunOptions ro;
+  ro.out_dir = dir;
+  const PreparedCase pc = prepare_case(parse_case(d, "t.json"));
+  run_analysis(pc, ro);
+  const VtuPoints v = read_vtu_points(dir / "frame_0.vtu", "weight");
+  REQUIRE(v.array.cols() == pc.cm.model.n);
+  int half = 0;
+  for (Eigen::Index i = 0; i < v.array.cols(); ++i) {
+    REQUIRE(v.array(0, i) == pc.cm.model.scale[i]);
+    half += v.array(0, i) == 0.5;
+  }
+  REQUIRE(half == 12 * 2);  // the row on the face y = 0.025 (2.5 spacings)
+  std::filesystem::remove_all(dir);
 }
