@@ -50,28 +50,44 @@ Eigen::Matrix3Xd fill_boxes(const std::vector<Box>& boxes, double l0) {
 
 WeightedFill fill_boxes_weighted(const std::vector<Box>& boxes, double l0) {
   const double eps = 1e-9;  // relative to l0: a centre within eps l0 of a face lies on it
-  // the sites inside or on the boundary of some box
-  std::vector<std::array<long, 3>> keys;
-  for (const Box& b : boxes) {
+  // (site, box) for every site inside or on the boundary of a box; the boxes that hold no site
+  // (thinner than l0 between two planes of centres) apart
+  std::vector<std::pair<std::array<long, 3>, int>> entries;
+  std::vector<int> siteless;
+  for (int bi = 0; bi < static_cast<int>(boxes.size()); ++bi) {
+    const Box& b = boxes[bi];
     std::array<long, 3> k0{}, k1{};
     for (int a = 0; a < 3; ++a) {
       k0[a] = static_cast<long>(std::ceil(b.lo[a] / l0 - 0.5 - eps));
       k1[a] = static_cast<long>(std::floor(b.hi[a] / l0 - 0.5 + eps));
     }
+    if (k0[0] > k1[0] || k0[1] > k1[1] || k0[2] > k1[2]) siteless.push_back(bi);
     for (long i = k0[0]; i <= k1[0]; ++i)
       for (long j = k0[1]; j <= k1[1]; ++j)
-        for (long k = k0[2]; k <= k1[2]; ++k) keys.push_back({i, j, k});
+        for (long k = k0[2]; k <= k1[2]; ++k) entries.push_back({{i, j, k}, bi});
   }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::sort(entries.begin(), entries.end());
+  std::vector<std::array<long, 3>> keys;  // the sites, each once, sorted
+  std::vector<size_t> first;              // each site's first entry
+  for (size_t e = 0; e < entries.size(); ++e)
+    if (keys.empty() || entries[e].first != keys.back())
+      keys.push_back(entries[e].first), first.push_back(e);
+  first.push_back(entries.size());
   auto has = [&](std::array<long, 3> k) { return std::binary_search(keys.begin(), keys.end(), k); };
-  // along the ray from centre c in direction side · e_a: how far the union of the boxes that
-  // hold the ray's other coordinates reaches, at most l0 (the boxes chained end to end)
-  auto reach = [&](const Eigen::Vector3d& c, int a, int side) {
+  // along the ray from centre c of site s in direction side · e_a: how far the union of the
+  // boxes reaches, at most l0, chained end to end. A box that takes the ray on from c holds c
+  // or holds no site at all (one that reached the next centre would make it a site), so only
+  // those are searched
+  std::vector<int> near;
+  auto reach = [&](size_t s, const Eigen::Vector3d& c, int a, int side) {
+    near.clear();
+    for (size_t e = first[s]; e < first[s + 1]; ++e) near.push_back(entries[e].second);
+    near.insert(near.end(), siteless.begin(), siteless.end());
     double r = 0;
     for (bool grew = true; grew && r < l0;) {
       grew = false;
-      for (const Box& b : boxes) {
+      for (int bi : near) {
+        const Box& b = boxes[bi];
         bool across = true;
         for (int t = 0; t < 3; ++t)
           if (t != a) across = across && c[t] >= b.lo[t] - eps * l0 && c[t] <= b.hi[t] + eps * l0;
@@ -86,17 +102,18 @@ WeightedFill fill_boxes_weighted(const std::vector<Box>& boxes, double l0) {
   WeightedFill f;
   std::vector<double> reaches;
   std::vector<std::array<long, 3>> kept;
-  for (const auto& k : keys) {
+  for (size_t s = 0; s < keys.size(); ++s) {
+    const std::array<long, 3>& k = keys[s];
     const Eigen::Vector3d c =
         (Eigen::Vector3d(double(k[0]), double(k[1]), double(k[2])).array() + 0.5).matrix() * l0;
     double w = 1, rr[6];
     for (int a = 0; a < 3; ++a)
-      for (int s = 0; s < 2; ++s) {
+      for (int side = 0; side < 2; ++side) {
         std::array<long, 3> nb = k;
-        nb[a] += s ? 1 : -1;
-        double r = has(nb) ? 0.5 * l0 : std::min(reach(c, a, s ? 1 : -1), l0);
+        nb[a] += side ? 1 : -1;
+        double r = has(nb) ? 0.5 * l0 : std::min(reach(s, c, a, side ? 1 : -1), l0);
         if (std::abs(r - 0.5 * l0) < eps * l0) r = 0.5 * l0;  // a voxel-aligned face
-        rr[2 * a + s] = r;
+        rr[2 * a + side] = r;
       }
     for (int a = 0; a < 3; ++a) w *= (rr[2 * a] + rr[2 * a + 1]) / l0;
     if (!(w > eps)) continue;
