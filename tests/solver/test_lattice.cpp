@@ -1,6 +1,8 @@
 // Lattices filled into boxes (solver/lattice.cpp): the plain fill and the volume-weighted one.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <numeric>
+#include <random>
 
 #include "solver/lattice.hpp"
 
@@ -71,4 +73,42 @@ TEST_CASE("faces between lattice planes end the outermost particles' material th
         fill_boxes_weighted({{Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d(0.1, 0.05, 0.1)}}, l0);
     REQUIRE(f.X.cols() == 0);
   }
+}
+
+TEST_CASE("random boxes near planes of centres: weights in range, a single box's volume exact",
+          "[lattice]") {
+  // faces on voxel faces, on planes of centres, or anywhere; one to four boxes per trial
+  std::mt19937 rng(7);
+  const double l0 = 0.02;
+  std::uniform_int_distribution<int> plane(-6, 14), count(1, 4), kind(0, 2);
+  std::uniform_real_distribution<double> anywhere(-0.13, 0.29);
+  auto coordinate = [&] {
+    const int k = kind(rng);
+    return k == 0 ? plane(rng) * l0 : k == 1 ? (plane(rng) + 0.5) * l0 : anywhere(rng);
+  };
+  int exact_checked = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<Box> boxes(count(rng));
+    for (Box& b : boxes)
+      for (int a = 0; a < 3; ++a) {
+        const double p = coordinate(), q = coordinate();
+        b.lo[a] = std::min(p, q), b.hi[a] = std::max(p, q);
+      }
+    const WeightedFill f = fill_boxes_weighted(boxes, l0);
+    CAPTURE(trial);
+    REQUIRE(f.weight.size() == static_cast<size_t>(f.X.cols()));
+    if (!f.weight.empty()) {
+      const auto [lo, hi] = std::minmax_element(f.weight.begin(), f.weight.end());
+      REQUIRE(*lo > 0);
+      REQUIRE(*hi < 8);
+    }
+    // a box that holds a site: its material is its volume (one thinner than l0 between two
+    // planes of centres holds none)
+    if (boxes.size() == 1 && f.X.cols() > 0) {
+      ++exact_checked;
+      REQUIRE(weighted_volume(f, l0) ==
+              Approx((boxes[0].hi - boxes[0].lo).prod()).epsilon(1e-9).margin(1e-15));
+    }
+  }
+  REQUIRE(exact_checked > 300);
 }
