@@ -88,6 +88,10 @@ void add_verify(CLI::App& app, Commands& commands) {
                    "cantilever tip deflection against the penalty coefficient c (Newton)");
   verify->add_flag("--thin-members", a->thin_members,
                    "members 2-6 particles thick against CalculiX FE of the same voxels");
+  verify->add_flag("--suite", a->suite,
+                   "the reference suite as stated (face clamps, face loads) at 5 / 10 / 20 "
+                   "across, both fits, against the stored FE of the stated problem");
+  verify->add_flag("--coarse", a->coarse, "with --suite: only 5 and 10 particles across");
   verify->add_flag("--sensitivity-study", a->sensitivity_study,
                    "form-finding sensitivities against the compliance increase of removing a "
                    "particle (re-solves)");

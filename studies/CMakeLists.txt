@@ -7,6 +7,7 @@ add_library(hmps_studies STATIC
   modes_study.cpp
   sensitivity_study.cpp
   stabilisation_study.cpp
+  stated_suite.cpp
   thin_members.cpp
   verify.cpp
 )

@@ -164,6 +164,7 @@ int run_verify(const VerifyOptions& a) {
   }
   if (a.stabilisation_study) return run_stabilisation_study(a);
   if (a.thin_members) return run_thin_member_study(a);
+  if (a.suite) return run_stated_suite(a);
   if (a.sensitivity_study) return run_sensitivity_study(a);
   if (a.modes) return run_modes_study(a);
   std::vector<Row> rows;

@@ -32,6 +32,7 @@ add_executable(hmps_tests
   solver/test_seed_cases.cpp
   solver/test_tangent.cpp
   studies/test_fe_reference.cpp
+  studies/test_stated_suite.cpp
 )
 target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
