@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace hmps::solver {
 
@@ -74,15 +76,36 @@ WeightedFill fill_boxes_weighted(const std::vector<Box>& boxes, double l0) {
       keys.push_back(entries[e].first), first.push_back(e);
   first.push_back(entries.size());
   auto has = [&](std::array<long, 3> k) { return std::binary_search(keys.begin(), keys.end(), k); };
+  // each site-less box to the sites within l0 of it (only those can it take a ray on from), so
+  // that a site searches only the site-less boxes next to it: (site, box), sorted
+  std::vector<std::pair<size_t, int>> attached;
+  for (int bi : siteless) {
+    const Box& b = boxes[bi];
+    std::array<long, 3> k0{}, k1{};
+    for (int a = 0; a < 3; ++a) {
+      k0[a] = static_cast<long>(std::floor((b.lo[a] - l0) / l0 - 0.5));
+      k1[a] = static_cast<long>(std::ceil((b.hi[a] + l0) / l0 - 0.5));
+    }
+    for (long i = k0[0]; i <= k1[0]; ++i)
+      for (long j = k0[1]; j <= k1[1]; ++j)
+        for (long k = k0[2]; k <= k1[2]; ++k) {
+          const auto it = std::lower_bound(keys.begin(), keys.end(), std::array<long, 3>{i, j, k});
+          if (it != keys.end() && *it == std::array<long, 3>{i, j, k})
+            attached.push_back({static_cast<size_t>(it - keys.begin()), bi});
+        }
+  }
+  std::sort(attached.begin(), attached.end());
   // along the ray from centre c of site s in direction side · e_a: how far the union of the
   // boxes reaches, at most l0, chained end to end. A box that takes the ray on from c holds c
-  // or holds no site at all (one that reached the next centre would make it a site), so only
-  // those are searched
+  // or holds no site at all (one that reached the next centre would make it a site) and lies
+  // within l0 of c, so only those are searched
   std::vector<int> near;
   auto reach = [&](size_t s, const Eigen::Vector3d& c, int a, int side) {
     near.clear();
     for (size_t e = first[s]; e < first[s + 1]; ++e) near.push_back(entries[e].second);
-    near.insert(near.end(), siteless.begin(), siteless.end());
+    for (auto it = std::lower_bound(attached.begin(), attached.end(), std::make_pair(s, -1));
+         it != attached.end() && it->first == s; ++it)
+      near.push_back(it->second);
     double r = 0;
     for (bool grew = true; grew && r < l0;) {
       grew = false;

@@ -68,6 +68,18 @@ TEST_CASE("faces between lattice planes end the outermost particles' material th
     REQUIRE(f.weighted == 0);
     REQUIRE(weighted_volume(f, l0) == Approx(0.1 * 0.1 * 0.1).epsilon(1e-12));
   }
+  SECTION("a box between two planes of centres extends the material of the sites next to it") {
+    // [0, 0.05] ends on the centres at 0.05; [0.05, 0.058] holds no centre and takes them on
+    const std::vector<Box> two = {{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0.1, 0.1)},
+                                  {Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0.058, 0.1, 0.1)},
+                                  // far away, holding no centre: no effect
+                                  {Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0.305, 0.1, 0.1)}};
+    const WeightedFill f = fill_boxes_weighted(two, l0);
+    REQUIRE(f.X.cols() == 3 * 5 * 5);
+    for (Eigen::Index i = 0; i < f.X.cols(); ++i)
+      if (std::abs(f.X(0, i) - 0.05) < 1e-12) REQUIRE(f.weight[i] == Approx(0.9));
+    REQUIRE(weighted_volume(f, l0) == Approx(0.058 * 0.1 * 0.1).epsilon(1e-12));
+  }
   SECTION("a box of no thickness through a row of centres holds no particle") {
     const WeightedFill f =
         fill_boxes_weighted({{Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d(0.1, 0.05, 0.1)}}, l0);
