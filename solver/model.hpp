@@ -69,6 +69,10 @@ struct QuadraticFit {
   /// then reads full_rev instead of its row of wrev.
   std::vector<std::uint8_t> shared_rev;
   long unresolved = 0;  ///< quadratic directions the stencils cannot resolve, over all particles
+  /// Per particle, the axes (bit a) along which its stencil has at most two layers, so that the
+  /// fit cannot resolve a² and the strain normal to a cannot vary across that member: there the
+  /// energy is condensed to plane stress, S_aa = 0 (a member that thin is free across itself).
+  std::vector<std::uint8_t> thin;
 };
 
 /// Bit flags of fixed displacement components of a particle.

@@ -22,6 +22,11 @@ constexpr double kFac[3][3] = {{2, 1, 1}, {1, 2, 1}, {1, 1, 2}};
 // relative eigenvalue below which a quadratic direction of a stencil counts as unresolved
 constexpr double kUnresolved = 1e-6;
 
+// the axes along which particle i's member is at most two layers thick (QuadraticFit::thin)
+inline std::uint8_t thin_axes(const Model& m, int i) {
+  return m.quad.thin.empty() ? 0 : m.quad.thin[i];
+}
+
 // the sign a reflection of the axes `flip` gives component a, and monomial m
 inline double axis_sign(std::uint8_t flip, int a) { return (flip >> a & 1) ? -1.0 : 1.0; }
 constexpr int kMonoAxes[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
@@ -76,14 +81,37 @@ Mat3 elastic(const Mat3& X, double lambda, double mu) {
   return S;
 }
 
+// C* : X, C condensed to plane stress along the axes in `thin` (bit a): the normal strains
+// along them are free, set so that S_aa = 0 (one axis: β = −S_aa / (2μ + λ); two: a 2×2 system)
+Mat3 elastic(const Mat3& X, double lambda, double mu, std::uint8_t thin) {
+  if (thin == 0) return elastic(X, lambda, mu);
+  Mat3 S = elastic(X, lambda, mu);
+  int ax[3], n = 0;
+  for (int a = 0; a < 3; ++a)
+    if (thin >> a & 1) ax[n++] = a;
+  if (n == 1) {
+    const double beta = -S(ax[0], ax[0]) / (2 * mu + lambda);
+    S.diagonal().array() += lambda * beta;
+    S(ax[0], ax[0]) += 2 * mu * beta;
+  } else {  // two (three would leave no stiffness: treated as two)
+    const double a = 2 * mu + lambda, b = lambda, det = a * a - b * b;
+    const double s0 = S(ax[0], ax[0]), s1 = S(ax[1], ax[1]);
+    const double b0 = -(a * s0 - b * s1) / det, b1 = -(a * s1 - b * s0) / det;
+    S.diagonal().array() += lambda * (b0 + b1);
+    S(ax[0], ax[0]) += 2 * mu * b0;
+    S(ax[1], ax[1]) += 2 * mu * b1;
+  }
+  return S;
+}
+
 Mat3 sym(const Mat3& X) { return 0.5 * (X + X.transpose()); }
 
 // energy density of (H, c) [J/m³]; P = ∂ψ/∂H, R = ∂ψ/∂c
-double energy(const Mat3& H, const Coef& c, double lambda, double mu, double k, Mat3& P, Coef& R,
-              double& det) {
+double energy(const Mat3& H, const Coef& c, double lambda, double mu, double k, std::uint8_t thin,
+              Mat3& P, Coef& R, double& det) {
   const Mat3 F = Mat3::Identity() + H;
   const Mat3 E = 0.5 * (H + H.transpose() + H.transpose() * H);
-  const Mat3 S = elastic(E, lambda, mu);
+  const Mat3 S = elastic(E, lambda, mu, thin);
   P = F * S;
   det = F.determinant();
   double psi = 0.5 * (E.cwiseProduct(S)).sum();
@@ -91,7 +119,7 @@ double energy(const Mat3& H, const Coef& c, double lambda, double mu, double k, 
   slices(c, K);
   for (int d = 0; d < 3; ++d) {
     const Mat3 D = sym(F.transpose() * K[d]);
-    const Mat3 Sd = elastic(D, lambda, mu);
+    const Mat3 Sd = elastic(D, lambda, mu, thin);
     psi += 0.5 * k * (D.cwiseProduct(Sd)).sum();
     P += k * K[d] * Sd;
     Z[d] = k * F * Sd;
@@ -102,28 +130,28 @@ double energy(const Mat3& H, const Coef& c, double lambda, double mu, double k, 
 
 // the linearisation at the reference state (H = 0, c = 0: the small-strain analysis)
 void energy_tangent_reference(const Mat3& dH, const Coef& dc, double lambda, double mu, double k,
-                              Mat3& dP, Coef& dR) {
-  dP = elastic(sym(dH), lambda, mu);
+                              std::uint8_t thin, Mat3& dP, Coef& dR) {
+  dP = elastic(sym(dH), lambda, mu, thin);
   Mat3 dK[3], dZ[3];
   slices(dc, dK);
-  for (int d = 0; d < 3; ++d) dZ[d] = k * elastic(sym(dK[d]), lambda, mu);
+  for (int d = 0; d < 3; ++d) dZ[d] = k * elastic(sym(dK[d]), lambda, mu, thin);
   dR = gather_slices(dZ);
 }
 
 // the linearisation of energy()'s P and R at (H, c) in the direction (dH, dc)
 void energy_tangent(const Mat3& H, const Coef& c, const Mat3& dH, const Coef& dc, double lambda,
-                    double mu, double k, Mat3& dP, Coef& dR) {
+                    double mu, double k, std::uint8_t thin, Mat3& dP, Coef& dR) {
   const Mat3 F = Mat3::Identity() + H;
   const Mat3 E = 0.5 * (H + H.transpose() + H.transpose() * H);
-  const Mat3 S = elastic(E, lambda, mu);
-  const Mat3 dS = elastic(sym(dH.transpose() * F), lambda, mu);
+  const Mat3 S = elastic(E, lambda, mu, thin);
+  const Mat3 dS = elastic(sym(dH.transpose() * F), lambda, mu, thin);
   dP = dH * S + F * dS;
   Mat3 K[3], dK[3], dZ[3];
   slices(c, K);
   slices(dc, dK);
   for (int d = 0; d < 3; ++d) {
-    const Mat3 Sd = elastic(sym(F.transpose() * K[d]), lambda, mu);
-    const Mat3 dSd = elastic(sym(dH.transpose() * K[d] + F.transpose() * dK[d]), lambda, mu);
+    const Mat3 Sd = elastic(sym(F.transpose() * K[d]), lambda, mu, thin);
+    const Mat3 dSd = elastic(sym(dH.transpose() * K[d] + F.transpose() * dK[d]), lambda, mu, thin);
     dP += k * (dK[d] * Sd + K[d] * dSd);
     dZ[d] = k * (dH * Sd + F * dSd);
   }
@@ -210,6 +238,7 @@ void make_quadratic(Model& m) {
   q.sum.setZero(9, m.n);
   q.reverse.assign(E, -1);
   q.rflip.assign(E, 0);
+  q.thin.assign(m.n, 0);
   long unresolved = 0;
   const double l0 = m.l0;
   const int real = m.real();
@@ -242,6 +271,19 @@ void make_quadratic(Model& m) {
       else
         ++unresolved;
     }
+    // the axes along which the stencil (the particle included) has at most two layers: a² is
+    // then a multiple of a and 1 there, and the normal strain cannot vary across the member
+    std::uint8_t thin = 0;
+    for (int a = 0; a < 3; ++a) {
+      long lo = 0, hi = 0;
+      for (int e = b; e < b + cnt; ++e) {
+        const long o = std::lround(m.r0(i, e)[a] / l0);
+        lo = std::min(lo, o), hi = std::max(hi, o);
+      }
+      if (hi - lo <= 1) thin |= std::uint8_t(1u << a);
+    }
+    // three thin axes would leave a particle without stiffness: keep the fit's own energy
+    q.thin[i] = thin == 7 ? 0 : thin;
     const Eigen::Matrix<double, 6, 6> Gp =
         es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
     for (int e = b; e < b + cnt; ++e) {
@@ -322,7 +364,7 @@ StressSums quadratic_stress(const Model& m, State& st) {
     Coef c, R;
     fit_row(m, u, i, H, c);
     double det = 1;
-    double psi = energy(H, c, m.lambda, m.mu, k, P, R, det);
+    double psi = energy(H, c, m.lambda, m.mu, k, thin_axes(m, i), P, R, det);
     if (!m.scale.empty()) psi *= m.scale[i], P *= m.scale[i], R *= m.scale[i];
     Eigen::Map<Mat3>(st.H.data() + 9 * i) = H;
     Eigen::Map<Coef>(st.Hc.data() + 18 * i) = c;
@@ -369,7 +411,8 @@ Eigen::VectorXd quadratic_energy_density(const Model& m, const State& st) {
     Coef R;
     double det;
     psi[i] = energy(Eigen::Map<const Mat3>(st.H.data() + 9 * i),
-                    Eigen::Map<const Coef>(st.Hc.data() + 18 * i), m.lambda, m.mu, k, P, R, det);
+                    Eigen::Map<const Coef>(st.Hc.data() + 18 * i), m.lambda, m.mu, k,
+                    thin_axes(m, i), P, R, det);
     if (!m.scale.empty()) psi[i] *= m.scale[i];
     if (cs > 0) {
       Mat3 T;
@@ -400,9 +443,9 @@ void quadratic_tangent(const Model& m, const State& st, const Eigen::Matrix3Xd& 
     const Coef c =
         st.Hc.cols() == m.n ? Coef(Eigen::Map<const Coef>(st.Hc.data() + 18 * i)) : Coef::Zero();
     if (H.isZero(0) && c.isZero(0))
-      energy_tangent_reference(dH, dc, m.lambda, m.mu, k, dP, dR);
+      energy_tangent_reference(dH, dc, m.lambda, m.mu, k, thin_axes(m, i), dP, dR);
     else
-      energy_tangent(H, c, dH, dc, m.lambda, m.mu, k, dP, dR);
+      energy_tangent(H, c, dH, dc, m.lambda, m.mu, k, thin_axes(m, i), dP, dR);
     if (!m.scale.empty()) dP *= m.scale[i], dR *= m.scale[i];
     Eigen::Map<Mat3>(sc.dH.data() + 9 * i) = dH;
     double* pr = sc.dPR.data() + 27 * i;

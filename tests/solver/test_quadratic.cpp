@@ -105,14 +105,21 @@ TEST_CASE("a bending field's energy is the exact integral over the voxels", "[qu
     u(0, i) = -kappa * x * z;
     u(2, i) = 0.5 * kappa * x * x;
   }
-  // ∫ ½ (λ + 2μ) ε_xx² dV over the box (ε_xx the only small-strain component)
+  // ∫ ½ M ε_xx² dV over the box (ε_xx the only small-strain component): M = λ + 2μ where the
+  // member resolves its own thickness, E where it is two particles thick in y and z, whose
+  // energy is condensed to plane stress across both (QuadraticFit::thin: σ_yy = σ_zz = 0, the
+  // transverse strains free)
+  const double youngs = m.mu * (3 * m.lambda + 2 * m.mu) / (m.lambda + m.mu);
+  const double modulus = t == 2 ? youngs : m.lambda + 2 * m.mu;
   const double exact =
-      0.5 * (m.lambda + 2 * m.mu) * kappa * kappa * (12 * l0) * (t * l0) * std::pow(t * l0, 3) / 12;
+      0.5 * modulus * kappa * kappa * (12 * l0) * (t * l0) * std::pow(t * l0, 3) / 12;
   const double w_quad = test::energy(m, u), w_lin = test::energy(lin, u);
   INFO("quadratic fit / exact = " << w_quad / exact << ", linear fit / exact = " << w_lin / exact);
   // the Green strain's quadratic terms are of relative order κ l ≈ 1e-6
   REQUIRE(std::abs(w_quad / exact - 1) < 1e-5);
-  REQUIRE(w_lin / exact < 1 - 0.5 / (t * t));  // the one-point rule's deficit
+  // the one-point rule's deficit (of the linear model's own, laterally held energy)
+  REQUIRE(w_lin / (exact * (m.lambda + 2 * m.mu) / modulus) < 1 - 0.5 / (t * t));
+  for (int i = 0; i < m.n; ++i) REQUIRE(m.quad.thin[i] == (t == 2 ? 0b110 : 0));
 }
 
 TEST_CASE(
@@ -245,4 +252,33 @@ TEST_CASE("quadratic fit: complete stencils' shared weights give the per-entry r
   const Eigen::Matrix3Xd u = test::random_field(m.n, 0.02 * m.l0, 3);
   const Eigen::Matrix3Xd a = test::force(m, u), b = test::force(plain, u);
   REQUIRE((a - b).norm() < 1e-12 * b.norm());
+}
+
+TEST_CASE("a member two particles thick bends as FE of its voxels does", "[quadratic][physics]") {
+  // the thin-member study's member (`hmps verify --thin-members`): 20 × 2 × 2 particles,
+  // l0 = 0.01 m, the first layer fixed, 1 kN in −z over the last; CalculiX C3D20R of the same
+  // voxels with the same placement: C = 0.7527044 J (2026-12-16). Measured 1.041 × that with the
+  // plane-stress condensation across the member, 0.898 × without it (the transverse strains
+  // held across two layers: about 1 / (1 − ν²) too stiff)
+  const double l0 = 0.01, fe = 0.7527044;
+  const Eigen::Matrix3Xd X =
+      solver::fill_boxes({{Eigen::Vector3d::Zero(), Eigen::Vector3d(20, 2, 2) * l0}}, l0);
+  std::vector<std::uint8_t> fixed(X.cols(), 0);
+  Eigen::Matrix3Xd load = Eigen::Matrix3Xd::Zero(3, X.cols());
+  for (int i = 0; i < X.cols(); ++i) {
+    if (X(0, i) < l0) fixed[i] = solver::kFixX | solver::kFixY | solver::kFixZ;
+    if (X(0, i) > 19 * l0) load(2, i) = -1000.0 / 4;
+  }
+  solver::Model m = solver::build_model(X, l0, 2.1, solver::Material{}, fixed, load);
+  m.stabilisation = solver::kQuadraticStabilisation;
+  solver::make_quadratic(m);
+  solver::State st = solver::make_state(m);
+  solver::NewtonOptions o;
+  o.linear = true;
+  o.tolerance = 1e-10;
+  REQUIRE(solver::solve_newton(m, st, o).stop == solver::Stop::converged);
+  const double ratio = (m.load.array() * st.u.array()).sum() / fe;
+  INFO("hmps / FE = " << ratio);
+  REQUIRE(ratio > 0.97);
+  REQUIRE(ratio < 1.06);
 }
