@@ -18,11 +18,14 @@ Two placements of supports and loads:
              nodal loads of the element faces; a constraint with a "face" fixes the nodes of the
              selected voxels' faces on that side. An analysis case (with "constraints" and
              "loads") is judged by its own regions; a design domain's form needs --domain.
+--refine N meshes every voxel with N x N x N elements (particles placement only; each loaded
+particle's force is then a uniform body force over its voxel, by its consistent nodal loads):
+the check of whether one element per voxel is converged on a form's thin members.
 --full-box also solves the whole bounding box of the form (every lattice site solid) with the
 same placement and prints C / C_thinning = C n_box / (C_box n_form) (equal-mass uniform thinning:
 E scaled by the volume ratio; linear, so C_thinning = C_box n_box / n_form).
 Usage: fe_judge.py FORM.json [--placement particles|faces --domain DOMAIN.json] [--full-box]
-                   [--c3d20r]
+                   [--c3d20r] [--refine N]
 Prints one JSON object.
 """
 import argparse
@@ -58,7 +61,7 @@ def inside(p, l0, box):
     return all(box["min"][a] < c[a] < box["max"][a] for a in range(3))
 
 
-def solve(l0, pts, doc, placement, etype, regions=None):
+def solve(l0, pts, doc, placement, etype, regions=None, refine=1):
     lo = [min(p[a] for p in pts) for a in range(3)]
     hi = [max(p[a] for p in pts) + 1 for a in range(3)]
     nid = {}
@@ -71,17 +74,30 @@ def solve(l0, pts, doc, placement, etype, regions=None):
     corners = [(0, 0, 0), (2, 0, 0), (2, 2, 0), (0, 2, 0), (0, 0, 2), (2, 0, 2), (2, 2, 2), (0, 2, 2)]
     edges = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
              (0, 4), (1, 5), (2, 6), (3, 7)]
-    elems, voxel_nodes = [], {}
+    s = 2 * refine  # node indices in units of l0 / s (edge midpoints of sub-elements included)
+    elems, voxel_nodes, voxel_loads = [], {}, {}
+    subs = [(a, b, c) for a in range(refine) for b in range(refine) for c in range(refine)]
     for p in sorted(pts):
-        base = (2 * p[0], 2 * p[1], 2 * p[2])  # half-lattice node indices
-        cn = [tuple(base[t] + c[t] for t in range(3)) for c in corners]
-        conn = [node(q) for q in cn]
-        if etype == "C3D20R":
-            conn += [node(tuple((cn[a][t] + cn[b][t]) // 2 for t in range(3))) for a, b in edges]
-        elems.append(conn)
+        nodes, share = [], {}
+        for sub in subs:  # refine³ elements per voxel (one by default)
+            base = tuple(s * p[t] + 2 * sub[t] for t in range(3))
+            cn = [tuple(base[t] + c[t] for t in range(3)) for c in corners]
+            conn = [node(q) for q in cn]
+            mids = [tuple((cn[a][t] + cn[b][t]) // 2 for t in range(3)) for a, b in edges]
+            if etype == "C3D20R":
+                conn += [node(q) for q in mids]
+            elems.append(conn)
+            nodes += cn + (mids if etype == "C3D20R" else [])
+            # a uniform body force's consistent nodal shares of this element (trilinear: 1/8 per
+            # corner; serendipity: -1/8 per corner, 1/6 per edge midpoint), per unit voxel force
+            for q in cn:
+                share[q] = share.get(q, 0.0) + (1 / 8 if etype == "C3D8I" else -1 / 8) / len(subs)
+            if etype == "C3D20R":
+                for q in mids:
+                    share[q] = share.get(q, 0.0) + (1 / 6) / len(subs)
         # the voxel's nodes (corners, and for C3D20R the edge midpoints)
-        voxel_nodes[p] = cn + ([tuple((cn[a][t] + cn[b][t]) // 2 for t in range(3))
-                                for a, b in edges] if etype == "C3D20R" else [])
+        voxel_nodes[p] = list(dict.fromkeys(nodes))
+        voxel_loads[p] = share
 
     def on_faces(key, box):
         """Whether node `key` lies on every bounding-box face that the region is thin against."""
@@ -92,7 +108,7 @@ def solve(l0, pts, doc, placement, etype, regions=None):
                 face = bound * l0
                 touches = (box["min"][a] <= face + 1e-9 * l0) if side == 0 else \
                     (box["max"][a] >= face - 1e-9 * l0)
-                if touches and key[a] != 2 * bound:
+                if touches and key[a] != s * bound:
                     return False
         return True
 
@@ -108,7 +124,7 @@ def solve(l0, pts, doc, placement, etype, regions=None):
             for key in voxel_nodes[p]:
                 if held:
                     a_ax = AXES[held[1]]
-                    if key[a_ax] != 2 * p[a_ax] + (2 if held[0] == "+" else 0):
+                    if key[a_ax] != s * p[a_ax] + (s if held[0] == "+" else 0):
                         continue
                 elif placement == "faces" and not on_faces(key, box):
                     continue
@@ -117,7 +133,7 @@ def solve(l0, pts, doc, placement, etype, regions=None):
     for ld in loads:
         box = ld["region"]["box"]
         sel = [p for p in pts if inside(p, l0, box)]
-        if placement == "particles":
+        if placement == "particles" and refine == 1:
             per = [f / len(sel) for f in ld["force"]]
             for p in sel:
                 ns = [nid[k] for k in voxel_nodes[p]]
@@ -125,6 +141,15 @@ def solve(l0, pts, doc, placement, etype, regions=None):
                     acc = forces.setdefault(n, [0.0, 0.0, 0.0])
                     for a in range(3):
                         acc[a] += per[a] / len(ns)
+        elif placement == "particles":
+            # refined: each particle's force as a uniform body force over its voxel (its consistent
+        # nodal loads; at refine 1 the C3D8I shares are the same, 1/8 per corner)
+            per = [f / len(sel) for f in ld["force"]]
+            for p in sel:
+                for k, w in voxel_loads[p].items():
+                    acc = forces.setdefault(nid[k], [0.0, 0.0, 0.0])
+                    for a in range(3):
+                        acc[a] += w * per[a]
         elif "face" in ld:
             # a load on a named face (an analysis case's "face": "+x"): a uniform traction on
             # the loaded voxels' faces on that side, each face's share at its nodes by the
@@ -153,8 +178,8 @@ def solve(l0, pts, doc, placement, etype, regions=None):
         with open(inp, "w") as f:
             f.write("*NODE, NSET=NALL\n")
             for key, n in nid.items():
-                f.write(f"{n}, {key[0] * l0 / 2:.12e}, {key[1] * l0 / 2:.12e}, "
-                        f"{key[2] * l0 / 2:.12e}\n")
+                f.write(f"{n}, {key[0] * l0 / s:.12e}, {key[1] * l0 / s:.12e}, "
+                        f"{key[2] * l0 / s:.12e}\n")
             f.write(f"*ELEMENT, TYPE={etype}, ELSET=EALL\n")
             for e, conn in enumerate(elems, 1):
                 if len(conn) > 15:
@@ -204,9 +229,18 @@ def main():
     ap.add_argument("--placement", choices=["particles", "faces"], default="faces")
     ap.add_argument("--full-box", action="store_true")
     ap.add_argument("--c3d20r", action="store_true")
+    ap.add_argument("--refine", type=int, default=1,
+                    help="elements per voxel edge (refine³ per voxel; a mesh-convergence check)")
     ap.add_argument("--domain", help="design-domain JSON (faces: its support and load regions)")
     ap.add_argument("--case", help="its load case (default: the first)")
     a = ap.parse_args()
+    if a.refine < 1:
+        sys.exit("fe_judge: --refine must be at least 1")
+    if a.refine > 1 and a.placement != "particles":
+        # a line load or a clamp's edge is singular in the continuum: refining such a faces
+        # problem measures that singularity, not the form
+        sys.exit("fe_judge: --refine takes --placement particles (each particle's force as a "
+                 "body force over its voxel, its supported voxels' nodes fixed)")
     doc = json.load(open(a.form))
     regions = None
     if a.placement == "faces" and not a.domain and "constraints" not in doc:
@@ -232,13 +266,14 @@ def main():
     etype = "C3D20R" if a.c3d20r else "C3D8I"
     out = {"form": a.form, "placement": a.placement, "element": etype, "l0": l0,
            "particles": len(pts)}
-    out.update(solve(l0, pts, doc, a.placement, etype, regions))
+    out["refine"] = a.refine
+    out.update(solve(l0, pts, doc, a.placement, etype, regions, a.refine))
     if a.full_box:
         lo = [min(p[t] for p in pts) for t in range(3)]
         hi = [max(p[t] for p in pts) for t in range(3)]
         box = {(i, j, k) for i in range(lo[0], hi[0] + 1) for j in range(lo[1], hi[1] + 1)
                for k in range(lo[2], hi[2] + 1)}
-        full = solve(l0, box, doc, a.placement, etype, regions)
+        full = solve(l0, box, doc, a.placement, etype, regions, a.refine)
         out["box_particles"] = len(box)
         out["box_compliance"] = full["compliance"]
         out["compliance_over_box"] = out["compliance"] / full["compliance"]

@@ -74,6 +74,11 @@ add_test(NAME cli_user_domains
                  $<TARGET_FILE:hmps> ${PROJECT_SOURCE_DIR}/cases)
 set_tests_properties(cli_user_domains PROPERTIES LABELS slow TIMEOUT 1200)
 
+# the FE judge's refinement (scripts/fe_judge.py --refine) against the exact solution of a bar
+add_test(NAME fe_judge_refine
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/fe_judge_check.py)
+set_tests_properties(fe_judge_refine PROPERTIES LABELS quick TIMEOUT 300)
+
 # the inner model against CalculiX FE of the same voxels beyond the cantilevers (the L-bracket
 # and the three-particle strip of scripts/verify_suite.py, within their measured bounds)
 add_test(NAME verify_suite_quick
