@@ -7,8 +7,10 @@ packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev li
           libjs-three chromium-headless-shell pybind11-dev python3-dev python3-numpy python3-pytest
           python3-matplotlib)
 # `setup.sh --tests` (make test): ParaView's Python (pvpython, about 440 MB with its
-# dependencies), which reads every export back in tests/cli/exports_check.py
-if [ "${1:-}" = "--tests" ]; then packages+=(python3-paraview); fi
+# dependencies), which reads every export back in tests/cli/exports_check.py, and Gmsh, which
+# meshes an exported surface into tetrahedra for scripts/fe_surface.py
+# (tests/cli/fe_surface_check.py)
+if [ "${1:-}" = "--tests" ]; then packages+=(python3-paraview gmsh); fi
 # `setup.sh --sanitizers` (make test-asan, make fuzz): clang with libFuzzer and its OpenMP
 if [ "${1:-}" = "--sanitizers" ]; then packages+=(clang libclang-rt-dev libomp-dev); fi
 missing=()

@@ -79,6 +79,12 @@ add_test(NAME fe_judge_refine
          COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/fe_judge_check.py)
 set_tests_properties(fe_judge_refine PROPERTIES LABELS quick TIMEOUT 300)
 
+# the FE judge of an exported surface (scripts/fe_surface.py: Gmsh tetrahedra, CalculiX C3D10)
+# against the exact solution of a bar, in metres and in millimetres
+add_test(NAME fe_surface_bar
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/fe_surface_check.py)
+set_tests_properties(fe_surface_bar PROPERTIES LABELS quick TIMEOUT 300)
+
 # the inner model against CalculiX FE of the same voxels beyond the cantilevers (the L-bracket
 # and the three-particle strip of scripts/verify_suite.py, within their measured bounds)
 add_test(NAME verify_suite_quick
