@@ -64,6 +64,16 @@ int run_mesh(const MeshArgs& a) {
                  a.result.c_str(), l0, x.cwiseAbs().maxCoeff());
     return 2;
   }
+  // a remeshing edge far below the spacing resolves nothing of the particles' shape, and its
+  // triangle count grows as (l0 / edge)²: an edge in the wrong unit would exhaust the memory
+  if (a.remesh > 0 && a.remesh * mpu < 0.1 * l0) {
+    std::fprintf(stderr,
+                 "hmps mesh: --remesh %g (in the file's unit, %s) is %.3g l0: give at least "
+                 "l0 / 10 = %g %s\n",
+                 a.remesh, file_unit.c_str(), a.remesh * mpu / l0, 0.1 * l0 / mpu,
+                 file_unit.c_str());
+    return 2;
+  }
   // STL in the file's unit, else the domain's (the result's summary.json), unless given
   std::string units = a.units;
   if (units.empty() && vp.metres_per_unit > 0) units = file_unit;

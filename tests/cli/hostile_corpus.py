@@ -487,6 +487,9 @@ add("command line", "picture of an STL --view x (an axis view is for particle fi
 add("command line", "mesh --out in a missing folder (created, exit 0)", ["mesh", "{tmp}/p.vtu",
     "--out", "{tmp}/no/such/m.stl"], expect_exit=0, expect="m.stl", setup="VTU",
     no_output=False)
+add("command line", "mesh --remesh far below the spacing (an edge in the wrong unit)",
+    ["mesh", "{tmp}/p.vtu", "--out", "{tmp}/m.stl", "--remesh", "1e-6"], expect="--remesh",
+    setup="VTU")
 add("command line", "buckle --out below a file", ["buckle", "{data}/small_cantilever.json",
     "--out", "{tmp}/afile/sub"], expect="afile", files={"afile": "x"}, no_output=False)
 
