@@ -10,6 +10,8 @@ Placement, as fe_judge.py --placement particles has it on the voxels:
   loads     each load box's force is a uniform body force over the tetrahedra whose centroid lies
             inside it (consistent nodal loads of the 10-node tetrahedron: -1/20 per corner, 1/5
             per edge midpoint); a load box with no tetrahedron is an error.
+Box regions only; a face load or face constraint (on a voxel face, which the smooth surface does
+not have) is refused: fe_judge.py judges those.
 Where --refine of fe_judge.py measures the staircase of the voxels, this measures the body with
 the surface that is exported. Lengths: the re-analysis JSON is in metres; the STL is in the
 domain's units, read from summary.json beside it (mm: scaled by 1e-3).
@@ -52,7 +54,20 @@ def read_inp(path):
     return nodes, elems
 
 
+def check_regions(doc):
+    """Box regions only, and no face loads or face constraints (those act on a voxel face,
+    which a smooth surface does not have: fe_judge.py judges them)."""
+    for key in ("constraints", "loads"):
+        for i, item in enumerate(doc.get(key, [])):
+            if "face" in item:
+                sys.exit(f"fe_surface: /{key}/{i}: a face {key[:-1]} acts on a voxel face, "
+                         "which the smooth surface does not have (scripts/fe_judge.py judges it)")
+            if "box" not in item.get("region", {}):
+                sys.exit(f"fe_surface: /{key}/{i}/region: only box regions are supported")
+
+
 def solve(doc, stl, size, scale, solver="auto"):
+    check_regions(doc)
     l0 = doc["lattice"]["l0"]
     tol = 1e-9 * l0
     with tempfile.TemporaryDirectory() as tmp:

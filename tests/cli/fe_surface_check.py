@@ -85,4 +85,10 @@ with tempfile.TemporaryDirectory() as tmp:
                        capture_output=True, text=True)
     check("empty load box refused", r.returncode != 0 and "/loads/0" in r.stderr,
           r.stderr.strip())
+    # a face load (an analysis case's "face": "+x") has no smooth-surface meaning: refused
+    face = dict(case, loads=[dict(case["loads"][0], face="+x")])
+    json.dump(face, open(os.path.join(tmp, "m", "face.json"), "w"))
+    r = subprocess.run([sys.executable, script, os.path.join(tmp, "m", "face.json")],
+                       capture_output=True, text=True)
+    check("face load refused", r.returncode != 0 and "/loads/0" in r.stderr, r.stderr.strip())
 sys.exit(1 if fails else 0)
