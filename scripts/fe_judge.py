@@ -61,6 +61,44 @@ def inside(p, l0, box):
     return all(box["min"][a] < c[a] < box["max"][a] for a in range(3))
 
 
+def write_step(f, fixed, forces, static="*STATIC"):
+    """The deck's loaded-node set and its static step: fixed {node: dofs}, forces {node: [f]}."""
+    f.write("*NSET, NSET=NLOAD\n" + "\n".join(str(n) for n in sorted(forces)) + "\n")
+    f.write(f"*STEP\n{static}\n*BOUNDARY\n")
+    for n, dofs in sorted(fixed.items()):
+        for d in sorted(dofs):
+            f.write(f"{n}, {d}, {d}, 0.\n")
+    f.write("*CLOAD\n")
+    for n, fv in sorted(forces.items()):
+        for a in range(3):
+            if fv[a] != 0:
+                f.write(f"{n}, {a + 1}, {fv[a]:.12e}\n")
+    f.write("*NODE PRINT, NSET=NLOAD\nU\n*END STEP\n")
+
+
+def run_ccx(tmp, forces, who):
+    """Runs CalculiX on tmp/form.inp and returns the compliance f . u over the loaded nodes."""
+    run = subprocess.run(["ccx", "-i", "form"], cwd=tmp, capture_output=True, text=True,
+                         env=dict(os.environ, OMP_NUM_THREADS=os.environ.get(
+                             "OMP_NUM_THREADS", "2")))
+    dat = os.path.join(tmp, "form.dat")
+    if run.returncode != 0 or not os.path.exists(dat):
+        sys.exit(f"{who}: ccx failed:\n" + run.stdout[-2000:] + run.stderr[-2000:])
+    u = {}
+    with open(dat) as f:
+        for line in f:
+            parts = line.split()
+            if len(parts) == 4:
+                try:
+                    u[int(parts[0])] = [float(v) for v in parts[1:]]
+                except ValueError:
+                    pass
+    if set(u) != set(forces):
+        sys.exit(f"{who}: ccx printed displacements of %d of %d loaded nodes" %
+                 (len(set(u) & set(forces)), len(forces)))
+    return sum(forces[n][a] * u[n][a] for n in forces for a in range(3))
+
+
 def solve(l0, pts, doc, placement, etype, regions=None, refine=1):
     lo = [min(p[a] for p in pts) for a in range(3)]
     hi = [max(p[a] for p in pts) + 1 for a in range(3)]
@@ -189,36 +227,8 @@ def solve(l0, pts, doc, placement, etype, regions=None, refine=1):
                     f.write(f"{e}, " + ", ".join(map(str, conn)) + "\n")
             f.write("*MATERIAL, NAME=M\n*ELASTIC\n"
                     f"{m['E']:.12e}, {m['poisson']}\n*SOLID SECTION, ELSET=EALL, MATERIAL=M\n")
-            f.write("*NSET, NSET=NLOAD\n" + "\n".join(str(n) for n in sorted(forces)) + "\n")
-            f.write("*STEP\n*STATIC\n*BOUNDARY\n")
-            for n, dofs in sorted(fixed.items()):
-                for d in sorted(dofs):
-                    f.write(f"{n}, {d}, {d}, 0.\n")
-            f.write("*CLOAD\n")
-            for n, fv in sorted(forces.items()):
-                for a in range(3):
-                    if fv[a] != 0:
-                        f.write(f"{n}, {a + 1}, {fv[a]:.12e}\n")
-            f.write("*NODE PRINT, NSET=NLOAD\nU\n*END STEP\n")
-        run = subprocess.run(["ccx", "-i", "form"], cwd=tmp, capture_output=True, text=True,
-                             env=dict(os.environ, OMP_NUM_THREADS=os.environ.get(
-                                 "OMP_NUM_THREADS", "2")))
-        dat = os.path.join(tmp, "form.dat")
-        if run.returncode != 0 or not os.path.exists(dat):
-            sys.exit("fe_judge: ccx failed:\n" + run.stdout[-2000:] + run.stderr[-2000:])
-        u = {}
-        with open(dat) as f:
-            for line in f:
-                parts = line.split()
-                if len(parts) == 4:
-                    try:
-                        u[int(parts[0])] = [float(v) for v in parts[1:]]
-                    except ValueError:
-                        pass
-    if set(u) != set(forces):
-        sys.exit("fe_judge: ccx printed displacements of %d of %d loaded nodes" %
-                 (len(set(u) & set(forces)), len(forces)))
-    compliance = sum(forces[n][a] * u[n][a] for n in forces for a in range(3))
+            write_step(f, fixed, forces)
+        compliance = run_ccx(tmp, forces, "fe_judge")
     return {"compliance": compliance, "elements": len(elems), "nodes": len(nid),
             "fixed_nodes": len(fixed), "loaded_nodes": len(forces)}
 

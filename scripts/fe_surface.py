@@ -27,7 +27,7 @@ import subprocess
 import sys
 import tempfile
 
-AXES = {"x": 0, "y": 1, "z": 2}
+from fe_judge import AXES, particles_of, run_ccx, write_step  # the same directory
 CORNER, MIDPOINT = -1 / 20, 1 / 5
 
 
@@ -127,42 +127,13 @@ def solve(doc, stl, size, scale, solver="auto"):
                 f.write(f"{i}, " + ", ".join(map(str, e)) + "\n")
             f.write("*MATERIAL, NAME=M\n*ELASTIC\n"
                     f"{m['E']:.12e}, {m['poisson']}\n*SOLID SECTION, ELSET=EALL, MATERIAL=M\n")
-            f.write("*NSET, NSET=NLOAD\n" + "\n".join(str(n) for n in sorted(forces)) + "\n")
             # the direct solver below 300,000 nodes; above, the iterative one keeps a form of
             # 10^6 nodes within a few GB
             iterative = solver == "iterative" or (solver == "auto" and len(used) > 300000)
-            f.write("*STEP\n*STATIC" + (", SOLVER=ITERATIVE CHOLESKY" if iterative else "") +
-                    "\n*BOUNDARY\n")
-            for n, dofs in sorted(fixed.items()):
-                for d in sorted(dofs):
-                    f.write(f"{n}, {d}, {d}, 0.\n")
-            f.write("*CLOAD\n")
-            for n, fv in sorted(forces.items()):
-                for a in range(3):
-                    if fv[a] != 0:
-                        f.write(f"{n}, {a + 1}, {fv[a]:.12e}\n")
-            f.write("*NODE PRINT, NSET=NLOAD\nU\n*END STEP\n")
-        run = subprocess.run(["ccx", "-i", "form"], cwd=tmp, capture_output=True, text=True,
-                             env=dict(os.environ, OMP_NUM_THREADS=os.environ.get(
-                                 "OMP_NUM_THREADS", "2")))
-        dat = os.path.join(tmp, "form.dat")
-        if run.returncode != 0 or not os.path.exists(dat):
-            sys.exit("fe_surface: ccx failed:\n" + run.stdout[-2000:] + run.stderr[-2000:])
-        u = {}
-        with open(dat) as f:
-            for line in f:
-                parts = line.split()
-                if len(parts) == 4:
-                    try:
-                        u[int(parts[0])] = [float(v) for v in parts[1:]]
-                    except ValueError:
-                        pass
-    if set(u) != set(forces):
-        sys.exit("fe_surface: ccx printed displacements of %d of %d loaded nodes" %
-                 (len(set(u) & set(forces)), len(forces)))
-    compliance = sum(forces[n][a] * u[n][a] for n in forces for a in range(3))
-    voxels = sum(round((b["max"][0] - b["min"][0]) / l0) * round((b["max"][1] - b["min"][1]) / l0) *
-                 round((b["max"][2] - b["min"][2]) / l0) for b in doc["lattice"]["boxes"])
+            write_step(f, fixed, forces,
+                       "*STATIC" + (", SOLVER=ITERATIVE CHOLESKY" if iterative else ""))
+        compliance = run_ccx(tmp, forces, "fe_surface")
+    voxels = len(particles_of(doc)[1])
     return {"compliance": compliance, "elements": len(elems), "nodes": len(used),
             "volume": sum(vol), "voxel_volume": voxels * l0 ** 3, "fixed_nodes": len(fixed),
             "loaded_nodes": len(forces)}
