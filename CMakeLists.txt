@@ -11,6 +11,10 @@ endif()
 option(HMPS_NATIVE "Compile with -march=native (benchmarks; tests do not depend on it)" ON)
 option(HMPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (make test-asan)"
        OFF)
+# the distributed static solve (distributed/, `mpirun -np N hmps analyze`): PETSc and Open MPI
+# from Debian (libpetsc-real-dev, libopenmpi-dev, openmpi-bin); off, so the plain build needs
+# neither (`make test` turns it on)
+option(HMPS_MPI "Build the MPI / PETSc path (distributed/)" OFF)
 option(HMPS_FUZZ "Build the fuzz targets for libFuzzer (clang; implies HMPS_SANITIZE)" OFF)
 set(HMPS_FUZZ_CI_RUNS 20000 CACHE STRING "mutated inputs per fuzz target in the ctest replay")
 # the Python module (python/, docs/python.md): on by default where pybind11 is installed, for
@@ -62,6 +66,7 @@ add_subdirectory(solver)
 add_subdirectory(io)
 add_subdirectory(geometry)
 add_subdirectory(analysis)
+add_subdirectory(distributed)
 add_subdirectory(formfinding)
 add_subdirectory(studies)
 add_subdirectory(bench)

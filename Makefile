@@ -18,8 +18,11 @@ demo: build
 	$(HMPS) formfind cases/domains/cantilever_2x1x1_demo.json --out results/demo
 	@echo "demo: results in results/demo (form.stl, summary.json, history.csv/svg, form.pvd for ParaView)"
 
-test: build
+# the tests build the MPI path too (HMPS_MPI: PETSc and Open MPI, installed by setup.sh --tests)
+test: setup
 	@bash scripts/setup.sh --tests
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DHMPS_MPI=ON
+	cmake --build $(BUILD) -j $(JOBS)
 	cd $(BUILD) && ctest --output-on-failure
 
 # the sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer targets):

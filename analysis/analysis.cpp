@@ -212,7 +212,8 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
     no.tolerance = so.tolerance;
     no.preconditioner = pc.spec.solver.preconditioner;
     NewtonStats stats;
-    res.solve = solve_newton(m, st, no, &stats);
+    res.solve =
+        ro.static_solve ? ro.static_solve(m, st, no, &stats) : solve_newton(m, st, no, &stats);
     res.cg_iterations = stats.cg_iterations;
     observer(res.solve.last, st);
     if (ro.on_step) ro.on_step(res.solve.last);
@@ -262,6 +263,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
   s["simulated_time"] = st.time;
   s["wall_s"] = res.wall_s;
   s["threads"] = res.threads;
+  if (ro.ranks > 1) s["ranks"] = ro.ranks;
   s["residual"] = res.solve.last.residual;
   s["kinetic_ratio"] = res.solve.last.kinetic_ratio;
   s["min_det_F"] = res.solve.last.min_det;

@@ -9,6 +9,7 @@
 #include "case_model.hpp"
 #include "io/case_format.hpp"
 #include "solver/dynamics.hpp"
+#include "solver/newton.hpp"
 #include "solver/time_step.hpp"
 
 namespace hmps::analysis {
@@ -45,6 +46,12 @@ struct RunOptions {
   /// Called with every history row's step (each history_interval steps; a Newton solve once at
   /// its end); returning false stops the run there (stop step_limit, "aborted by observer").
   std::function<bool(const solver::StepInfo&)> on_step;
+  /// The newton strategy's solve; empty: solver::solve_newton. The MPI build passes the
+  /// distributed one (distributed::solve_newton_distributed), which every rank calls.
+  std::function<solver::StaticResult(const solver::Model&, solver::State&,
+                                     const solver::NewtonOptions&, solver::NewtonStats*)>
+      static_solve;
+  int ranks = 1;  ///< MPI ranks of static_solve (written to summary.json when more than one)
 };
 
 /// One history row: step measures plus the probe values.

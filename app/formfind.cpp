@@ -13,6 +13,9 @@
 #include "formfinding/report.hpp"
 #include "formfinding/settings.hpp"
 #include "io/json.hpp"
+#ifdef HMPS_MPI
+#include "distributed/petsc_newton.hpp"
+#endif
 
 namespace hmps::app {
 
@@ -25,7 +28,28 @@ int run_formfind(const FormFindArgs& a) {
   namespace fs = std::filesystem;
   using namespace hmps::formfinding;
   FormFindOptions o;
-  o.progress = !a.quiet;
+  // under an MPI launcher (the HMPS_MPI build) every rank runs the same loop with the inner
+  // solves distributed; rank 0 prints and writes, the others stay silent
+  int rank = 0, ranks = 1;
+#ifdef HMPS_MPI
+  if (const distributed::World w = distributed::world(); w.active) {
+    rank = w.rank, ranks = w.size;
+    o.static_solve = [](const solver::Model& m, solver::State& st, const solver::NewtonOptions& no,
+                        solver::NewtonStats* ns) {
+      return distributed::solve_newton_distributed(m, st, no, ns);
+    };
+    if (!a.resume_dir.empty()) {
+      if (rank == 0) std::fprintf(stderr, "hmps formfind: --resume runs on one process only\n");
+      return 2;
+    }
+    if (a.threads == 0) omp_set_num_threads(std::max(1, omp_get_num_procs() / ranks));
+    if (rank == 0)
+      std::fprintf(stderr, "hmps formfind: inner solves on %d MPI rank%s (PETSc), the whole form\n",
+                   ranks, ranks == 1 ? "" : "s");
+  }
+#endif
+  const bool root = rank == 0;
+  o.progress = !a.quiet && root;
   o.stop_after = a.stop_after;
   o.mirror = !a.whole;
   o.incremental = !a.rebuild_all;
@@ -59,14 +83,22 @@ int run_formfind(const FormFindArgs& a) {
     return 2;
   }
   if (a.threads > 0) omp_set_num_threads(a.threads);
-  try {
-    clean_output_dir(o.out_dir, o.resume);
-  } catch (const io::InputError& e) {
-    std::fprintf(stderr, "hmps formfind: %s\n", e.what());
-    return 2;
+  if (root) {
+    try {
+      clean_output_dir(o.out_dir, o.resume);
+    } catch (const io::InputError& e) {
+      std::fprintf(stderr, "hmps formfind: %s\n", e.what());
+      return 2;
+    }
+  } else {
+    o.out_dir.clear();  // the other ranks write nothing
   }
-  o.interrupt = &g_interrupt;
-  std::signal(SIGINT, on_sigint);
+  // (an MPI run is stopped by its launcher: a rank that stopped alone would leave the others
+  // waiting in a collective call)
+  if (ranks == 1) {
+    o.interrupt = &g_interrupt;
+    std::signal(SIGINT, on_sigint);
+  }
   FormFindResult r;
   try {
     r = form_find(d, read_settings(d), o);
@@ -79,9 +111,13 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s%s%s\n", e.what(),
                  resumable ? "; once there is room, continue with --resume " : "",
                  resumable ? o.out_dir.string().c_str() : "");
+#ifdef HMPS_MPI
+    if (ranks > 1) distributed::abort_world(1);  // the others would wait for this rank
+#endif
     return 1;
   }
   std::signal(SIGINT, SIG_DFL);
+  if (!root) return r.status == Status::failed ? 1 : 0;
   if (r.status == Status::interrupted) {
     std::fprintf(stderr, "hmps formfind: %s\n", r.message.c_str());
     return 130;

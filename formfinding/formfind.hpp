@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "inner.hpp"
 #include "io/domain_format.hpp"
 #include "loop_state.hpp"
 #include "settings.hpp"
@@ -42,6 +43,10 @@ struct FormFindOptions {
   /// returning false stops the loop as an interrupt does, after the iteration's checkpoint.
   std::function<bool(const IterationRecord&, const Sites&, const std::vector<std::uint8_t>& solid)>
       on_iteration;
+  /// The inner static solves (InnerOptions::static_solve); empty: the serial ones. The MPI
+  /// build passes the distributed solve, and every rank runs the same loop (rank 0 with
+  /// out_dir, the others without).
+  StaticSolve static_solve;
 };
 
 /// The result of form_find.

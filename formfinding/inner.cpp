@@ -144,7 +144,8 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   InnerResult r;
   const auto t0 = std::chrono::steady_clock::now();
   const bool scaled = !o.site_scale.empty();
-  r.mirrored = o.mirror && !scaled && s.symmetric_loads && symmetric_form(s, solid);
+  r.mirrored =
+      o.mirror && !o.static_solve && !scaled && s.symmetric_loads && symmetric_form(s, solid);
   // the model (and its solver) of this form: the cached one when it is this form's, else a new
   // one, built incrementally from the cache's and left there
   const bool same_form = cache && !scaled && cache->valid && cache->mirrored == r.mirrored &&
@@ -202,11 +203,19 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
   no.linear = o.linear;
   // one preconditioner (the multigrid hierarchy) for every solve on this form, the cached
   // model's kept with it
+  // (a given static solve brings its own)
   std::unique_ptr<solver::TangentCG> own;
-  if (cached && !cache->cg)
-    cache->cg = std::make_unique<solver::TangentCG>(model, no.preconditioner, no.multigrid);
-  if (!cached) own = std::make_unique<solver::TangentCG>(model, no.preconditioner, no.multigrid);
-  solver::TangentCG& cg = cached ? *cache->cg : *own;
+  solver::TangentCG* cg = nullptr;
+  if (!o.static_solve) {
+    if (cached && !cache->cg)
+      cache->cg = std::make_unique<solver::TangentCG>(model, no.preconditioner, no.multigrid);
+    if (!cached) own = std::make_unique<solver::TangentCG>(model, no.preconditioner, no.multigrid);
+    cg = cached ? cache->cg.get() : own.get();
+  }
+  auto solve = [&](const solver::NewtonOptions& opt, solver::NewtonStats& ns) {
+    return o.static_solve ? o.static_solve(model, st, opt, &ns)
+                          : solver::solve_newton(model, st, opt, &ns, cg);
+  };
   for (int c = 0; c < cases; ++c) {
     // the self-weight a particle carries in this case [N], in −z (thinned with site_scale)
     const double sw = c < static_cast<int>(s.self_weight.size()) ? s.self_weight[c] : 0.0;
@@ -229,7 +238,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     }
     solver::zero_fixed(model, st.u);
     solver::NewtonStats ns;
-    solver::StaticResult res = solver::solve_newton(model, st, no, &ns, &cg);
+    solver::StaticResult res = solve(no, ns);
     if (res.stop != solver::Stop::converged && !o.linear) {
       // the warm start can sit where the tangent is indefinite (particles whose neighbourhood
       // changed carry strains of the old form): restart from this form's linear solution, and
@@ -238,13 +247,13 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       st.u.setZero();
       solver::NewtonOptions lin = no;
       lin.linear = true;
-      res = solver::solve_newton(model, st, lin, &ns, &cg);
-      if (res.stop == solver::Stop::converged) res = solver::solve_newton(model, st, no, &ns, &cg);
-      if (res.stop != solver::Stop::converged) {
+      res = solve(lin, ns);
+      if (res.stop == solver::Stop::converged) res = solve(no, ns);
+      if (res.stop != solver::Stop::converged && !o.static_solve) {
         st.u.setZero();
         solver::PathOptions po;
         po.newton = no;
-        res = solver::solve_newton_path(model, st, 0, 1, po, &ns, {}, &cg);
+        res = solver::solve_newton_path(model, st, 0, 1, po, &ns, {}, cg);
       }
     }
     r.newton += ns.newton_iterations;

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,12 +11,17 @@
 #include "sites.hpp"
 #include "solver/material.hpp"
 #include "solver/model.hpp"
+#include "solver/newton.hpp"
 
 namespace hmps::solver {
 class TangentCG;
 }
 
 namespace hmps::formfinding {
+
+/// A static solve in the form of solver::solve_newton (model, state, options, stats).
+using StaticSolve = std::function<solver::StaticResult(
+    const solver::Model&, solver::State&, const solver::NewtonOptions&, solver::NewtonStats*)>;
 
 /// Settings of one inner analysis.
 struct InnerOptions {
@@ -44,6 +50,10 @@ struct InnerOptions {
   /// loses); for supports that the optimiser may remove (attachment zones). Solving only the
   /// symmetric part, K_ii of the particles within re of a plane misses the ghosts' rows.
   bool support_release = false;
+  /// The static solves; empty: solver::solve_newton with a preconditioner kept for the form
+  /// (InnerCache). Set (the MPI build: distributed::solve_newton_distributed, which every rank
+  /// calls), the whole form is solved (no mirror images) and the load-path fallback is left out.
+  StaticSolve static_solve;
 };
 
 /// What an inner analysis produced.

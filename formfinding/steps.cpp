@@ -32,6 +32,7 @@ InnerOptions inner_options(const Run& run, bool linear) {
   io.mirror = run.options.mirror;
   io.removal_energy = run.settings.removal_energy;
   io.support_release = !run.settings.freeze_supports;
+  io.static_solve = run.options.static_solve;
   return io;
 }
 

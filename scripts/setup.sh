@@ -9,8 +9,11 @@ packages=(g++ cmake make libeigen3-dev nlohmann-json3-dev catch2 libcli11-dev li
 # `setup.sh --tests` (make test): ParaView's Python (pvpython, about 440 MB with its
 # dependencies), which reads every export back in tests/cli/exports_check.py, and Gmsh, which
 # meshes an exported surface into tetrahedra for scripts/fe_surface.py
-# (tests/cli/fe_surface_check.py)
-if [ "${1:-}" = "--tests" ]; then packages+=(python3-paraview gmsh); fi
+# (tests/cli/fe_surface_check.py), and PETSc with Open MPI for the HMPS_MPI build that `make test`
+# configures (tests/cli/mpi_static.sh)
+if [ "${1:-}" = "--tests" ]; then
+  packages+=(python3-paraview gmsh libpetsc-real-dev libopenmpi-dev openmpi-bin)
+fi
 # `setup.sh --sanitizers` (make test-asan, make fuzz): clang with libFuzzer and its OpenMP
 if [ "${1:-}" = "--sanitizers" ]; then packages+=(clang libclang-rt-dev libomp-dev); fi
 missing=()

@@ -313,7 +313,13 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
         m.kind[i] = StencilKind::partial;  // no longer the shared stencil's A
       }
     }
-    if (!options.regularise_moments && !(ev[0] > 1e-8 * std::max(ev[2], 1e-300))) {
+    const bool singular = !(ev[0] > 1e-8 * std::max(ev[2], 1e-300));
+    if (singular && options.lift_singular) {
+      ++lifted;
+      const double floor = 1e-2 * std::max(ev[2], full_moment);
+      A = es.eigenvectors() * ev.cwiseMax(floor).asDiagonal() * es.eigenvectors().transpose();
+      m.kind[i] = StencilKind::partial;
+    } else if (!options.regularise_moments && singular) {
       std::ostringstream os;
       os << "particle " << i << " at (" << X(0, i) << ", " << X(1, i) << ", " << X(2, i) << ") has "
          << (m.offset[i + 1] - m.offset[i])

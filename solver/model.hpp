@@ -242,6 +242,11 @@ struct BuildOptions {
   /// then has no strain across it, rather than no model.
   bool regularise_moments = false;
   int* lifted = nullptr;  ///< when set, receives the number of lifted moment matrices
+  /// A moment matrix that would be rejected as singular is lifted (as regularise_moments does)
+  /// instead, and every other row is built as without the option: the local model of a
+  /// partition (distributed/), whose outermost rows are cut off from their neighbours and never
+  /// used, while its inner rows must equal the whole model's.
+  bool lift_singular = false;
   /// The pairs closer than re (rows ascending, as find_neighbors gives them) when the caller
   /// has them: the form finder filters its lattice's lists by the solid set instead of
   /// searching every iteration. Null: find_neighbors.

@@ -24,6 +24,18 @@ double residual(const Model& m, State& st, Eigen::Matrix3Xd& r, StressSums* sums
 
 }  // namespace
 
+StepInfo static_step_info(const Model& m, const State& st, const StressSums& ss, int newton,
+                          double residual, double load_scale) {
+  StepInfo info;
+  info.step = newton;
+  info.residual = residual;
+  info.load_scale = load_scale;
+  info.elastic = ss.elastic_energy;
+  info.min_det = ss.min_det;
+  info.external_work = load_scale * (m.load.array() * st.u.array()).sum();
+  return info;
+}
+
 StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats,
                           TangentCG* reuse) {
   StaticResult res;
@@ -49,12 +61,7 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
   };
   double rn = eval(r);
   auto fill = [&](double rel) {
-    res.last.step = ns.newton_iterations;
-    res.last.residual = rel;
-    res.last.load_scale = o.load_scale;
-    res.last.elastic = ss.elastic_energy;
-    res.last.min_det = ss.min_det;
-    res.last.external_work = o.load_scale * (m.load.array() * st.u.array()).sum();
+    res.last = static_step_info(m, st, ss, ns.newton_iterations, rel, o.load_scale);
   };
   for (int it = 0; it <= o.max_newton; ++it) {
     const double rel = fnorm > 0 ? rn / fnorm : 0;

@@ -33,6 +33,12 @@ struct NewtonStats {
   long cg_iterations = 0;     ///< conjugate-gradient iterations in all
 };
 
+/// The record of a static state: `newton` iterations done, relative `residual` [-], load factor
+/// `load_scale` [-], elastic energy and min det F from the stress pass `sums` at state.u, and the
+/// external work load_scale · f_ext · u [J].
+StepInfo static_step_info(const Model& model, const State& state, const StressSums& sums,
+                          int newton, double residual, double load_scale);
+
 /// Solves V f(u) + f_ext = 0 (or, with options.linear, f_ext − K0 u = 0) on the free components by
 /// Newton's method: each step solves K du = r (K = −V ∂f/∂u from tangent_product, symmetric) by
 /// conjugate gradients with a forcing tolerance that aims at the final tolerance, then backtracks

@@ -2,6 +2,7 @@ find_package(ZLIB REQUIRED)  # the PNG test decodes the image
 add_executable(hmps_tests
   main.cpp
   analysis/test_case_model.cpp
+  distributed/test_partition.cpp
   formfinding/test_filter.cpp
   formfinding/test_formfind.cpp
   formfinding/test_inner.cpp
@@ -38,7 +39,7 @@ target_include_directories(hmps_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hmps_tests PRIVATE HMPS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                               HMPS_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
                                               HMPS_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-target_link_libraries(hmps_tests PRIVATE hmps::studies hmps::formfinding hmps::analysis hmps::geometry hmps::io
+target_link_libraries(hmps_tests PRIVATE hmps::studies hmps::formfinding hmps::distributed hmps::analysis hmps::geometry hmps::io
                                          hmps::solver Catch2::Catch2 ZLIB::ZLIB)
 include(Catch)
 # The runner (main.cpp) fails a test case without assertions and a filter that matches no test
@@ -51,6 +52,19 @@ add_test(NAME cli_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:hmps>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(cli_bad_input PROPERTIES LABELS quick)
+
+# the distributed static solve on 1, 2 and 4 ranks and a form finding on 2 against the serial
+# runs (HMPS_MPI builds)
+if(HMPS_MPI)
+  add_test(NAME mpi_static
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_static.sh $<TARGET_FILE:hmps>
+                   ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set_tests_properties(mpi_static PROPERTIES LABELS quick)
+  add_test(NAME mpi_formfind
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_formfind.sh $<TARGET_FILE:hmps>
+                   ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set_tests_properties(mpi_formfind PROPERTIES LABELS quick)
+endif()
 
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/layering.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS quick)

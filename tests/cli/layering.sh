@@ -3,7 +3,7 @@
 # list (and its own), never of a folder after it. Prints every violation; exit 1 if any.
 set -euo pipefail
 root=${1:-$(dirname "$0")/../..}
-layers=(solver io geometry analysis formfinding studies bench app python fuzz)
+layers=(solver io geometry analysis distributed formfinding studies bench app python fuzz)
 bad=0
 for ((i = 0; i < ${#layers[@]}; ++i)); do
   folder=${layers[$i]}
