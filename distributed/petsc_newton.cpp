@@ -378,8 +378,18 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
     check(KSPGetConvergedReason(ksp, &why), "KSPGetConvergedReason");
     check(KSPGetIterationNumber(ksp, &its), "KSPGetIterationNumber");
     ns.cg_iterations += its;
-    if (why == KSP_DIVERGED_INDEFINITE_MAT || why == KSP_DIVERGED_INDEFINITE_PC ||
-        why == KSP_DIVERGED_NANORINF || why == KSP_DIVERGED_BREAKDOWN) {
+    if (why == KSP_DIVERGED_INDEFINITE_PC) {
+      // PETSc's CG checks rᵀ M r > 0, which the serial CG does not: a V-cycle whose smoother
+      // underestimates λmax(D⁻¹K) is not positive definite (MultigridOptions::power_iterations)
+      res.stop = solver::Stop::diverged;
+      res.message = "diverged: the preconditioner is not positive definite (PETSc KSP " +
+                    std::string(KSPConvergedReasons[why]) + ") at Newton iteration " +
+                    std::to_string(it) + "; try \"preconditioner\": \"block_jacobi\"";
+      done = true;
+      break;
+    }
+    if (why == KSP_DIVERGED_INDEFINITE_MAT || why == KSP_DIVERGED_NANORINF ||
+        why == KSP_DIVERGED_BREAKDOWN) {
       res.stop = solver::Stop::diverged;
       res.message = "diverged: the tangent stiffness is not positive definite (PETSc KSP " +
                     std::string(KSPConvergedReasons[why]) + ") at Newton iteration " +

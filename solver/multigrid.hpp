@@ -40,8 +40,12 @@ struct MultigridOptions {
   /// Full coarsening with lifted moment matrices is taken before semi-coarsening when at most
   /// this share of the coarse particles needs lifting [-].
   double max_lifted_share = 0.25;
-  int max_levels = 10;       ///< levels including the fine one
-  int power_iterations = 6;  ///< iterations of the λmax(D⁻¹K) estimate per level
+  int max_levels = 10;  ///< levels including the fine one
+  /// Iterations of the λmax(D⁻¹K) estimate per level (the smoother's bound is 1.25 × it). With
+  /// 6 the estimate fell short on the demo domain's first form, whose V-cycle was then not
+  /// positive definite (rᵀ M r < 0: PETSc's CG refuses it, the serial CG had gone on); 12: the
+  /// 64 × 32 × 32 cantilever's form finding in 4,454 instead of 4,975 CG iterations.
+  int power_iterations = 12;
 };
 
 /// What the hierarchy looks like (for reports and tests).
