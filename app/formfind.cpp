@@ -117,6 +117,7 @@ int run_formfind(const FormFindArgs& a) {
     return 1;
   }
   std::signal(SIGINT, SIG_DFL);
+  r.ranks = ranks;
   if (!root) return r.status == Status::failed ? 1 : 0;
   if (r.status == Status::interrupted) {
     std::fprintf(stderr, "hmps formfind: %s\n", r.message.c_str());

@@ -63,6 +63,7 @@ struct FormFindResult {
   double baseline_objective = 0;
   double final_objective = 0;          ///< objective of the final form [J]
   double wall_s = 0;                   ///< wall time of this call [s]
+  int ranks = 1;  ///< MPI ranks of the inner solves (set by the caller; summary.json when > 1)
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
   Settings settings;                   ///< the settings of the run
   bool linear = true;                  ///< the last inner analysis was linear

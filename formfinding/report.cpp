@@ -203,6 +203,7 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
   sm["message"] = r.message;
   sm["iterations"] = r.history.size();
   sm["wall_s"] = r.wall_s;
+  if (r.ranks > 1) sm["ranks"] = r.ranks;
   const Sites* s = r.sites.get();
   if (s) {
     sm["l0"] = s->l0 * unit.per_metre;

@@ -25,6 +25,7 @@ def check(ok, what):
 a = json.loads((work / "serial" / "summary.json").read_text())
 b = json.loads((work / "ranks2" / "summary.json").read_text())
 check(a["status"] == b["status"], f"status {a['status']} / {b['status']}")
+check(b.get("ranks") == 2 and "ranks" not in a, f"summary.json: ranks {b.get('ranks')}")
 check(a["iterations"] == b["iterations"], f"iterations {a['iterations']} / {b['iterations']}")
 check(a["particles"] == b["particles"], f"particles {a['particles']} / {b['particles']}")
 for key in ("form", "full_domain", "uniform_thinning"):
