@@ -29,6 +29,18 @@ void check(PetscErrorCode e, const char* what) {
                              std::to_string(static_cast<int>(e)) + ")");
 }
 
+// a PETSc callback's body: an exception must not unwind through PETSc's C frames, so it becomes
+// an error code (KSPSolve then fails, and check() reports it)
+template <class F>
+PetscErrorCode guarded(F&& body) {
+  try {
+    body();
+    return 0;
+  } catch (...) {
+    return PETSC_ERR_LIB;
+  }
+}
+
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"})
     if (std::getenv(v)) return true;
@@ -37,7 +49,6 @@ bool launched_by_mpi() {
 
 // one rank's share: its local model, the scatter of the halo, the work arrays
 struct Rank {
-  const Model* whole = nullptr;
   Part part;
   int owned = 0;                // particles owned here
   State st;                     // the local state (statics)
@@ -104,12 +115,13 @@ struct Rank {
 };
 
 PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
-  Rank* r = nullptr;
-  PetscCall(MatShellGetContext(A, &r));
-  r->to_local(x, r->v);
-  solver::tangent_product(r->part.model, *r->tangent, r->v, r->sc, r->out);
-  r->owned_to(r->out, -r->part.model.volume, 0.0, y);
-  return 0;
+  return guarded([&] {
+    Rank* r = nullptr;
+    check(MatShellGetContext(A, &r), "MatShellGetContext");
+    r->to_local(x, r->v);
+    solver::tangent_product(r->part.model, *r->tangent, r->v, r->sc, r->out);
+    r->owned_to(r->out, -r->part.model.volume, 0.0, y);
+  });
 }
 
 // Φ: the rigid motions (three translations, three rotations about the owned particles' centre,
@@ -166,51 +178,53 @@ void coarse_matrix(Rank& r, Mat K, Vec work, Vec kphi) {
 // the residual's local values, the local corrections summed into their owners' entries,
 // y = Σ_r R_rᵀ M_r R_r x (symmetric, as conjugate gradients need)
 PetscErrorCode schwarz_apply(PC pc, Vec x, Vec y) {
-  Rank* r = nullptr;
-  PetscCall(PCShellGetContext(pc, &r));
-  r->to_local(x, r->v);
-  solver::zero_fixed(r->pc_model, r->v);
-  r->mg->apply(r->v, r->out);
-  solver::zero_fixed(r->pc_model, r->out);
-  PetscScalar* a = nullptr;
-  PetscCall(VecGetArray(r->halo, &a));
-  Eigen::Map<Eigen::Matrix3Xd>(a, 3, r->part.model.n) = r->out;
-  PetscCall(VecRestoreArray(r->halo, &a));
-  PetscCall(VecSet(y, 0.0));
-  PetscCall(VecScatterBegin(r->scatter, r->halo, y, ADD_VALUES, SCATTER_REVERSE));
-  PetscCall(VecScatterEnd(r->scatter, r->halo, y, ADD_VALUES, SCATTER_REVERSE));
-  r->zero_fixed(y);
-  if (r->ranks == 1) return 0;  // one rank: the V-cycle on the whole model, as TangentCG
-  // the coarse correction y += Φ E⁻¹ Φᵀ x
-  const PetscScalar* xa = nullptr;
-  PetscCall(VecGetArrayRead(x, &xa));
-  Eigen::Matrix<double, 6, 1> mine =
-      r->phi.transpose() * Eigen::Map<const Eigen::VectorXd>(xa, r->phi.rows());
-  PetscCall(VecRestoreArrayRead(x, &xa));
-  MPI_Allgather(mine.data(), 6, MPI_DOUBLE, r->cr.data(), 6, MPI_DOUBLE, PETSC_COMM_WORLD);
-  r->cx = r->coarse.solve(r->cr);
-  PetscCall(VecGetArray(y, &a));
-  Eigen::Map<Eigen::VectorXd>(a, r->phi.rows()) += r->phi * r->cx.segment<6>(6 * r->me);
-  PetscCall(VecRestoreArray(y, &a));
-  return 0;
+  return guarded([&] {
+    Rank* r = nullptr;
+    check(PCShellGetContext(pc, &r), "PCShellGetContext");
+    r->to_local(x, r->v);
+    solver::zero_fixed(r->pc_model, r->v);
+    r->mg->apply(r->v, r->out);
+    solver::zero_fixed(r->pc_model, r->out);
+    PetscScalar* a = nullptr;
+    check(VecGetArray(r->halo, &a), "VecGetArray");
+    Eigen::Map<Eigen::Matrix3Xd>(a, 3, r->part.model.n) = r->out;
+    check(VecRestoreArray(r->halo, &a), "VecRestoreArray");
+    check(VecSet(y, 0.0), "VecSet");
+    check(VecScatterBegin(r->scatter, r->halo, y, ADD_VALUES, SCATTER_REVERSE), "VecScatterBegin");
+    check(VecScatterEnd(r->scatter, r->halo, y, ADD_VALUES, SCATTER_REVERSE), "VecScatterEnd");
+    r->zero_fixed(y);
+    if (r->ranks == 1) return;  // one rank: the V-cycle on the whole model, as TangentCG
+    // the coarse correction y += Φ E⁻¹ Φᵀ x
+    const PetscScalar* xa = nullptr;
+    check(VecGetArrayRead(x, &xa), "VecGetArrayRead");
+    const Eigen::Matrix<double, 6, 1> mine =
+        r->phi.transpose() * Eigen::Map<const Eigen::VectorXd>(xa, r->phi.rows());
+    check(VecRestoreArrayRead(x, &xa), "VecRestoreArrayRead");
+    MPI_Allgather(mine.data(), 6, MPI_DOUBLE, r->cr.data(), 6, MPI_DOUBLE, PETSC_COMM_WORLD);
+    r->cx = r->coarse.solve(r->cr);
+    check(VecGetArray(y, &a), "VecGetArray");
+    Eigen::Map<Eigen::VectorXd>(a, r->phi.rows()) += r->phi * r->cx.segment<6>(6 * r->me);
+    check(VecRestoreArray(y, &a), "VecRestoreArray");
+  });
 }
 
 PetscErrorCode block_jacobi_apply(PC pc, Vec x, Vec y) {
-  Rank* r = nullptr;
-  PetscCall(PCShellGetContext(pc, &r));
-  const PetscScalar* a = nullptr;
-  PetscScalar* b = nullptr;
-  PetscCall(VecGetArrayRead(x, &a));
-  PetscCall(VecGetArray(y, &b));
-  const Model& m = r->part.model;
-  for (int t = 0; t < r->owned; ++t) {
-    const Eigen::Vector3d z = r->minv[t] * Eigen::Map<const Eigen::Vector3d>(a + 3 * t);
-    const int k = r->part.owned[t];
-    for (int c = 0; c < 3; ++c) b[3 * t + c] = (m.fixed[k] >> c) & 1 ? 0.0 : z[c];
-  }
-  PetscCall(VecRestoreArrayRead(x, &a));
-  PetscCall(VecRestoreArray(y, &b));
-  return 0;
+  return guarded([&] {
+    Rank* r = nullptr;
+    check(PCShellGetContext(pc, &r), "PCShellGetContext");
+    const PetscScalar* a = nullptr;
+    PetscScalar* b = nullptr;
+    check(VecGetArrayRead(x, &a), "VecGetArrayRead");
+    check(VecGetArray(y, &b), "VecGetArray");
+    const Model& m = r->part.model;
+    for (int t = 0; t < r->owned; ++t) {
+      const Eigen::Vector3d z = r->minv[t] * Eigen::Map<const Eigen::Vector3d>(a + 3 * t);
+      const int k = r->part.owned[t];
+      for (int c = 0; c < 3; ++c) b[3 * t + c] = (m.fixed[k] >> c) & 1 ? 0.0 : z[c];
+    }
+    check(VecRestoreArrayRead(x, &a), "VecRestoreArrayRead");
+    check(VecRestoreArray(y, &b), "VecRestoreArray");
+  });
 }
 
 }  // namespace
@@ -254,7 +268,6 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
   for (int i = 0; i < m.n; ++i) global_of[i] += start[owners[i]];
 
   Rank r;
-  r.whole = &m;
   r.part = make_part(m, owners, me);
   const Model& lm = r.part.model;
   r.owned = static_cast<int>(r.part.owned.size());
