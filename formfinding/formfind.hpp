@@ -61,8 +61,8 @@ struct FormFindResult {
   /// self-weight times the final design volume fraction (non-design sites and the other loads
   /// unchanged) [J].
   double baseline_objective = 0;
-  double final_objective = 0;          ///< objective of the final form [J]
-  double wall_s = 0;                   ///< wall time of this call [s]
+  double final_objective = 0;  ///< objective of the final form [J]
+  double wall_s = 0;           ///< wall time of this call [s]
   int ranks = 1;  ///< MPI ranks of the inner solves (set by the caller; summary.json when > 1)
   std::shared_ptr<const Sites> sites;  ///< the candidate lattice (loads, supports, roles)
   Settings settings;                   ///< the settings of the run
