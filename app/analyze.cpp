@@ -8,8 +8,6 @@
 #include "app/commands.hpp"
 #include "io/output.hpp"
 #ifdef HMPS_MPI
-#include <omp.h>
-
 #include "distributed/petsc_newton.hpp"
 #endif
 
@@ -92,11 +90,9 @@ int run_analyze(const AnalyzeArgs& a) {
 #ifdef HMPS_MPI
   if (mpi.distributed) {
     // the ranks share the cores: by default each takes its share
-    if (ro.threads == 0) ro.threads = std::max(1, omp_get_num_procs() / mpi.size);
+    if (ro.threads == 0) ro.threads = distributed::threads_per_rank();
     ro.ranks = mpi.size;
-    ro.static_solve = [](const Model& m, State& st, const NewtonOptions& o, NewtonStats* ns) {
-      return distributed::solve_newton_distributed(m, st, o, ns);
-    };
+    ro.static_solve = distributed::solve_newton_distributed;
   }
 #endif
   AnalysisResult r;

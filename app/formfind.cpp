@@ -34,15 +34,12 @@ int run_formfind(const FormFindArgs& a) {
 #ifdef HMPS_MPI
   if (const distributed::World w = distributed::world(); w.active) {
     rank = w.rank, ranks = w.size;
-    o.static_solve = [](const solver::Model& m, solver::State& st, const solver::NewtonOptions& no,
-                        solver::NewtonStats* ns) {
-      return distributed::solve_newton_distributed(m, st, no, ns);
-    };
+    o.static_solve = distributed::solve_newton_distributed;
     if (!a.resume_dir.empty()) {
       if (rank == 0) std::fprintf(stderr, "hmps formfind: --resume runs on one process only\n");
       return 2;
     }
-    if (a.threads == 0) omp_set_num_threads(std::max(1, omp_get_num_procs() / ranks));
+    if (a.threads == 0) omp_set_num_threads(distributed::threads_per_rank());
     if (rank == 0)
       std::fprintf(stderr, "hmps formfind: inner solves on %d MPI rank%s (PETSc), the whole form\n",
                    ranks, ranks == 1 ? "" : "s");

@@ -1,5 +1,6 @@
 #include "petsc_newton.hpp"
 
+#include <omp.h>
 #include <petscksp.h>
 
 #include <cmath>
@@ -216,14 +217,12 @@ PetscErrorCode block_jacobi_apply(PC pc, Vec x, Vec y) {
     PetscScalar* b = nullptr;
     check(VecGetArrayRead(x, &a), "VecGetArrayRead");
     check(VecGetArray(y, &b), "VecGetArray");
-    const Model& m = r->part.model;
-    for (int t = 0; t < r->owned; ++t) {
-      const Eigen::Vector3d z = r->minv[t] * Eigen::Map<const Eigen::Vector3d>(a + 3 * t);
-      const int k = r->part.owned[t];
-      for (int c = 0; c < 3; ++c) b[3 * t + c] = (m.fixed[k] >> c) & 1 ? 0.0 : z[c];
-    }
+    for (int t = 0; t < r->owned; ++t)
+      Eigen::Map<Eigen::Vector3d>(b + 3 * t) =
+          r->minv[t] * Eigen::Map<const Eigen::Vector3d>(a + 3 * t);
     check(VecRestoreArrayRead(x, &a), "VecRestoreArrayRead");
     check(VecRestoreArray(y, &b), "VecRestoreArray");
+    r->zero_fixed(y);
   });
 }
 
@@ -244,6 +243,8 @@ Session::~Session() {
 
 World world() { return g_world; }
 
+int threads_per_rank() { return std::max(1, omp_get_num_procs() / g_world.size); }
+
 void abort_world(int code) {
   MPI_Abort(PETSC_COMM_WORLD, code);
   std::exit(code);
@@ -251,8 +252,7 @@ void abort_world(int code) {
 
 solver::StaticResult solve_newton_distributed(const Model& m, State& st,
                                               const solver::NewtonOptions& o,
-                                              solver::NewtonStats* stats,
-                                              DistributedStats* dstats) {
+                                              solver::NewtonStats* stats) {
   if (!g_world.active) throw std::runtime_error("solve_newton_distributed: no MPI session");
   const MPI_Comm comm = PETSC_COMM_WORLD;
   const int P = g_world.size, me = g_world.rank;
@@ -296,14 +296,6 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
     const std::vector<Eigen::Matrix3d> blocks = solver::block_jacobi_inverse(lm);
     for (int k : r.part.owned) r.minv.push_back(blocks[k]);
   }
-  if (dstats) {
-    long own = r.owned, loc = lm.n, omax = 0, omin = 0, lmax = 0;
-    MPI_Allreduce(&own, &omax, 1, MPI_LONG, MPI_MAX, comm);
-    MPI_Allreduce(&own, &omin, 1, MPI_LONG, MPI_MIN, comm);
-    MPI_Allreduce(&loc, &lmax, 1, MPI_LONG, MPI_MAX, comm);
-    *dstats = {omax, omin, lmax, multigrid != 0};
-  }
-
   // vectors, the halo scatter, the shell matrix, the CG solver
   const PetscInt nl = 3 * r.owned;
   check(VecCreateMPI(comm, nl, PETSC_DETERMINE, &r.global), "VecCreateMPI");
@@ -363,7 +355,7 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
   double rn = eval(R);
   double rel = 0;
   bool done = false;
-  for (int it = 0; it <= o.max_newton && !done; ++it) {
+  for (int it = 0; it <= o.max_newton; ++it) {
     rel = fnorm > 0 ? rn / fnorm : 0;
     if (rel < o.tolerance) {
       res.stop = solver::Stop::converged;
@@ -391,22 +383,18 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
     check(KSPGetConvergedReason(ksp, &why), "KSPGetConvergedReason");
     check(KSPGetIterationNumber(ksp, &its), "KSPGetIterationNumber");
     ns.cg_iterations += its;
-    if (why == KSP_DIVERGED_INDEFINITE_PC) {
-      // PETSc's CG checks rᵀ M r > 0, which the serial CG does not: a V-cycle whose smoother
-      // underestimates λmax(D⁻¹K) is not positive definite (MultigridOptions::power_iterations)
-      res.stop = solver::Stop::diverged;
-      res.message = "diverged: the preconditioner is not positive definite (PETSc KSP " +
-                    std::string(KSPConvergedReasons[why]) + ") at Newton iteration " +
-                    std::to_string(it) + "; try \"preconditioner\": \"block_jacobi\"";
-      done = true;
-      break;
-    }
-    if (why == KSP_DIVERGED_INDEFINITE_MAT || why == KSP_DIVERGED_NANORINF ||
+    // PETSc's CG also checks rᵀ M r > 0, which the serial CG does not: a V-cycle whose smoother
+    // underestimates λmax(D⁻¹K) is not positive definite (MultigridOptions::power_iterations)
+    const bool pc_indefinite = why == KSP_DIVERGED_INDEFINITE_PC;
+    if (pc_indefinite || why == KSP_DIVERGED_INDEFINITE_MAT || why == KSP_DIVERGED_NANORINF ||
         why == KSP_DIVERGED_BREAKDOWN) {
       res.stop = solver::Stop::diverged;
-      res.message = "diverged: the tangent stiffness is not positive definite (PETSc KSP " +
-                    std::string(KSPConvergedReasons[why]) + ") at Newton iteration " +
-                    std::to_string(it) + "; the structure may have lost stability";
+      res.message = std::string("diverged: the ") +
+                    (pc_indefinite ? "preconditioner" : "tangent stiffness") +
+                    " is not positive definite (PETSc KSP " + KSPConvergedReasons[why] +
+                    ") at Newton iteration " + std::to_string(it) +
+                    (pc_indefinite ? "; try \"preconditioner\": \"block_jacobi\""
+                                   : "; the structure may have lost stability");
       done = true;
       break;
     }
@@ -433,6 +421,7 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
           "iteration " +
           std::to_string(it);
       done = true;
+      break;
     }
   }
   if (!done) {

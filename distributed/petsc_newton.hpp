@@ -30,16 +30,12 @@ class Session {
 /// The world of the running Session (inactive without one).
 World world();
 
+/// OpenMP threads a rank takes by default: the cores over the ranks, at least 1.
+int threads_per_rank();
+
 /// Ends every rank of the run with `code` (MPI_Abort): for a failure on one rank, which the
 /// others would otherwise wait for in the next collective call.
 [[noreturn]] void abort_world(int code);
-
-/// What the distributed solve reports beyond solver::NewtonStats.
-struct DistributedStats {
-  long owned_max = 0, owned_min = 0;  ///< particles owned by the largest and smallest rank
-  long local_max = 0;                 ///< particles of the largest local model (owned + halo)
-  bool schwarz_multigrid = false;     ///< the preconditioner: additive Schwarz multigrid, or BJ
-};
 
 /// solver::solve_newton over the ranks of the Session: the same equilibrium V f(u) + f_ext = 0
 /// (or the linear one), the same forcing terms, line search and stopping rule, with the global
@@ -52,7 +48,6 @@ struct DistributedStats {
 /// those of it.
 solver::StaticResult solve_newton_distributed(const solver::Model& model, solver::State& state,
                                               const solver::NewtonOptions& options,
-                                              solver::NewtonStats* stats = nullptr,
-                                              DistributedStats* dstats = nullptr);
+                                              solver::NewtonStats* stats = nullptr);
 
 }  // namespace hmps::distributed

@@ -48,24 +48,26 @@ for n, kind in ((1, "additive Schwarz multigrid"), (2, "additive Schwarz multigr
     check(kind in log, f"{n} ranks: preconditioner {kind}")
 sys.exit(1 if failures else 0)
 PY
+# refused WHAT CODE PATTERN OUT CMD…: CMD exits with CODE ("nonzero": any but 0), its output names
+# PATTERN, and the output folder OUT was not made
+refused() {
+  local what=$1 want=$2 pattern=$3 out=$4 code
+  shift 4
+  set +e
+  "$@" > "$out.log" 2>&1
+  code=$?
+  set -e
+  if { [ "$want" = nonzero ] && [ $code -eq 0 ]; } || { [ "$want" != nonzero ] && [ $code -ne "$want" ]; } ||
+     ! grep -q "$pattern" "$out.log" || [ -e "$out" ]; then
+    echo "FAIL $what: exit $code, output:"; cat "$out.log"
+    exit 1
+  fi
+  echo "ok   $what is refused (exit $code)"
+}
 # a dynamic strategy is not distributed: refused before any output, naming the JSON path
 sed 's/"strategy": "newton"/"strategy": "relaxation"/' "$case_file" > "$work/relaxation.json"
-set +e
-"${launch[@]}" -np 2 "$hmps" analyze "$work/relaxation.json" --out "$work/refused" > "$work/refused.log" 2>&1
-code=$?
-set -e
-if [ $code -eq 0 ] || ! grep -q "/solver/strategy" "$work/refused.log" || [ -e "$work/refused" ]; then
-  echo "FAIL an MPI run of the relaxation strategy: exit $code, output:"; cat "$work/refused.log"
-  exit 1
-fi
-echo "ok   an MPI run of the relaxation strategy is refused (exit $code, /solver/strategy)"
+refused "an MPI run of the relaxation strategy" nonzero "/solver/strategy" "$work/refused" \
+  "${launch[@]}" -np 2 "$hmps" analyze "$work/relaxation.json" --out "$work/refused"
 # commands that are not distributed refuse to run once per rank
-set +e
-"${launch[@]}" -np 2 "$hmps" voxelize "$data/small_domain.json" --out "$work/vox" > "$work/vox.log" 2>&1
-code=$?
-set -e
-if [ $code -ne 2 ] || ! grep -q "only .hmps analyze. and .hmps formfind. are distributed" "$work/vox.log" || [ -e "$work/vox" ]; then
-  echo "FAIL hmps voxelize on 2 ranks: exit $code, output:"; cat "$work/vox.log"
-  exit 1
-fi
-echo "ok   hmps voxelize on 2 ranks is refused (exit 2)"
+refused "hmps voxelize on 2 ranks" 2 "only .hmps analyze. and .hmps formfind. are distributed" \
+  "$work/vox" "${launch[@]}" -np 2 "$hmps" voxelize "$data/small_domain.json" --out "$work/vox"
