@@ -15,16 +15,12 @@ import subprocess
 import sys
 import tempfile
 
+from checks import Checks, bar_case
+
 judge = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "fe_judge.py")
 n, l0, E, F = 8, 0.1, 2.0e11, 1.0e4
-case = {"material": {"E": E, "poisson": 0.0, "density": 7850},
-        "lattice": {"l0": l0, "boxes": [{"min": [0, 0, 0], "max": [n * l0, l0, l0]}]},
-        "constraints": [{"region": {"box": {"min": [0, 0, 0], "max": [l0, l0, l0]}},
-                         "fix": ["x", "y", "z"]}],
-        "loads": [{"region": {"box": {"min": [(n - 1) * l0, 0, 0], "max": [n * l0, l0, l0]}},
-                   "force": [F, 0, 0]}]}
-exact = F * F * (n - 2 + 1 / 3) * l0 / (E * l0 * l0)
-fails = 0
+case, exact = bar_case(n, l0, E, F)
+check = Checks()
 
 
 def judge_of(path, *args):
@@ -33,12 +29,6 @@ def judge_of(path, *args):
     if r.returncode != 0:
         sys.exit("fe_judge failed: " + r.stderr)
     return json.loads(r.stdout)
-
-
-def check(what, ok, detail):
-    global fails
-    print(("ok   " if ok else "FAIL ") + what + ": " + detail)
-    fails += not ok
 
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -62,4 +52,4 @@ with tempfile.TemporaryDirectory() as tmp:
                        capture_output=True, text=True)
     check("faces placement with --refine refused", r.returncode != 0 and "--refine" in r.stderr,
           r.stderr.strip())
-sys.exit(1 if fails else 0)
+check.done()

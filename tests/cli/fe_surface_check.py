@@ -11,16 +11,12 @@ import subprocess
 import sys
 import tempfile
 
+from checks import Checks, bar_case
+
 script = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "fe_surface.py")
 n, l0, E, F = 8, 0.1, 2.0e11, 1.0e4
-exact = F * F * (n - 2 + 1 / 3) * l0 / (E * l0 * l0)
-fails = 0
-
-
-def check(what, ok, detail):
-    global fails
-    print(("ok   " if ok else "FAIL ") + what + ": " + detail)
-    fails += not ok
+case, exact = bar_case(n, l0, E, F)
+check = Checks()
 
 
 def box_stl(path, size, k, scale):
@@ -51,12 +47,6 @@ def box_stl(path, size, k, scale):
         f.write("endsolid bar\n")
 
 
-case = {"material": {"E": E, "poisson": 0.0, "density": 7850},
-        "lattice": {"l0": l0, "boxes": [{"min": [0, 0, 0], "max": [n * l0, l0, l0]}]},
-        "constraints": [{"region": {"box": {"min": [0, 0, 0], "max": [l0, l0, l0]}},
-                         "fix": ["x", "y", "z"]}],
-        "loads": [{"region": {"box": {"min": [(n - 1) * l0, 0, 0], "max": [n * l0, l0, l0]}},
-                   "force": [F, 0, 0]}]}
 with tempfile.TemporaryDirectory() as tmp:
     for units, scale in (("m", 1.0), ("mm", 1e3)):
         d = os.path.join(tmp, units)
@@ -91,4 +81,4 @@ with tempfile.TemporaryDirectory() as tmp:
     r = subprocess.run([sys.executable, script, os.path.join(tmp, "m", "face.json")],
                        capture_output=True, text=True)
     check("face load refused", r.returncode != 0 and "/loads/0" in r.stderr, r.stderr.strip())
-sys.exit(1 if fails else 0)
+check.done()
