@@ -47,10 +47,8 @@ struct RunOptions {
   /// its end); returning false stops the run there (stop step_limit, "aborted by observer").
   std::function<bool(const solver::StepInfo&)> on_step;
   /// The newton strategy's solve; empty: solver::solve_newton. The MPI build passes the
-  /// distributed one (distributed::solve_newton_distributed), which every rank calls.
-  std::function<solver::StaticResult(const solver::Model&, solver::State&,
-                                     const solver::NewtonOptions&, solver::NewtonStats*)>
-      static_solve;
+  /// distributed one (distributed::static_solve()), which every rank calls.
+  solver::StaticSolve static_solve;
   int ranks = 1;  ///< MPI ranks of static_solve (written to summary.json when more than one)
 };
 

@@ -79,7 +79,7 @@ void check_on_face(const Eigen::Matrix3Xd& X, double l0,
 void add_face_loads(const std::vector<FaceShare>& shares, Model& m) {
   for (const FaceShare& f : shares) {
     const int i = f.particle;
-    const Eigen::Vector3d g = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.col(i).data()) * f.d;
+    const Eigen::Vector3d g = Eigen::Map<const Eigen::Matrix3d>(m.ainv(i)) * f.d;
     Eigen::Matrix<double, 9, 1> dq;
     dq << f.d, f.d[0] * f.d[0], f.d[1] * f.d[1], f.d[2] * f.d[2], f.d[0] * f.d[1], f.d[0] * f.d[2],
         f.d[1] * f.d[2];

@@ -6,44 +6,22 @@
 
 #include "analysis/analysis.hpp"
 #include "app/commands.hpp"
+#include "distributed/world.hpp"
 #include "io/output.hpp"
-#ifdef HMPS_MPI
-#include "distributed/petsc_newton.hpp"
-#endif
 
 namespace hmps::app {
-
-namespace {
-
-// under an MPI launcher (the HMPS_MPI build): every rank builds the case, the Newton solve is
-// distributed over the ranks, and only rank 0 prints and writes files
-struct Ranks {
-  bool distributed = false;
-  int rank = 0, size = 1;
-  bool root() const { return rank == 0; }
-};
-
-Ranks mpi_ranks() {
-  Ranks r;
-#ifdef HMPS_MPI
-  const distributed::World w = distributed::world();
-  r.distributed = w.active;
-  r.rank = w.rank;
-  r.size = w.size;
-#endif
-  return r;
-}
-
-}  // namespace
 
 int run_analyze(const AnalyzeArgs& a) {
   using namespace hmps::solver;
   using namespace hmps::analysis;
   using namespace hmps::io;
-  const Ranks mpi = mpi_ranks();
+  // under an MPI launcher (the HMPS_MPI build): every rank builds the case, the Newton solve is
+  // distributed over the ranks, and only rank 0 prints and writes files
+  const distributed::World mpi = distributed::world();
+  const bool root = mpi.rank == 0;
   // the other ranks stay silent: they report through rank 0
   auto err = [&](auto... args) {
-    if (mpi.root()) std::fprintf(stderr, args...);
+    if (root) std::fprintf(stderr, args...);
   };
   PreparedCase pc;
   try {
@@ -54,21 +32,21 @@ int run_analyze(const AnalyzeArgs& a) {
     err("hmps analyze: %s: %s\n", a.case_file.c_str(), e.what());
     return 2;
   }
-  if (mpi.distributed && pc.spec.solver.strategy != Strategy::newton) {
+  if (mpi.active && pc.spec.solver.strategy != Strategy::newton) {
     err("hmps analyze: %s: /solver/strategy: an MPI run solves the newton strategy only (this "
         "case asks for %s)\n",
         a.case_file.c_str(), strategy_name(pc.spec.solver.strategy));
     return 2;
   }
-  const std::string out_dir = mpi.root() ? a.out_dir : std::string();
+  const std::string out_dir = root ? a.out_dir : std::string();
   const bool existed = std::filesystem::exists(a.out_dir);
-  if (mpi.root())
+  if (root)
     if (const std::string why = io::prepare_output_dir(a.out_dir); !why.empty()) {
       err("hmps analyze: %s\n", why.c_str());
       return 2;
     }
   const Model& m = pc.cm.model;
-  if (mpi.distributed)
+  if (mpi.active)
     err("%s: %d particles, %d neighbour entries, Newton-CG on %d MPI ranks (PETSc)\n",
         pc.spec.name.c_str(), m.n, m.entries(), mpi.size);
   else if (pc.spec.solver.strategy == Strategy::newton)
@@ -86,15 +64,13 @@ int run_analyze(const AnalyzeArgs& a) {
   RunOptions ro;
   ro.out_dir = out_dir;
   ro.threads = a.threads;
-  ro.progress = mpi.root();
-#ifdef HMPS_MPI
-  if (mpi.distributed) {
+  ro.progress = root;
+  if (mpi.active) {
     // the ranks share the cores: by default each takes its share
     if (ro.threads == 0) ro.threads = distributed::threads_per_rank();
     ro.ranks = mpi.size;
-    ro.static_solve = distributed::solve_newton_distributed;
+    ro.static_solve = distributed::static_solve();
   }
-#endif
   AnalysisResult r;
   try {
     r = run_analysis(pc, ro);
@@ -102,13 +78,11 @@ int run_analyze(const AnalyzeArgs& a) {
     // a failure on one rank is a failure of the run: MPI_Abort would end the others
     std::fprintf(stderr, "hmps analyze: %s%s\n",
                  mpi.size > 1 ? ("rank " + std::to_string(mpi.rank) + ": ").c_str() : "", e.what());
-    if (mpi.root() && !existed) std::filesystem::remove_all(a.out_dir);
-#ifdef HMPS_MPI
+    if (root && !existed) std::filesystem::remove_all(a.out_dir);
     if (mpi.size > 1) distributed::abort_world(1);
-#endif
     return 1;
   }
-  if (!mpi.root()) return r.solve.stop == Stop::converged ? 0 : 1;
+  if (!root) return r.solve.stop == Stop::converged ? 0 : 1;
   std::printf("%s: %s after %ld steps (%.4g s simulated, %.2f s wall, %d threads)\n",
               pc.spec.name.c_str(), stop_name(r.solve.stop), r.solve.last.step, r.solve.last.time,
               r.wall_s, r.threads);

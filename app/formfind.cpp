@@ -9,13 +9,11 @@
 #include <filesystem>
 
 #include "app/commands.hpp"
+#include "distributed/world.hpp"
 #include "formfinding/checkpoint.hpp"
 #include "formfinding/report.hpp"
 #include "formfinding/settings.hpp"
 #include "io/json.hpp"
-#ifdef HMPS_MPI
-#include "distributed/petsc_newton.hpp"
-#endif
 
 namespace hmps::app {
 
@@ -31,10 +29,9 @@ int run_formfind(const FormFindArgs& a) {
   // under an MPI launcher (the HMPS_MPI build) every rank runs the same loop with the inner
   // solves distributed; rank 0 prints and writes, the others stay silent
   int rank = 0, ranks = 1;
-#ifdef HMPS_MPI
   if (const distributed::World w = distributed::world(); w.active) {
     rank = w.rank, ranks = w.size;
-    o.static_solve = distributed::solve_newton_distributed;
+    o.static_solve = distributed::static_solve();
     if (!a.resume_dir.empty()) {
       if (rank == 0) std::fprintf(stderr, "hmps formfind: --resume runs on one process only\n");
       return 2;
@@ -44,7 +41,6 @@ int run_formfind(const FormFindArgs& a) {
       std::fprintf(stderr, "hmps formfind: inner solves on %d MPI rank%s (PETSc), the whole form\n",
                    ranks, ranks == 1 ? "" : "s");
   }
-#endif
   const bool root = rank == 0;
   o.progress = !a.quiet && root;
   o.stop_after = a.stop_after;
@@ -108,9 +104,7 @@ int run_formfind(const FormFindArgs& a) {
     std::fprintf(stderr, "hmps formfind: %s%s%s\n", e.what(),
                  resumable ? "; once there is room, continue with --resume " : "",
                  resumable ? o.out_dir.string().c_str() : "");
-#ifdef HMPS_MPI
     if (ranks > 1) distributed::abort_world(1);  // the others would wait for this rank
-#endif
     return 1;
   }
   std::signal(SIGINT, SIG_DFL);

@@ -16,9 +16,7 @@
 
 #include "app/commands.hpp"
 #include "bench/bench.hpp"
-#ifdef HMPS_MPI
-#include "distributed/petsc_newton.hpp"
-#endif
+#include "distributed/world.hpp"
 #include "solver/lattice.hpp"
 #include "studies/studies.hpp"
 
@@ -288,10 +286,8 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #endif
-#ifdef HMPS_MPI
-  // under an MPI launcher: PETSc and MPI for the whole run (hmps analyze distributes its solve)
+  // under an MPI launcher (the HMPS_MPI build): PETSc and MPI for the whole run
   hmps::distributed::Session mpi;
-#endif
   CLI::App app{"hmps: Hamiltonian MPS structural analysis and form finding"};
   app.set_version_flag("--version", std::string("hmps ") + HMPS_VERSION);
   app.require_subcommand(1);
@@ -310,7 +306,6 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-#ifdef HMPS_MPI
   // under MPI only analyze and formfind distribute their work; any other command would run
   // once per rank
   if (const hmps::distributed::World w = hmps::distributed::world(); w.size > 1)
@@ -323,7 +318,6 @@ int main(int argc, char** argv) {
                        command->get_name().c_str(), w.size);
         return 2;
       }
-#endif
   // the last net: a failure no command expected is a message and exit 1, never an abort
   try {
     for (const auto& [command, run] : commands)

@@ -56,8 +56,8 @@ struct Rank {
   State ref;                    // the reference state (the linear tangent)
   const State* tangent = &ref;  // the state whose tangent the shell matrix applies
   solver::TangentScratch sc;
-  Eigen::Matrix3Xd v, out;            // local fields [m], [N/m³], 3×local
-  std::vector<Eigen::Matrix3d> minv;  // block-Jacobi inverse blocks of the owned particles
+  Eigen::Matrix3Xd v, out, work;       // local fields [m], [N/m³], scratch, 3×local
+  std::vector<solver::SymBlock> minv;  // block-Jacobi inverse blocks of the owned particles
   // the local problem of the Schwarz method: the local model with its halo beyond the rows
   // that equal the whole model's held fixed (a Dirichlet problem, positive definite also where
   // the slab has no support of its own), and its V-cycle
@@ -184,7 +184,7 @@ PetscErrorCode schwarz_apply(PC pc, Vec x, Vec y) {
     check(PCShellGetContext(pc, &r), "PCShellGetContext");
     r->to_local(x, r->v);
     solver::zero_fixed(r->pc_model, r->v);
-    r->mg->apply(r->v, r->out);
+    r->mg->apply(r->v, r->out, r->work);
     solver::zero_fixed(r->pc_model, r->out);
     PetscScalar* a = nullptr;
     check(VecGetArray(r->halo, &a), "VecGetArray");
@@ -250,6 +250,11 @@ void abort_world(int code) {
   std::exit(code);
 }
 
+solver::StaticSolve static_solve() {
+  if (!g_world.active) return {};
+  return solve_newton_distributed;
+}
+
 solver::StaticResult solve_newton_distributed(const Model& m, State& st,
                                               const solver::NewtonOptions& o,
                                               solver::NewtonStats* stats) {
@@ -293,7 +298,7 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
                                                o.multigrid);
     rigid_modes(r);
   } else {
-    const std::vector<Eigen::Matrix3d> blocks = solver::block_jacobi_inverse(lm);
+    const std::vector<solver::SymBlock> blocks = solver::block_jacobi_inverse(lm);
     for (int k : r.part.owned) r.minv.push_back(blocks[k]);
   }
   // vectors, the halo scatter, the shell matrix, the CG solver
@@ -369,9 +374,8 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
       break;
     }
     if (it == o.max_newton) break;
-    const double cg_tol = o.linear ? std::min(0.5, std::max(1e-14, 0.5 * o.tolerance / rel))
-                                   : std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
-    check(KSPSetTolerances(ksp, cg_tol, 0.0, PETSC_DEFAULT, static_cast<PetscInt>(o.max_cg)),
+    check(KSPSetTolerances(ksp, solver::newton_forcing(o, rel), 0.0, PETSC_DEFAULT,
+                           static_cast<PetscInt>(o.max_cg)),
           "KSPSetTolerances");
     if (r.mg) {
       r.mg->update(*r.tangent);
@@ -416,18 +420,14 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
     if (!accepted) {
       check(VecCopy(U0, U), "VecCopy");
       res.stop = solver::Stop::diverged;
-      res.message =
-          "diverged: no step along the Newton direction reduces the residual at Newton "
-          "iteration " +
-          std::to_string(it);
+      res.message = solver::newton_no_descent_message(it);
       done = true;
       break;
     }
   }
   if (!done) {
     res.stop = solver::Stop::step_limit;
-    res.message = "Newton iteration limit " + std::to_string(o.max_newton) + " reached (residual " +
-                  std::to_string(rel) + ")";
+    res.message = solver::newton_limit_message(o.max_newton, rel);
   }
 
   // the whole solution on every rank, in the whole model's order

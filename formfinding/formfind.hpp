@@ -46,7 +46,7 @@ struct FormFindOptions {
   /// The inner static solves (InnerOptions::static_solve); empty: the serial ones. The MPI
   /// build passes the distributed solve, and every rank runs the same loop (rank 0 with
   /// out_dir, the others without).
-  StaticSolve static_solve;
+  solver::StaticSolve static_solve;
 };
 
 /// The result of form_find.

@@ -19,10 +19,6 @@ class TangentCG;
 
 namespace hmps::formfinding {
 
-/// A static solve in the form of solver::solve_newton (model, state, options, stats).
-using StaticSolve = std::function<solver::StaticResult(
-    const solver::Model&, solver::State&, const solver::NewtonOptions&, solver::NewtonStats*)>;
-
 /// Settings of one inner analysis.
 struct InnerOptions {
   bool linear = false;      ///< small-strain stiffness instead of the nonlinear equilibrium
@@ -51,9 +47,9 @@ struct InnerOptions {
   /// symmetric part, K_ii of the particles within re of a plane misses the ghosts' rows.
   bool support_release = false;
   /// The static solves; empty: solver::solve_newton with a preconditioner kept for the form
-  /// (InnerCache). Set (the MPI build: distributed::solve_newton_distributed, which every rank
+  /// (InnerCache). Set (an MPI run: distributed::static_solve(), which every rank
   /// calls), the whole form is solved (no mirror images) and the load-path fallback is left out.
-  StaticSolve static_solve;
+  solver::StaticSolve static_solve;
 };
 
 /// What an inner analysis produced.

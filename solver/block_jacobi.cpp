@@ -21,25 +21,25 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
   };
   for (int k = 0; k < m.n; ++k) {
     ak = alpha(k);
-    const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
+    const Eigen::Map<const Eigen::Matrix3d> Ak(m.ainv(k));
     for (int e = m.offset[k]; e < m.offset[k + 1]; ++e)
       add(m.neighbor[e], Ak * m.pair_table.col(m.pair_of(k, e)).head<3>());
-    add(k, -(Ak * m.wr_sum.col(k)));
+    add(k, -(Ak * Eigen::Map<const Eigen::Vector3d>(m.wr(k))));
   }
   // the penalty's diagonal: V c_s [Σ_j w (α_k + α_j) − α_k gᵀ A_k⁻¹ g − Σ_j α_j w² r0ᵀ A_j⁻¹ r0] I,
   // g = Σ_j w r0
   if (const double cs = m.stab_coef(); cs > 0)
     for (int k = 0; k < m.n; ++k) {
-      const Eigen::Map<const Eigen::Matrix3d> Ak(m.Ainv.col(k).data());
+      const Eigen::Map<const Eigen::Matrix3d> Ak(m.ainv(k));
       double sum = 0;
       for (int e = m.offset[k]; e < m.offset[k + 1]; ++e) {
         const Eigen::Vector4d t = m.pair_table.col(m.pair_of(k, e));
         const Eigen::Vector3d wr = t.head<3>();
         const int j = m.neighbor[e];
-        const Eigen::Map<const Eigen::Matrix3d> Aj(m.Ainv.col(j).data());
+        const Eigen::Map<const Eigen::Matrix3d> Aj(m.ainv(j));
         sum += (alpha(k) + alpha(j)) * t[3] - alpha(j) * wr.dot(Aj * wr);
       }
-      const Eigen::Vector3d g = m.wr_sum.col(k);
+      const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(m.wr(k));
       Eigen::Map<Eigen::Matrix3d>(D.col(k).data()).diagonal().array() +=
           m.volume * cs * (sum - alpha(k) * g.dot(Ak * g));
     }
@@ -49,9 +49,9 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& 
   return D;
 }
 
-std::vector<Eigen::Matrix3d> block_jacobi_inverse(const Model& m) {
+std::vector<SymBlock> block_jacobi_inverse(const Model& m) {
   const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
-  std::vector<Eigen::Matrix3d> inv(m.n);
+  std::vector<SymBlock> inv(m.n);
   for (int i = 0; i < m.n; ++i) {
     Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
     for (int c = 0; c < 3; ++c)
@@ -60,7 +60,7 @@ std::vector<Eigen::Matrix3d> block_jacobi_inverse(const Model& m) {
         B.col(c).setZero();
         B(c, c) = 1;
       }
-    inv[i] = B.inverse();
+    inv[i] = SymBlock::of(B.inverse());
   }
   return inv;
 }

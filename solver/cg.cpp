@@ -18,7 +18,7 @@ double dot(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
 TangentCG::~TangentCG() = default;
 
 TangentCG::TangentCG(const Model& m, Preconditioner pc, const MultigridOptions& mo)
-    : m_(m), r_(3, m.n), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
+    : m_(m), z_(3, m.n), p_(3, m.n), q_(3, m.n) {
   if (pc == Preconditioner::none) return;
   minv_ = block_jacobi_inverse(m);
   // the hierarchy's fine level takes the blocks over (its smoother's)
@@ -37,7 +37,7 @@ Preconditioner TangentCG::kind() const {
 
 void TangentCG::precondition(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
   if (mg_) {
-    mg_->apply(r, z);
+    mg_->apply(r, z, q_);  // q_ is free until the next product
     return;
   }
   if (minv_.empty()) {
@@ -55,18 +55,17 @@ void TangentCG::apply(const State& st, const Eigen::Matrix3Xd& v, Eigen::Matrix3
   zero_fixed(m_, out);
 }
 
-long TangentCG::solve(const State& st, const Eigen::Matrix3Xd& b, Eigen::Matrix3Xd& x, double tol,
+long TangentCG::solve(const State& st, Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& x, double tol,
                       long max_it) {
   x.setZero(3, m_.n);
   if (mg_) mg_->update(st);
-  r_ = b;
-  zero_fixed(m_, r_);
-  precondition(r_, z_);
+  zero_fixed(m_, r);
+  precondition(r, z_);
   p_ = z_;
-  double rz = dot(r_, z_);
-  const double r0 = r_.norm();
+  double rz = dot(r, z_);
+  const double r0 = r.norm();
   long k = 0;
-  for (; k < max_it && r_.norm() > tol * r0; ++k) {
+  for (; k < max_it && r.norm() > tol * r0; ++k) {
     apply(st, p_, q_);
     const double pq = dot(p_, q_);
     if (!(pq > 0)) {
@@ -75,9 +74,9 @@ long TangentCG::solve(const State& st, const Eigen::Matrix3Xd& b, Eigen::Matrix3
     }
     const double a = rz / pq;
     x += a * p_;
-    r_ -= a * q_;
-    precondition(r_, z_);
-    const double rz1 = dot(r_, z_);
+    r -= a * q_;
+    precondition(r, z_);
+    const double rz1 = dot(r, z_);
     p_ = z_ + (rz1 / rz) * p_;
     rz = rz1;
   }

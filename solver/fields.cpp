@@ -67,7 +67,7 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < n; ++j) {
     const Eigen::Map<const Eigen::Matrix3d> H(st.H.data() + 9 * j);
-    const Eigen::Matrix3d A = Eigen::Map<const Eigen::Matrix3d>(m.Ainv.data() + 9 * j).inverse();
+    const Eigen::Matrix3d A = Eigen::Map<const Eigen::Matrix3d>(m.ainv(j)).inverse();
     Eigen::Map<Eigen::Matrix3d>(M.data() + 9 * j) = H * A;
     if (j >= real) continue;
     psi[j] = svk_energy(H, m.lambda, m.mu);
@@ -96,7 +96,7 @@ Eigen::VectorXd removal_energy(const Model& m, const State& st) {
       const Eigen::Vector4d tij = m.pair_table.col(m.pair_of(i, e));
       const Eigen::Vector3d t = -tij.head<3>();  // w r0_ji
       const double w = tij[3];
-      const Eigen::Map<const Eigen::Matrix3d> Ainv(m.Ainv.data() + 9 * j);
+      const Eigen::Map<const Eigen::Matrix3d> Ainv(m.ainv(j));
       const Eigen::Vector3d sA = Ainv * t;
       const double den = w - t.dot(sA);  // (A − t tᵀ / w)⁻¹ by Sherman–Morrison
       double lost = psi[j];

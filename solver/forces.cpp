@@ -18,10 +18,14 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
     return;
   }
   const double* Q = st.Q.data();
+  const bool rest = st.Q.rows() == kQStrideRest;
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double lv[3];
-    force_at<false>(m, Q, i, f.data() + 3 * i, lv);
+    if (rest)
+      force_at<false, kQStrideRest>(m, Q, i, f.data() + 3 * i, lv);
+    else
+      force_at<false, kQStride>(m, Q, i, f.data() + 3 * i, lv);
     if (st.g.cols() == m.n)
       for (int c = 0; c < 3; ++c) f(c, i) += st.g(c, i);
   }
@@ -31,6 +35,8 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
 StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   if (st.v.cols() != m.n || st.v_next.cols() != m.n || st.f.cols() != m.n)
     throw std::logic_error("force_and_update needs a state made with Motion::dynamic");
+  if (st.Q.rows() != kQStride)
+    throw std::logic_error("force_and_update needs the velocity blocks of Motion::dynamic's Q");
   const double* Q = st.Q.data();
   const double* v = st.v.data();
   double* vn = st.v_next.data();
@@ -49,9 +55,9 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
       quadratic_force_at(m, st, i, f);  // the penalty's direct force included
       if (p.visc != 0) laplacian_row(m, v, i, lv);
     } else if (p.visc != 0) {
-      force_at<true>(m, Q, i, f, lv);
+      force_at<true, kQStride>(m, Q, i, f, lv);
     } else {
-      force_at<false>(m, Q, i, f, lv);
+      force_at<false, kQStride>(m, Q, i, f, lv);
     }
     if (g)
       for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];

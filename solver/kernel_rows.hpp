@@ -12,8 +12,13 @@
 
 namespace hmps::solver::detail {
 
-// doubles per particle in State::Q: three padded stress columns, the velocity, a pad
+// doubles per particle in State::Q: three padded stress columns, then for a state in motion
+// the velocity and a pad (a static state and the tangent's δQ stop after the stress columns)
 constexpr int kQStride = 16;
+constexpr int kQStrideRest = 12;
+
+// State::Q's stride for a state made with `motion`
+inline int q_stride(Motion motion) { return motion == Motion::dynamic ? kQStride : kQStrideRest; }
 
 // C = A B for column-major 3×3
 inline void mul33(const double* A, const double* B, double* C) {
@@ -80,7 +85,7 @@ inline void bond_row(const Model& m, const double* u, const double* H, int i, co
   }
   if (e) *e = sum;
   if (T) {
-    const Eigen::Map<const Eigen::Matrix3d> Ai(m.Ainv.data() + 9 * i);
+    const Eigen::Map<const Eigen::Matrix3d> Ai(m.ainv(i));
     Eigen::Map<Eigen::Matrix3d> Tm(T);
     Tm = 0.5 * (Hs - X * Ai);
   }
@@ -172,16 +177,17 @@ inline void moment_row(const int* __restrict nb, const int* __restrict pid,
 
 // f = Σ_k Q_j t_k over a row, and (when Visc) lv = Σ_k w_k (v_j − v_i). Q_j is stored as three
 // padded columns, so a neighbour costs three vector loads and three multiply-adds.
-template <int KK, bool Visc>
+template <int KK, bool Visc, int S>
 inline void force_row(const int* __restrict nb, const int* __restrict pid,
                       const double* __restrict table, int count, const double* __restrict Q,
                       const double* __restrict vi, double* f, double* lv) {
+  static_assert(!Visc || S == kQStride, "the viscous sum reads the velocity block");
   // two interleaved accumulator sets halve the floating-point dependency chains
   v4 fa = {0, 0, 0, 0}, fb = fa, la = fa, lb = fa;
   const v4 viv = Visc ? load4(vi) : fa;
   const int K = KK > 0 ? KK : count;
   auto entry = [&](int k, v4& acc, v4& lacc) {
-    const double* Qj = Q + kQStride * nb[k];
+    const double* Qj = Q + S * nb[k];
     const double* t = table + 4 * (KK > 0 ? k : pid[k]);
     acc += load4(Qj) * t[0] + load4(Qj + 4) * t[1] + load4(Qj + 8) * t[2];
     if (Visc) lacc += (load4(Qj + 12) - viv) * t[3];  // the velocity block, pad 0
@@ -200,29 +206,30 @@ inline void force_row(const int* __restrict nb, const int* __restrict pid,
   }
 }
 
-// elastic force per unit volume of particle i (and the viscous sum when Visc)
-template <bool Visc>
+// elastic force per unit volume of particle i (and the viscous sum when Visc) from blocks of
+// S doubles per particle (kQStride or kQStrideRest)
+template <bool Visc, int S>
 inline void force_at(const Model& m, const double* Q, int i, double* f, double* lv) {
   const int b = m.offset[i], cnt = m.offset[i + 1] - b;
   const int* nb = m.neighbor.data() + b;
   const double* table = m.pair_table.data();
-  const double* vi = Q + kQStride * i + 12;  // own velocity block
+  const double* vi = Visc ? Q + S * i + 12 : nullptr;  // own velocity block
   if (m.kind[i] == StencilKind::full && cnt == 32) {
-    force_row<32, Visc>(nb, nullptr, table, cnt, Q, vi, f, lv);
+    force_row<32, Visc, S>(nb, nullptr, table, cnt, Q, vi, f, lv);
   } else {
-    force_row<0, Visc>(nb, m.pair_ids(i), table, cnt, Q, vi, f, lv);
+    force_row<0, Visc, S>(nb, m.pair_ids(i), table, cnt, Q, vi, f, lv);
     // own term Q_i Σ_j w r0 (zero for complete stencils)
-    const double* Qi = Q + kQStride * i;
-    const double* s = m.wr_sum.data() + 3 * i;
+    const double* Qi = Q + S * i;
+    const double* s = m.wr(i);
     for (int r = 0; r < 3; ++r) f[r] += Qi[r] * s[0] + Qi[4 + r] * s[1] + Qi[8 + r] * s[2];
   }
 }
 
 // a mirrored model's ghosts: reflected copies of their sources' padded blocks (3×3 stress
 // columns, then the velocity block when present) in State::Q's layout
-inline void mirror_blocks(const Model& m, double* Q, bool velocity) {
-  expand_mirror_tensors(m, Q, kQStride);
-  if (!velocity) return;
+inline void mirror_blocks(const Model& m, double* Q, int stride, bool velocity) {
+  expand_mirror_tensors(m, Q, stride);
+  if (!velocity || stride != kQStride) return;
   for (int g = 0; g < m.mirror.ghosts; ++g)
     for (int c = 0; c < 3; ++c)
       Q[kQStride * (m.real() + g) + 12 + c] =
@@ -258,7 +265,7 @@ inline void delta_h(const Model& m, const double* d, int i, double* dH, double* 
   else
     moment_row<0, Lap>(m.neighbor.data() + b, m.pair_ids(i), m.pair_table.data(),
                        m.offset[i + 1] - b, d, d + 3 * i, dM, lap);
-  mul33(dM, m.Ainv.data() + 9 * i, dH);
+  mul33(dM, m.ainv(i), dH);
 }
 
 // δQ (column-major 3×3) into its padded slot
@@ -275,7 +282,7 @@ inline void force_pass(const Model& m, const TangentScratch& sc, bool with_dg,
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double lv[3];
-    force_at<false>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
+    force_at<false, kQStrideRest>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
     if (with_dg)
       for (int c = 0; c < 3; ++c) df(c, i) += sc.dg(c, i);
   }

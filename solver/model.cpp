@@ -275,33 +275,37 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   for (size_t t = 0; t < table.size(); ++t)
     m.pair_table.col(static_cast<Eigen::Index>(t)) = table[t];
 
-  // moment matrices A_i = Σ w r0 r0ᵀ and Σ w r0
-  m.Ainv.resize(9, m.n);
+  // moment matrices A_i = Σ w r0 r0ᵀ and Σ w r0: the complete stencil's shared, the other
+  // rows' (and every ghost's) in columns of their own
   int lifted = 0;
-  m.wr_sum.setZero(3, m.n);
   // the complete stencil's A, summed in the order of a full row: every full row has exactly it
   Eigen::Matrix3d A_full = Eigen::Matrix3d::Zero();
   for (int k = 0; k < K; ++k) {
     const Eigen::Vector4d t = m.pair_table.col(k);
     A_full += t.head<3>() * t.head<3>().transpose() / t[3];
   }
-  const Eigen::Matrix3d Ainv_full = A_full.inverse();
+  Eigen::Map<Eigen::Matrix3d>(m.ainv_full.data()) = A_full.inverse();
+  // columns: a row that may lose its full stencil (a lifted moment matrix) gets one first
+  std::vector<int> column(m.n, -1);
+  int own = 0;
+  for (int i = 0; i < m.n; ++i)
+    if (i >= real || m.kind[i] != StencilKind::full) column[i] = own++;
+  m.Ainv.resize(9, own);
+  m.wr_sum.setZero(3, own);
   for (int i = 0; i < real; ++i) {
+    if (m.kind[i] == StencilKind::full) continue;  // the shared A⁻¹; Σ w r0 is zero by symmetry
+    const int c = column[i];
     if (const int p = reuse(i); p >= 0) {
-      m.Ainv.col(i) = options.previous->Ainv.col(p);
-      m.wr_sum.col(i) = options.previous->wr_sum.col(p);
+      m.Ainv.col(c) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(options.previous->ainv(p));
+      m.wr_sum.col(c) = Eigen::Map<const Eigen::Vector3d>(options.previous->wr(p));
       continue;
-    }
-    if (m.kind[i] == StencilKind::full) {
-      Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = Ainv_full;
-      continue;  // wr_sum is zero by symmetry
     }
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
       const Eigen::Vector4d t = m.pair_table.col(m.pair_of(i, e));
       const Eigen::Vector3d wr = t.head<3>();
       A += wr * wr.transpose() / t[3];
-      m.wr_sum.col(i) += wr;
+      m.wr_sum.col(c) += wr;
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
     const Eigen::Vector3d ev = es.eigenvalues();
@@ -310,7 +314,6 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
       if (ev[0] < floor) {
         ++lifted;
         A = es.eigenvectors() * ev.cwiseMax(floor).asDiagonal() * es.eigenvectors().transpose();
-        m.kind[i] = StencilKind::partial;  // no longer the shared stencil's A
       }
     }
     const bool singular = !(ev[0] > 1e-8 * std::max(ev[2], 1e-300));
@@ -318,7 +321,6 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
       ++lifted;
       const double floor = 1e-2 * std::max(ev[2], full_moment);
       A = es.eigenvectors() * ev.cwiseMax(floor).asDiagonal() * es.eigenvectors().transpose();
-      m.kind[i] = StencilKind::partial;
     } else if (!options.regularise_moments && singular) {
       std::ostringstream os;
       os << "particle " << i << " at (" << X(0, i) << ", " << X(1, i) << ", " << X(2, i) << ") has "
@@ -327,11 +329,22 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
             " the body is too thin for this radius of influence";
       throw ModelError{os.str()};
     }
-    Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(i).data()) = A.inverse();
+    Eigen::Map<Eigen::Matrix3d>(m.Ainv.col(c).data()) = A.inverse();
   }
+  m.moment_col = std::move(column);
   // ghosts: their source's A⁻¹ and Σ w r0, reflected
-  expand_mirror_tensors(m, m.Ainv.data());
-  expand_mirror(m, m.wr_sum);
+  for (int g = 0; g < m.mirror.ghosts; ++g) {
+    const int i = real + g, src = m.mirror.source[g], c = m.moment_col[i];
+    const std::uint8_t fl = m.mirror.flip[g];
+    const double* a = m.ainv(src);
+    const double* w = m.wr(src);
+    for (int col = 0; col < 3; ++col) {
+      for (int row = 0; row < 3; ++row)
+        m.Ainv(3 * col + row, c) =
+            (((fl >> row) ^ (fl >> col)) & 1 ? -1.0 : 1.0) * a[3 * col + row];
+      m.wr_sum(col, c) = (fl >> col & 1 ? -1.0 : 1.0) * w[col];
+    }
+  }
   if (options.lifted) *options.lifted = lifted;
   if (options.reused) *options.reused = reused;
   return m;

@@ -130,9 +130,14 @@ struct Model {
   /// Per-pair constants (w0 r0_ij [m], w0 [-]) as columns. The first K columns are the
   /// complete lattice stencil shared by every on-lattice pair; off-lattice pairs append theirs.
   Eigen::Matrix4Xd pair_table;
-  int stencil_size = 0;                           ///< K, number of offsets of the complete stencil
-  Eigen::Matrix<double, 9, Eigen::Dynamic> Ainv;  ///< A_i⁻¹, column-major [1/m²], 9×n
-  Eigen::Matrix3Xd wr_sum;        ///< Σ_j w0_ij r0_ij [m], 3×n (zero at full stencils)
+  int stencil_size = 0;  ///< K, number of offsets of the complete stencil
+  /// A_i⁻¹ and Σ_j w0_ij r0_ij of the rows that have their own (read them by ainv(), wr()): a
+  /// real particle with the complete stencil shares ainv_full and a zero sum (96 bytes per
+  /// interior particle saved). Column moment_col[i] of particle i.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> Ainv;  ///< A⁻¹, column-major [1/m²], 9×(own rows)
+  Eigen::Matrix3Xd wr_sum;                        ///< Σ_j w0 r0 [m], 3×(own rows)
+  std::vector<int> moment_col;  ///< per particle, its column of Ainv and wr_sum, or −1, n
+  Eigen::Matrix<double, 9, 1> ainv_full = Eigen::Matrix<double, 9, 1>::Zero();  ///< [1/m²]
   std::vector<StencilKind> kind;  ///< stencil class per particle
   double n0 = 0;                  ///< Σ_j w0 of the complete stencil [-] (MPS number density)
   double lap_lambda = 0;  ///< MPS Laplacian λ = Σ w r² / Σ w of the complete stencil [m²]
@@ -167,6 +172,17 @@ struct Model {
   std::vector<std::uint8_t> fixed;  ///< FixedBits per particle
   Eigen::Matrix3Xd load;            ///< external force per particle at full load [N], 3×n
 
+  /// A_i⁻¹ of particle i, column-major 3×3 [1/m²].
+  const double* ainv(int i) const {
+    const int c = moment_col[i];
+    return c < 0 ? ainv_full.data() : Ainv.data() + 9 * static_cast<Eigen::Index>(c);
+  }
+  /// Σ_j w0_ij r0_ij of particle i [m] (zero for a complete stencil).
+  const double* wr(int i) const {
+    static constexpr double zero[3] = {0, 0, 0};
+    const int c = moment_col[i];
+    return c < 0 ? zero : wr_sum.data() + 3 * static_cast<Eigen::Index>(c);
+  }
   /// Pair-table columns of row i's entries, in row order (offset[i] .. offset[i + 1] − 1).
   const int* pair_ids(int i) const {
     return kind[i] == StencilKind::full ? stencil_ids.data() : pair.data() + pair_offset[i];

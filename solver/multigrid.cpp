@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <climits>
 #include <cmath>
 #include <unordered_map>
@@ -28,8 +29,8 @@ struct Multigrid::Level {
       h;     // lattice spacing per axis [m]: X = (k + ½) h  // coarse levels own their model
   State st;  // coarse levels: the restricted deformation
   TangentScratch sc;
-  std::vector<Eigen::Matrix3d> dinv;  // block-Jacobi inverse blocks (fixed rows identity)
-  double lmax = 1;                    // estimate of λmax(D⁻¹K), with a safety factor
+  std::vector<SymBlock> dinv;  // block-Jacobi inverse blocks (fixed rows identity)
+  double lmax = 1;             // estimate of λmax(D⁻¹K), with a safety factor
   // prolongation to this level from the next coarser one: fine i ← Σ w coarse J (CSR); the
   // weights in single precision (products of ¾ and ¼, renormalised; R holds the same values,
   // so the cycle stays symmetric), up to 8 per fine particle
@@ -38,21 +39,23 @@ struct Multigrid::Level {
   // its transpose: coarse J ← Σ w fine i (CSR over the coarse sites)
   std::vector<int> r_off, r_idx;
   std::vector<float> r_w;
-  Eigen::Matrix3Xd b, x, r, d, t;  // right-hand side, iterate, residual, step, scratch
+  // right-hand side, iterate, residual, step, product scratch; the fine level has no b, x or t
+  // of its own: during apply() they are the caller's r, z and work (Multigrid::rhs, scratch)
+  Eigen::Matrix3Xd b, x, r, d, t;
 };
 
 Multigrid::~Multigrid() = default;
 
-Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
-                     const MultigridOptions& o)
+Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const MultigridOptions& o)
     : o_(o) {
   auto add_level = [&](const Model* m, std::unique_ptr<Model> own) {
     auto L = std::make_unique<Level>();
     L->m = m;
     L->own = std::move(own);
-    // the fine level's iterate lives in the caller's z during apply()
-    for (auto* v : {&L->b, &L->r, &L->d, &L->t}) v->setZero(3, m->n);
-    if (!levels_.empty()) L->x.setZero(3, m->n);
+    // the fine level's right-hand side, iterate and scratch are the caller's during apply()
+    for (auto* v : {&L->r, &L->d}) v->setZero(3, m->n);
+    if (!levels_.empty())
+      for (auto* v : {&L->b, &L->x, &L->t}) v->setZero(3, m->n);
     levels_.push_back(std::move(L));
   };
   add_level(&fine, nullptr);
@@ -275,23 +278,24 @@ Multigrid::Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
   for (size_t l = 0; l < levels_.size(); ++l) {
     Level& L = *levels_[l];
     Eigen::Matrix3Xd& v = L.d;
+    Eigen::Matrix3Xd& t = l == 0 ? L.r : L.t;  // the fine level's r is free here
     for (int i = 0; i < L.m->n; ++i)
       v.col(i) = Eigen::Vector3d(std::sin(1.3 * i + 0.2), std::cos(0.7 * i), std::sin(2.9 * i + 1));
     zero_fixed(*L.m, v);
     // the Rayleigh quotient vᵀKv / vᵀDv of the power iterate v ← D⁻¹Kv, a lower bound that
-    // converges fast (vᵀDv = (K v_prev)ᵀ v, so D itself is not needed); 1.25 × it bounds λmax
-    Eigen::Matrix3Xd tprev(3, L.m->n);
+    // converges fast (vᵀDv = s vᵀ(K v_prev) with v = s D⁻¹K v_prev, so D itself is not
+    // needed); 1.25 × it bounds λmax
     v /= v.norm();
-    product(static_cast<int>(l), v, L.t);
+    product(static_cast<int>(l), v, t);
     double est = 0;
     for (int k = 0; k < o.power_iterations; ++k) {
-      for (int i = 0; i < L.m->n; ++i) v.col(i) = L.dinv[i] * L.t.col(i);
+      for (int i = 0; i < L.m->n; ++i) v.col(i) = L.dinv[i] * t.col(i);
       zero_fixed(*L.m, v);
       const double s = 1 / v.norm();
       v *= s;
-      tprev = s * L.t;
-      product(static_cast<int>(l), v, L.t);
-      est = (v.array() * L.t.array()).sum() / (v.array() * tprev.array()).sum();
+      const double vdv = s * (v.array() * t.array()).sum();
+      product(static_cast<int>(l), v, t);
+      est = (v.array() * t.array()).sum() / vdv;
     }
     L.lmax = 1.25 * est;
   }
@@ -412,7 +416,7 @@ void Multigrid::coarsest(int l) {
   const int n = L.m->n;
   Eigen::VectorXd rhs(nd_);
   for (int q = 0; q < 3 * n; ++q)
-    if (dof_[q] >= 0) rhs[dof_[q]] = L.b.data()[q];
+    if (dof_[q] >= 0) rhs[dof_[q]] = b(l).data()[q];
   const Eigen::VectorXd sol = (use_ref_ ? factor_ref_ : factor_).solve(rhs);
   L.x.setZero();
   for (int q = 0; q < 3 * n; ++q)
@@ -422,12 +426,13 @@ void Multigrid::coarsest(int l) {
 void Multigrid::smooth(int l, bool from_zero) {
   Level& L = *levels_[l];
   const Model& m = *L.m;
+  Eigen::Matrix3Xd& t = scratch(l);
   if (from_zero) {
     L.x.setZero();
-    L.r = L.b;
+    L.r = b(l);
   } else {
-    product(l, L.x, L.t);
-    L.r = L.b - L.t;
+    product(l, L.x, t);
+    L.r = b(l) - t;
   }
   const double lmin = L.lmax / o_.smoothing_range;
   const double theta = 0.5 * (L.lmax + lmin), delta = 0.5 * (L.lmax - lmin);
@@ -442,8 +447,8 @@ void Multigrid::smooth(int l, bool from_zero) {
     L.x += L.d;
     const bool last = k + 1 == o_.smoothing_degree;
     if (last && !from_zero) break;  // the post-smoother needs no final residual
-    product(l, L.d, L.t);
-    L.r -= L.t;
+    product(l, L.d, t);
+    L.r -= t;
     if (last) break;
     const double rho1 = 1 / (2 * sigma - rho);
     dinv(L.r, L.d, rho1 * rho, 2 * rho1 / delta);
@@ -481,13 +486,21 @@ void Multigrid::cycle(int l) {
   smooth(l, false);
 }
 
-void Multigrid::apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z) {
-  levels_[0]->b = r;
-  zero_fixed(*levels_[0]->m, levels_[0]->b);
-  z.resize(3, levels_[0]->m->n);
-  levels_[0]->x.swap(z);  // no fine-level copy of the iterate
+const Eigen::Matrix3Xd& Multigrid::b(int l) const { return l == 0 ? *fine_b_ : levels_[l]->b; }
+
+Eigen::Matrix3Xd& Multigrid::scratch(int l) { return l == 0 ? *fine_t_ : levels_[l]->t; }
+
+void Multigrid::apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z, Eigen::Matrix3Xd& work) {
+  const int n = levels_[0]->m->n;
+  assert(r.cols() == n);
+  z.resize(3, n);
+  work.resize(3, n);
+  // no fine-level copies: r is the right-hand side, z the iterate, work the products' scratch
+  fine_b_ = &r, fine_t_ = &work;
+  levels_[0]->x.swap(z);
   cycle(0);
   levels_[0]->x.swap(z);
+  fine_b_ = nullptr, fine_t_ = nullptr;
 }
 
 }  // namespace hmps::solver

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "block_jacobi.hpp"
 #include "kernels.hpp"
 
 namespace hmps::solver {
@@ -87,14 +88,16 @@ class Multigrid {
  public:
   /// Builds the hierarchy for `fine`, whose block-Jacobi inverse blocks are `fine_dinv`.
   /// Coarsening stops where a coarse model cannot be built (a singular moment matrix).
-  Multigrid(const Model& fine, std::vector<Eigen::Matrix3d> fine_dinv,
+  Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv,
             const MultigridOptions& options = {});
   ~Multigrid();
   /// Prepares the cycle for the tangent of `state` (state.H current): coarse states from the
   /// restricted displacement, the coarsest factorisation.
   void update(const State& state);
-  /// z = M⁻¹ r, one V-cycle from zero (fixed components of z are zero).
-  void apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z);
+  /// z = M⁻¹ r, one V-cycle from zero (fixed components of z are zero). `r` must be zero at
+  /// the fixed components (as a CG residual is); `work` is scratch of r's size, which the
+  /// cycle uses as its fine level's product vector (3×n each; no fine-level copies).
+  void apply(const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& z, Eigen::Matrix3Xd& work);
   /// The hierarchy.
   MultigridInfo info() const;
   /// The scratch of the fine level's tangent products (TangentCG shares it).
@@ -108,6 +111,10 @@ class Multigrid {
   void coarsest(int l);
   void factorise();
   void product(int l, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out);
+  const Eigen::Matrix3Xd& b(int l) const;     // level l's right-hand side
+  Eigen::Matrix3Xd& scratch(int l);           // level l's product scratch
+  const Eigen::Matrix3Xd* fine_b_ = nullptr;  // during apply(): the caller's r
+  Eigen::Matrix3Xd* fine_t_ = nullptr;        // during apply(): the caller's work
   MultigridOptions o_;
   std::vector<std::unique_ptr<Level>> levels_;
   const State* fine_state_ = nullptr;

@@ -1,6 +1,7 @@
 #include "newton.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -36,13 +37,29 @@ StepInfo static_step_info(const Model& m, const State& st, const StressSums& ss,
   return info;
 }
 
+double newton_forcing(const NewtonOptions& o, double rel) {
+  const double f = o.linear ? 0.5 : 0.1;
+  return std::min(f, std::max(1e-14, f * o.tolerance / rel));
+}
+
+std::string newton_no_descent_message(int iteration) {
+  return "diverged: no step along the Newton direction reduces the residual at Newton "
+         "iteration " +
+         std::to_string(iteration);
+}
+
+std::string newton_limit_message(int max_newton, double residual) {
+  return "Newton iteration limit " + std::to_string(max_newton) + " reached (residual " +
+         std::to_string(residual) + ")";
+}
+
 StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, NewtonStats* stats,
                           TangentCG* reuse) {
   StaticResult res;
   NewtonStats local;
   NewtonStats& ns = stats ? *stats : local;
   const double fnorm = o.load_scale * m.load_norm();
-  Eigen::Matrix3Xd r(3, m.n), x(3, m.n), z(3, m.n), u0(3, m.n);
+  Eigen::Matrix3Xd r(3, m.n), x(3, m.n);  // residual, Newton step (no copies: see below)
   StressSums ss;
   std::unique_ptr<TangentCG> own;
   if (!reuse) own = std::make_unique<TangentCG>(m, o.preconditioner, o.multigrid);
@@ -81,11 +98,8 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
       return res;
     }
     if (it == o.max_newton) break;
-    // conjugate gradients on K x = r, K = −V ∂f/∂u, from x = 0
-    // forcing term: Newton aims a decade below the target; a linear solve hits it in one go
-    const double cg_tol = o.linear ? std::min(0.5, std::max(1e-14, 0.5 * o.tolerance / rel))
-                                   : std::min(0.1, std::max(1e-14, 0.1 * o.tolerance / rel));
-    const long k = cg.solve(tan, r, x, cg_tol, o.max_cg);
+    // conjugate gradients on K x = r, K = −V ∂f/∂u, from x = 0 (r becomes the CG's residual)
+    const long k = cg.solve(tan, r, x, newton_forcing(o, rel), o.max_cg);
     if (k < 0) {
       res.stop = Stop::diverged;
       res.message = "diverged: the tangent stiffness is not positive definite (p.Kp = " +
@@ -95,33 +109,29 @@ StaticResult solve_newton(const Model& m, State& st, const NewtonOptions& o, New
     }
     ns.cg_iterations += k;
     ++ns.newton_iterations;
-    // backtracking line search on the residual norm
-    u0 = st.u;
-    double step = 1;
+    // backtracking line search on the residual norm, in place: u moves from its start by
+    // step · x, and each trial's residual goes into r (no copy of u or r is kept)
+    double step = 1, taken = 0;
     bool accepted = false;
     for (int ls = 0; ls <= o.line_search; ++ls, step *= 0.5) {
-      st.u = u0 + step * x;
-      const double rn1 = eval(z);
+      st.u += (step - taken) * x;
+      taken = step;
+      const double rn1 = eval(r);
       if (rn1 < rn) {
         rn = rn1;
-        r = z;
         accepted = true;
         break;
       }
     }
     if (!accepted) {
-      st.u = u0;
+      st.u -= taken * x;
       res.stop = Stop::diverged;
-      res.message =
-          "diverged: no step along the Newton direction reduces the residual at "
-          "Newton iteration " +
-          std::to_string(it);
+      res.message = newton_no_descent_message(it);
       return res;
     }
   }
   res.stop = Stop::step_limit;
-  res.message = "Newton iteration limit " + std::to_string(o.max_newton) + " reached (residual " +
-                std::to_string(res.last.residual) + ")";
+  res.message = newton_limit_message(o.max_newton, res.last.residual);
   return res;
 }
 

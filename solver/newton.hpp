@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "multigrid.hpp"
@@ -39,6 +40,20 @@ struct NewtonStats {
 StepInfo static_step_info(const Model& model, const State& state, const StressSums& sums,
                           int newton, double residual, double load_scale);
 
+/// The CG tolerance of a Newton step at relative residual `rel` (the forcing term), relative to
+/// the step's right-hand side: 0.1 · options.tolerance / rel, so that Newton aims a decade below
+/// its target, within [1e-14, 0.1]; for a linear solve, which reaches the target in one step,
+/// 0.5 · options.tolerance / rel within [1e-14, 0.5]. The serial and the distributed Newton
+/// solves both take it from here.
+double newton_forcing(const NewtonOptions& options, double rel);
+
+/// The message of a Newton solve stopped at `iteration` because no step of the line search
+/// reduced the residual norm.
+std::string newton_no_descent_message(int iteration);
+
+/// The message of a Newton solve that reached options.max_newton at relative `residual` [-].
+std::string newton_limit_message(int max_newton, double residual);
+
 /// Solves V f(u) + f_ext = 0 (or, with options.linear, f_ext − K0 u = 0) on the free components by
 /// Newton's method: each step solves K du = r (K = −V ∂f/∂u from tangent_product, symmetric) by
 /// conjugate gradients with a forcing tolerance that aims at the final tolerance, then backtracks
@@ -50,6 +65,11 @@ StepInfo static_step_info(const Model& model, const State& state, const StressSu
 /// of its own.
 StaticResult solve_newton(const Model& model, State& state, const NewtonOptions& options,
                           NewtonStats* stats = nullptr, TangentCG* cg = nullptr);
+
+/// A static solve in the form of solve_newton without a reused solver: the serial one, or the
+/// distributed one of an MPI run (distributed::static_solve()); empty: solve_newton.
+using StaticSolve =
+    std::function<StaticResult(const Model&, State&, const NewtonOptions&, NewtonStats*)>;
 
 /// Settings of solve_newton_path.
 struct PathOptions {

@@ -25,10 +25,11 @@ struct State {
   Eigen::Matrix3Xd v;       ///< velocity [m/s], 3×n (empty: a static state, at rest)
   Eigen::Matrix3Xd v_next;  ///< velocity scratch of the fused update [m/s], 3×n (or empty)
   TensorField H;            ///< displacement gradient F − I [-], 9×n
-  /// Per particle, what the force pass gathers from a neighbour, in one 128-byte block (16×n):
-  /// rows 0–11 the first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], as three columns
-  /// padded to four; rows 12–14 the velocity at the stress pass [m/s]; row 15 zero.
-  Eigen::Matrix<double, 16, Eigen::Dynamic> Q;
+  /// Per particle, what the force pass gathers from a neighbour, in one block: rows 0–11 the
+  /// first Piola–Kirchhoff stress times A⁻¹, F S A⁻¹ [Pa/m²], as three columns padded to four;
+  /// a state in motion (Motion::dynamic) adds rows 12–14, the velocity at the stress pass [m/s],
+  /// and a zero row 15 (16×n, 128 bytes), a static state has the stress columns only (12×n).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> Q;
   Eigen::Matrix3Xd f;  ///< elastic force per unit volume of the last step [N/m³], 3×n (or empty)
   /// Penalty Laplacian 2 (cE/S) Σ_j w (u_j − u_i) of the stress pass [N/m³], 3×n; empty when the
   /// model has no stabilisation.
@@ -51,7 +52,7 @@ constexpr int kBlockSize = 512;
 /// What a state is for.
 enum class Motion {
   dynamic,  ///< time stepping: velocities allocated
-  statics,  ///< static solves only: v, v_next and f empty (72 bytes per particle less)
+  statics,  ///< static solves only: v, v_next and f empty, Q without velocity rows (104 B less)
 };
 
 /// A state at rest in the reference configuration, sized for the model.

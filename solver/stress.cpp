@@ -1,5 +1,7 @@
 #include "stress.hpp"
 
+#include <stdexcept>
+
 #include "kernel_rows.hpp"
 #include "quadratic.hpp"
 
@@ -12,7 +14,7 @@ State make_state(const Model& model, Motion motion) {
   s.u.setZero(3, model.n);
   if (motion == Motion::dynamic) s.v.setZero(3, model.n), s.v_next.setZero(3, model.n);
   s.H.setZero(9, model.n);
-  s.Q.setZero(kQStride, model.n);
+  s.Q.setZero(q_stride(motion), model.n);
   if (motion == Motion::dynamic) s.f.setZero(3, model.n);
   if (model.stabilisation > 0) s.g.setZero(3, model.n);
   if (model.quadratic()) s.PR.setZero(27, model.n), s.Hc.setZero(18, model.n);
@@ -34,6 +36,12 @@ StressSums compute_stress(const Model& m, State& st) {
   const bool scaled = !m.scale.empty();
   const bool bond = m.bond_penalty();
   if (cs > 0 && st.g.cols() != m.n) st.g.setZero(3, m.n);
+  // a state in motion carries its velocity in Q; a static one only the stress columns
+  if (st.Q.cols() != m.n) st.Q.setZero(q_stride(v ? Motion::dynamic : Motion::statics), m.n);
+  if (v && st.Q.rows() != kQStride)
+    throw std::logic_error(
+        "compute_stress: a state with velocities needs Q made by Motion::dynamic");
+  const int stride = static_cast<int>(st.Q.rows());
   for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
     double M[9];
     const double* ui = u + 3 * i;
@@ -42,7 +50,7 @@ StressSums compute_stress(const Model& m, State& st) {
       moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
     else
       moment_row<0>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M);
-    const double* Ai = m.Ainv.data() + 9 * i;
+    const double* Ai = m.ainv(i);
     double* H = st.H.data() + 9 * i;
     mul33(M, Ai, H);
     double P[9], det = 1;
@@ -63,10 +71,11 @@ StressSums compute_stress(const Model& m, State& st) {
       for (int k = 0; k < 9; ++k) Q[k] *= m.scale[i];
       psi *= m.scale[i];
     }
-    double* Qi = st.Q.data() + kQStride * i;  // padded columns, then the velocity
+    double* Qi = st.Q.data() + stride * i;  // padded columns, then the velocity
     for (int c = 0; c < 3; ++c)
       Qi[4 * c] = Q[3 * c], Qi[4 * c + 1] = Q[3 * c + 1], Qi[4 * c + 2] = Q[3 * c + 2];
-    for (int c = 0; c < 3; ++c) Qi[12 + c] = v ? v[3 * i + c] : 0.0;
+    if (stride == kQStride)
+      for (int c = 0; c < 3; ++c) Qi[12 + c] = v ? v[3 * i + c] : 0.0;
     s.a += m.mirror.weight.empty() ? psi : m.mirror.weight[i] * psi;
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;
@@ -81,14 +90,14 @@ StressSums compute_stress(const Model& m, State& st) {
     for (int i = 0; i < real; ++i) {
       double e = 0, T[9];
       bond_row(m, st.u.data(), st.H.data(), i, nullptr, -1, &e, T);
-      double* Qi = st.Q.data() + kQStride * i;
+      double* Qi = st.Q.data() + stride * i;
       for (int c = 0; c < 3; ++c)
         for (int r = 0; r < 3; ++r) Qi[4 * c + r] -= cs * T[3 * c + r];
       bond_energy += 0.5 * cs * e * (m.mirror.weight.empty() ? 1.0 : m.mirror.weight[i]);
     }
   }
   if (m.mirrored()) {
-    mirror_blocks(m, st.Q.data(), true);
+    mirror_blocks(m, st.Q.data(), stride, true);
     expand_mirror_tensors(m, st.H.data());
   }
   return sum_stress(st.blocks, bond_energy, m.volume);

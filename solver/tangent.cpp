@@ -11,7 +11,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
                      TangentScratch& sc, Eigen::Matrix3Xd& df) {
   if (m.quadratic()) return quadratic_tangent(m, st, du, sc, df);
   const double* d = with_ghosts(m, du, sc);  // the ghosts follow their sources
-  sc.dQ.resize(kQStride, m.n);               // every slot the force pass reads is written below
+  sc.dQ.resize(kQStrideRest, m.n);           // every slot the force pass reads is written below
   const double cs = m.stab_coef();
   const bool bond = m.bond_penalty();
   if (cs > 0) sc.dg.resize(3, m.n);
@@ -25,7 +25,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
       delta_h<true>(m, d, i, dH, lap);
     else
       delta_h(m, d, i, dH);
-    const double* Ai = m.Ainv.data() + 9 * i;
+    const double* Ai = m.ainv(i);
     const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
     double dQ[9];
     const double* Hi = st.H.cols() == m.n ? st.H.data() + 9 * i : nullptr;  // null: reference
@@ -50,7 +50,7 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     }
     if (!m.scale.empty())
       for (int k = 0; k < 9; ++k) dQ[k] *= m.scale[i];
-    store_padded(dQ, sc.dQ.data() + kQStride * i);
+    store_padded(dQ, sc.dQ.data() + kQStrideRest * i);
     if (bond) std::copy(dH, dH + 9, sc.dH.data() + 9 * i);
   }
   if (bond) {
@@ -61,12 +61,12 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
     for (int i = 0; i < real; ++i) {
       double T[9];
       bond_row(m, d, sc.dH.data(), i, nullptr, -1, nullptr, T);
-      double* q = sc.dQ.data() + kQStride * i;
+      double* q = sc.dQ.data() + kQStrideRest * i;
       for (int c = 0; c < 3; ++c)
         for (int r = 0; r < 3; ++r) q[4 * c + r] -= cs * T[3 * c + r];
     }
   }
-  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
+  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), kQStrideRest, false);
   // pass 2: the force formula on δQ
   force_pass(m, sc, cs > 0, df);
   weight_rows(m, df);
@@ -75,17 +75,17 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
 void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix3Xd& du,
                        TangentScratch& sc, Eigen::Matrix3Xd& df) {
   if (m.quadratic()) return quadratic_geometric(m, S, du, sc, df);
-  sc.dQ.resize(kQStride, m.n);  // every slot the force pass reads is written below
+  sc.dQ.resize(kQStrideRest, m.n);  // every slot the force pass reads is written below
   const double* d = with_ghosts(m, du, sc);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < m.n; ++i) {
     double dH[9], dP[9], dQ[9];
     delta_h(m, d, i, dH);
     mul33(dH, S.data() + 9 * i, dP);
-    mul33(dP, m.Ainv.data() + 9 * i, dQ);
-    store_padded(dQ, sc.dQ.data() + kQStride * i);
+    mul33(dP, m.ainv(i), dQ);
+    store_padded(dQ, sc.dQ.data() + kQStrideRest * i);
   }
-  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), false);
+  if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), kQStrideRest, false);
   force_pass(m, sc, false, df);
   weight_rows(m, df);
 }

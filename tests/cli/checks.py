@@ -1,17 +1,18 @@
-"""Shared by the Python checks in tests/cli: a counter of checks that prints each result, and the
-clamped bar whose compliance is known exactly (fe_judge_check.py, fe_surface_check.py)."""
+"""Shared by the Python checks in tests/cli: a counter of checks that prints each result (also the
+MPI scripts' inline checks), and the clamped bar whose compliance is known exactly
+(fe_judge_check.py, fe_surface_check.py)."""
 import sys
 
 
 class Checks:
-    """check(what, ok, detail) prints "ok" or "FAIL" with what and detail; done() exits 1 if any
-    check failed."""
+    """check(what, ok[, detail]) prints "ok" or "FAIL" with what (and detail); done() exits 1 if
+    any check failed."""
 
     def __init__(self):
         self.fails = 0
 
-    def __call__(self, what, ok, detail):
-        print(("ok   " if ok else "FAIL ") + what + ": " + detail)
+    def __call__(self, what, ok, detail=""):
+        print(("ok   " if ok else "FAIL ") + what + (": " + detail if detail else ""))
         self.fails += not ok
 
     def done(self):

@@ -14,29 +14,27 @@ launch=("$mpiexec" --oversubscribe)
 "$hmps" formfind "$data/small_domain.json" --whole --quiet --out "$work/serial" > /dev/null 2>&1
 "${launch[@]}" -np 2 "$hmps" formfind "$data/small_domain.json" --quiet --out "$work/ranks2" \
   > "$work/ranks2.log" 2>&1 || { echo "mpi_formfind: 2 ranks failed:"; cat "$work/ranks2.log"; exit 1; }
-python3 - "$work" <<'PY'
+python3 - "$work" "$(dirname "$0")" <<'PY'
 import csv, json, sys, pathlib
 work = pathlib.Path(sys.argv[1])
-failures = 0
-def check(ok, what):
-    global failures
-    print(("ok   " if ok else "FAIL ") + what)
-    failures += not ok
+sys.path.insert(0, sys.argv[2])
+from checks import Checks  # tests/cli/checks.py
+check = Checks()
 a = json.loads((work / "serial" / "summary.json").read_text())
 b = json.loads((work / "ranks2" / "summary.json").read_text())
-check(a["status"] == b["status"], f"status {a['status']} / {b['status']}")
-check(b.get("ranks") == 2 and "ranks" not in a, f"summary.json: ranks {b.get('ranks')}")
-check(a["iterations"] == b["iterations"], f"iterations {a['iterations']} / {b['iterations']}")
-check(a["particles"] == b["particles"], f"particles {a['particles']} / {b['particles']}")
+check(f"status {a['status']} / {b['status']}", a["status"] == b["status"])
+check(f"summary.json: ranks {b.get('ranks')}", b.get("ranks") == 2 and "ranks" not in a)
+check(f"iterations {a['iterations']} / {b['iterations']}", a["iterations"] == b["iterations"])
+check(f"particles {a['particles']} / {b['particles']}", a["particles"] == b["particles"])
 for key in ("form", "full_domain", "uniform_thinning"):
     x, y = a["objective"][key], b["objective"][key]
     d = abs(y / x - 1)
-    check(d < 1e-4, f"objective {key} {x:.10g} / {y:.10g} J (relative {d:.1e})")
+    check(f"objective {key} {x:.10g} / {y:.10g} J (relative {d:.1e})", d < 1e-4)
 def form(run):
     with open(work / run / "particles.csv") as f:
         return sorted((r["x_m"], r["y_m"], r["z_m"]) for r in csv.DictReader(f))
-check(form("serial") == form("ranks2"), "the same final particles")
-check(sorted(p.name for p in (work / "serial").iterdir()) ==
-      sorted(p.name for p in (work / "ranks2").iterdir()), "the same files")
-sys.exit(1 if failures else 0)
+check("the same final particles", form("serial") == form("ranks2"))
+check("the same files", sorted(p.name for p in (work / "serial").iterdir()) ==
+      sorted(p.name for p in (work / "ranks2").iterdir()))
+check.done()
 PY

@@ -18,35 +18,34 @@ for n in 1 2 4; do
   "${launch[@]}" -np $n "$hmps" analyze "$case_file" --out "$work/ranks$n" > "$work/ranks$n.log" 2>&1 ||
     { echo "mpi_static: $n ranks failed:"; cat "$work/ranks$n.log"; exit 1; }
 done
-python3 - "$work" <<'PY'
+python3 - "$work" "$(dirname "$0")" <<'PY'
 import json, sys, pathlib
 work = pathlib.Path(sys.argv[1])
+sys.path.insert(0, sys.argv[2])
+from checks import Checks  # tests/cli/checks.py
 serial = json.loads((work / "serial" / "summary.json").read_text())
-failures = 0
-def check(ok, what):
-    global failures
-    print(("ok   " if ok else "FAIL ") + what)
-    failures += not ok
-check(serial["stop"] == "converged", "serial run converged")
+check = Checks()
+check("serial run converged", serial["stop"] == "converged")
 for n in (1, 2, 4):
     s = json.loads((work / f"ranks{n}" / "summary.json").read_text())
-    check(s["stop"] == "converged", f"{n} ranks converged")
-    check(s.get("ranks", 1) == n, f"{n} ranks: summary.json names {s.get('ranks', 1)} ranks")
+    check(f"{n} ranks converged", s["stop"] == "converged")
+    check(f"{n} ranks: summary.json names {s.get('ranks', 1)} ranks", s.get("ranks", 1) == n)
     dc = abs(s["compliance_J"] / serial["compliance_J"] - 1)
     dw = abs(s["probes"]["tip_w"] / serial["probes"]["tip_w"] - 1)
     # Newton stops at |r| / |f| < 1e-9; the same equilibrium to round-off is far below 1e-8
-    check(dc < 1e-8, f"{n} ranks: compliance {s['compliance_J']:.12g} J, serial "
-                     f"{serial['compliance_J']:.12g} J (relative difference {dc:.1e})")
-    check(dw < 1e-8, f"{n} ranks: tip_w {s['probes']['tip_w']:.12g} m (relative difference {dw:.1e})")
+    check(f"{n} ranks: compliance {s['compliance_J']:.12g} J, serial "
+          f"{serial['compliance_J']:.12g} J (relative difference {dc:.1e})", dc < 1e-8)
+    check(f"{n} ranks: tip_w {s['probes']['tip_w']:.12g} m (relative difference {dw:.1e})",
+          dw < 1e-8)
     written = sorted(p.name for p in (work / f"ranks{n}").iterdir())
-    check(written == sorted(p.name for p in (work / "serial").iterdir()),
-          f"{n} ranks: the serial run's files, once ({', '.join(written)})")
+    check(f"{n} ranks: the serial run's files, once ({', '.join(written)})",
+          written == sorted(p.name for p in (work / "serial").iterdir()))
 # the preconditioner each run reports: multigrid on 1 and 2 ranks, block Jacobi on 4
 for n, kind in ((1, "additive Schwarz multigrid"), (2, "additive Schwarz multigrid"),
                 (4, "block Jacobi")):
     log = (work / f"ranks{n}.log").read_text()
-    check(kind in log, f"{n} ranks: preconditioner {kind}")
-sys.exit(1 if failures else 0)
+    check(f"{n} ranks: preconditioner {kind}", kind in log)
+check.done()
 PY
 # refused WHAT CODE PATTERN OUT CMD…: CMD exits with CODE ("nonzero": any but 0), its output names
 # PATTERN, and the output folder OUT was not made

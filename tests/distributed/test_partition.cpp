@@ -87,7 +87,7 @@ TEST_CASE("local models give the whole model's owned forces and tangent", "[dist
   solver::compute_force(m, s, f);
   solver::TangentScratch sc;
   solver::tangent_product(m, s, du, sc, df);
-  const std::vector<Eigen::Matrix3d> blocks = solver::block_jacobi_inverse(m);
+  const Eigen::Matrix<double, 9, Eigen::Dynamic> blocks = solver::stiffness_diagonal_blocks(m);
   long owned = 0;
   for (int part = 0; part < parts; ++part) {
     const distributed::Part p = distributed::make_part(m, owner, part);
@@ -103,10 +103,11 @@ TEST_CASE("local models give the whole model's owned forces and tangent", "[dist
     solver::tangent_product(p.model, ls, gather(p, du), lsc, ldf);
     CHECK(owned_error(p, lf, f) < 1e-12);
     CHECK(owned_error(p, ldf, df) < 1e-12);
-    const std::vector<Eigen::Matrix3d> lb = solver::block_jacobi_inverse(p.model);
+    const Eigen::Matrix<double, 9, Eigen::Dynamic> lb = solver::stiffness_diagonal_blocks(p.model);
     double be = 0;
     for (int k : p.owned)
-      be = std::max(be, (lb[k] - blocks[p.local[k]]).norm() / blocks[p.local[k]].norm());
+      be =
+          std::max(be, (lb.col(k) - blocks.col(p.local[k])).norm() / blocks.col(p.local[k]).norm());
     CHECK(be < 1e-12);
     // the reference tangent (the linear analysis's) too
     solver::tangent_product(p.model, solver::State{}, gather(p, du), lsc, ldf);

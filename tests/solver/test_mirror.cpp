@@ -132,8 +132,9 @@ TEST_CASE("a mirrored model has the whole body's neighbourhoods, strains and for
         const int i = p.of[k];
         REQUIRE(p.part.offset[k + 1] - p.part.offset[k] ==
                 p.whole.offset[i + 1] - p.whole.offset[i]);
-        REQUIRE((p.part.Ainv.col(k) - p.whole.Ainv.col(i)).norm() <=
-                1e-9 * p.whole.Ainv.col(i).norm());
+        using Col9 = Eigen::Map<const Eigen::Matrix<double, 9, 1>>;
+        REQUIRE((Col9(p.part.ainv(k)) - Col9(p.whole.ainv(i))).norm() <=
+                1e-9 * Col9(p.whole.ainv(i)).norm());
       }
       // a finite symmetric deformation: the part's H and forces are the whole body's (forces
       // times ω), its energy 1 / 2^planes of the whole's

@@ -55,9 +55,9 @@ TEST_CASE("the V-cycle is a symmetric positive definite operator", "[multigrid]"
                      y = hmps::test::random_field(m.n, 1, 2);
     zero_fixed(m, x);
     zero_fixed(m, y);
-    Eigen::Matrix3Xd mx(3, m.n), my(3, m.n);
-    mg.apply(x, mx);
-    mg.apply(y, my);
+    Eigen::Matrix3Xd mx(3, m.n), my(3, m.n), work;
+    mg.apply(x, mx, work);
+    mg.apply(y, my, work);
     const double xy = (x.array() * my.array()).sum(), yx = (y.array() * mx.array()).sum();
     INFO("amplitude " << amp << ": x.My " << xy << ", y.Mx " << yx);
     REQUIRE(std::abs(xy - yx) < 1e-9 * std::sqrt(std::abs((x.array() * mx.array()).sum()) *
@@ -282,11 +282,11 @@ TEST_CASE("a mirrored perforated form's V-cycle is symmetric, coarse sites on th
                      y = hmps::test::random_field(m.n, 1, 2);
     zero_fixed(m, x);
     zero_fixed(m, y);
-    Eigen::Matrix3Xd mx(3, m.n), my(3, m.n);
+    Eigen::Matrix3Xd mx(3, m.n), my(3, m.n), work;
     const State st = make_state(m);
     mg.update(st);
-    mg.apply(x, mx);
-    mg.apply(y, my);
+    mg.apply(x, mx, work);
+    mg.apply(y, my, work);
     const double xy = (x.array() * my.array()).sum(), yx = (y.array() * mx.array()).sum();
     const double xx = (x.array() * mx.array()).sum(), yy = (y.array() * my.array()).sum();
     INFO("x.My " << xy << ", y.Mx " << yx);

@@ -105,12 +105,22 @@ TEST_CASE("a model from given neighbour lists equals the searched one", "[model]
   REQUIRE(b.pair == a.pair);
   REQUIRE(b.pair_offset == a.pair_offset);
   REQUIRE(b.Ainv == a.Ainv);
-  // only the partial rows store pair ids
-  long partial_entries = 0;
+  REQUIRE(b.moment_col == a.moment_col);
+  // only the partial rows store pair ids and moment matrices
+  long partial_entries = 0, partial_rows = 0;
   for (int i = 0; i < a.n; ++i)
-    if (a.kind[i] != solver::StencilKind::full) partial_entries += a.offset[i + 1] - a.offset[i];
+    if (a.kind[i] != solver::StencilKind::full) {
+      partial_entries += a.offset[i + 1] - a.offset[i];
+      ++partial_rows;
+      REQUIRE(a.moment_col[i] >= 0);
+    } else {
+      REQUIRE(a.moment_col[i] == -1);
+    }
   REQUIRE(static_cast<long>(a.pair.size()) == partial_entries);
   REQUIRE(partial_entries < a.entries());
+  REQUIRE(a.Ainv.cols() == partial_rows);
+  REQUIRE(a.wr_sum.cols() == partial_rows);
+  REQUIRE(partial_rows < a.n);
   // every row's A_i⁻¹ (the full rows take the stencil's) against its own sum Σ w r0 r0ᵀ, and
   // every entry's r0 (from its pair id, implied or stored) against the positions
   for (int i = 0; i < a.n; ++i) {
@@ -120,7 +130,11 @@ TEST_CASE("a model from given neighbour lists equals the searched one", "[model]
       REQUIRE((r - (a.X.col(a.neighbor[e]) - a.X.col(i))).norm() < 1e-12 * a.l0);
       A += a.weight(i, e) * r * r.transpose();
     }
-    const Eigen::Map<const Eigen::Matrix3d> Ai(a.Ainv.col(i).data());
+    const Eigen::Map<const Eigen::Matrix3d> Ai(a.ainv(i));
     REQUIRE((Ai * A - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+    // and its Σ w r0 (zero for the full rows)
+    Eigen::Vector3d wr = Eigen::Vector3d::Zero();
+    for (int e = a.offset[i]; e < a.offset[i + 1]; ++e) wr += a.weight(i, e) * a.r0(i, e);
+    REQUIRE((Eigen::Map<const Eigen::Vector3d>(a.wr(i)) - wr).norm() < 1e-12 * a.l0);
   }
 }

@@ -163,7 +163,11 @@ TEST_CASE("a static state and an empty reference state give the same products", 
   solver::compute_stress(m, dynamic);
   solver::compute_stress(m, statics);
   REQUIRE((dynamic.H - statics.H).norm() == 0);
-  REQUIRE((dynamic.Q - statics.Q).norm() == 0);  // at rest: the velocity rows are zero in both
+  // the static state's Q has the stress columns only; the dynamic one's velocity rows are zero
+  REQUIRE(statics.Q.rows() == 12);
+  REQUIRE(dynamic.Q.rows() == 16);
+  REQUIRE((dynamic.Q.topRows(12) - statics.Q).norm() == 0);
+  REQUIRE(dynamic.Q.bottomRows(4).norm() == 0);
   // a time step needs velocities
   solver::StepParams p;
   REQUIRE_THROWS_AS(solver::force_and_update(m, statics, p), std::logic_error);
