@@ -36,13 +36,66 @@ struct Multigrid::Level {
   // so the cycle stays symmetric), up to 8 per fine particle
   std::vector<int> p_off, p_idx;
   std::vector<float> p_w;
-  // its transpose: coarse J ← Σ w fine i (CSR over the coarse sites)
-  std::vector<int> r_off, r_idx;
-  std::vector<float> r_w;
+  // its transpose, the restriction, as a scatter over the same rows (no second copy): the rows
+  // in chunks of kChunk, chunk k of colour k mod colours; chunks of one colour write disjoint
+  // coarse ranges, so they run in parallel and every coarse sum is taken in one order whatever
+  // the thread count (colours 0: one serial pass)
+  int colours = 0;
+  Eigen::VectorXd p_wsum;  // per coarse site, the sum of its weights (averages of update())
   // right-hand side, iterate, residual, step, product scratch; the fine level has no b, x or t
   // of its own: during apply() they are the caller's r, z and work (Multigrid::rhs, scratch)
   Eigen::Matrix3Xd b, x, r, d, t;
 };
+
+namespace {
+
+constexpr int kChunk = 1024;  // fine rows per chunk of the restriction's scatter
+
+// the fewest colours (2 to 8) under which the chunks of P's rows of one colour write disjoint,
+// ordered coarse ranges; 0 when none does (the scatter then runs serially)
+int scatter_colours(const std::vector<int>& off, const std::vector<int>& idx) {
+  const int rows = static_cast<int>(off.size()) - 1;
+  const int chunks = (rows + kChunk - 1) / kChunk;
+  std::vector<int> lo(chunks, INT_MAX), hi(chunks, -1);
+  for (int k = 0; k < chunks; ++k)
+    for (int e = off[k * kChunk]; e < off[std::min(rows, (k + 1) * kChunk)]; ++e)
+      lo[k] = std::min(lo[k], idx[e]), hi[k] = std::max(hi[k], idx[e]);
+  for (int colours = 2; colours <= 8; ++colours) {
+    bool ok = true;
+    for (int c = 0; c < colours && ok; ++c) {
+      int top = -1;  // the highest coarse index written by this colour's earlier chunks
+      for (int k = c; k < chunks && ok; k += colours) {
+        if (hi[k] < 0) continue;  // no entries
+        ok = lo[k] > top;
+        top = hi[k];
+      }
+    }
+    if (ok) return colours;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void Multigrid::restrict_to(const Level& F, const Eigen::Matrix3Xd& in,
+                            Eigen::Matrix3Xd& out) const {
+  out.setZero();
+  const int rows = static_cast<int>(F.p_off.size()) - 1;
+  const int chunks = (rows + kChunk - 1) / kChunk;
+  auto chunk = [&](int k) {
+    for (int i = k * kChunk; i < std::min(rows, (k + 1) * kChunk); ++i)
+      for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e)
+        out.col(F.p_idx[e]) += double(F.p_w[e]) * in.col(i);
+  };
+  if (F.colours == 0 || rows <= kParallelMin) {
+    for (int k = 0; k < chunks; ++k) chunk(k);  // the same order as the coloured passes
+    return;
+  }
+  for (int c = 0; c < F.colours; ++c) {
+#pragma omp parallel for schedule(static)
+    for (int k = c; k < chunks; k += F.colours) chunk(k);
+  }
+}
 
 Multigrid::~Multigrid() = default;
 
@@ -249,18 +302,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
       F.p_off.push_back(static_cast<int>(F.p_idx.size()));
     }
     F.p_idx.shrink_to_fit(), F.p_w.shrink_to_fit();
-    F.r_off.assign(nc + 1, 0);
-    for (int J : F.p_idx) ++F.r_off[J + 1];
-    for (int J = 0; J < nc; ++J) F.r_off[J + 1] += F.r_off[J];
-    F.r_idx.resize(F.p_idx.size());
-    F.r_w.resize(F.p_idx.size());
-    std::vector<int> fill(F.r_off.begin(), F.r_off.end() - 1);
-    for (int i = 0; i < nr; ++i)
-      for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) {
-        const int slot = fill[F.p_idx[e]]++;
-        F.r_idx[slot] = i;
-        F.r_w[slot] = F.p_w[e];
-      }
+    F.colours = scatter_colours(F.p_off, F.p_idx);
+    F.p_wsum.setZero(nc);
+    for (size_t e = 0; e < F.p_idx.size(); ++e) F.p_wsum[F.p_idx[e]] += F.p_w[e];
     const Eigen::Vector3d hc = F.h.cwiseProduct(f.cast<double>());
     const Model* raw = cm.get();
     add_level(raw, std::move(cm));
@@ -343,18 +387,12 @@ void Multigrid::update(const State& state) {
   for (size_t l = 1; l < levels_.size(); ++l) {
     const Level& F = *levels_[l - 1];
     Level& C = *levels_[l];
-    if (reference)
+    if (reference) {
       C.st.u.setZero();
-    else
-      for (int J = 0; J < C.m->real(); ++J) {  // ghosts follow (compute_stress)
-        Eigen::Vector3d s = Eigen::Vector3d::Zero();
-        double w = 0;
-        for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) {
-          s += double(F.r_w[e]) * u->col(F.r_idx[e]);
-          w += F.r_w[e];
-        }
-        C.st.u.col(J) = s / w;
-      }
+    } else {
+      restrict_to(F, *u, C.st.u);
+      for (int J = 0; J < C.m->real(); ++J) C.st.u.col(J) /= F.p_wsum[J];  // ghosts follow
+    }
     compute_stress(*C.m, C.st);
     u = &C.st.u;
   }
@@ -467,12 +505,7 @@ void Multigrid::cycle(int l) {
   Level& C = *levels_[l + 1];
   smooth(l, true);
   // restrict the residual
-#pragma omp parallel for schedule(static) if (C.m->n > kParallelMin)
-  for (int J = 0; J < C.m->n; ++J) {
-    Eigen::Vector3d s = Eigen::Vector3d::Zero();
-    for (int e = F.r_off[J]; e < F.r_off[J + 1]; ++e) s += double(F.r_w[e]) * F.r.col(F.r_idx[e]);
-    C.b.col(J) = s;
-  }
+  restrict_to(F, F.r, C.b);
   zero_fixed(*C.m, C.b);
   cycle(l + 1);
   // prolong the correction

@@ -111,6 +111,7 @@ class Multigrid {
   void coarsest(int l);
   void factorise();
   void product(int l, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out);
+  void restrict_to(const Level& fine, const Eigen::Matrix3Xd& in, Eigen::Matrix3Xd& out) const;
   const Eigen::Matrix3Xd& b(int l) const;     // level l's right-hand side
   Eigen::Matrix3Xd& scratch(int l);           // level l's product scratch
   const Eigen::Matrix3Xd* fine_b_ = nullptr;  // during apply(): the caller's r

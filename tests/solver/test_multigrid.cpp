@@ -1,5 +1,7 @@
 // The multigrid preconditioner: a symmetric positive definite cycle, the same equilibrium as
 // block Jacobi in far fewer CG iterations, slow growth with the particle count, thin bodies.
+#include <omp.h>
+
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <string>
@@ -64,6 +66,13 @@ TEST_CASE("the V-cycle is a symmetric positive definite operator", "[multigrid]"
                                                  std::abs((y.array() * my.array()).sum())));
     REQUIRE((x.array() * mx.array()).sum() > 0);
     REQUIRE((y.array() * my.array()).sum() > 0);
+    // the same operator to the bit on one thread (the restriction's scatter is ordered)
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    Eigen::Matrix3Xd mx1(3, m.n);
+    mg.apply(x, mx1, work);
+    omp_set_num_threads(threads);
+    REQUIRE((mx1 - mx).cwiseAbs().maxCoeff() == 0);
   }
 }
 
