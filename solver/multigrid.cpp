@@ -50,6 +50,9 @@ struct Multigrid::Level {
 namespace {
 
 constexpr int kChunk = 1024;  // fine rows per chunk of the restriction's scatter
+// fine rows from which the scatter's colours run in parallel: below, one serial pass is faster
+// than a parallel region per colour (the form finder's levels: thousands of rows, many cycles)
+constexpr int kScatterParallelMin = 16384;
 
 // the fewest colours (2 to 8) under which the chunks of P's rows of one colour write disjoint,
 // ordered coarse ranges; 0 when none does (the scatter then runs serially)
@@ -87,7 +90,7 @@ void Multigrid::restrict_to(const Level& F, const Eigen::Matrix3Xd& in,
       for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e)
         out.col(F.p_idx[e]) += double(F.p_w[e]) * in.col(i);
   };
-  if (F.colours == 0 || rows <= kParallelMin) {
+  if (F.colours == 0 || rows < kScatterParallelMin) {
     for (int k = 0; k < chunks; ++k) chunk(k);  // the same order as the coloured passes
     return;
   }
@@ -362,6 +365,7 @@ TangentScratch& Multigrid::fine_scratch() { return levels_[0]->sc; }
 MultigridInfo Multigrid::info() const {
   MultigridInfo in;
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
+  for (size_t l = 0; l + 1 < levels_.size(); ++l) in.scatter_colours.push_back(levels_[l]->colours);
   in.dense_coarsest = dense_;
   return in;
 }

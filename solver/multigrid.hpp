@@ -53,6 +53,8 @@ struct MultigridOptions {
 struct MultigridInfo {
   std::vector<int> particles;   ///< particles per level, fine first
   bool dense_coarsest = false;  ///< the coarsest level is solved by a factorisation
+  /// Per level but the coarsest, the colours of its restriction's parallel scatter (0: serial)
+  std::vector<int> scatter_colours;
 };
 
 /// The coarsest level's factorisation: pivoted LDLᵀ of the assembled tangent whose pivots at or

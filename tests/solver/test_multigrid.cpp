@@ -66,14 +66,31 @@ TEST_CASE("the V-cycle is a symmetric positive definite operator", "[multigrid]"
                                                  std::abs((y.array() * my.array()).sum())));
     REQUIRE((x.array() * mx.array()).sum() > 0);
     REQUIRE((y.array() * my.array()).sum() > 0);
-    // the same operator to the bit on one thread (the restriction's scatter is ordered)
-    const int threads = omp_get_max_threads();
-    omp_set_num_threads(1);
-    Eigen::Matrix3Xd mx1(3, m.n);
-    mg.apply(x, mx1, work);
-    omp_set_num_threads(threads);
-    REQUIRE((mx1 - mx).cwiseAbs().maxCoeff() == 0);
   }
+}
+
+TEST_CASE("the V-cycle is the same operator to the bit on one thread and on all", "[multigrid]") {
+  // large enough for the restriction's scatter to run its colours in parallel (16,384 rows)
+  const Model m = clamped_box(48, 20, 20);
+  Multigrid mg(m, block_jacobi_inverse(m));
+  REQUIRE(mg.info().scatter_colours.size() >= 2);
+  REQUIRE(mg.info().scatter_colours[0] >= 2);  // the fine level's scatter is coloured
+  State st = make_state(m, Motion::statics);
+  st.u = 1e-3 * hmps::test::random_field(m.n, 1e-3, 3);
+  zero_fixed(m, st.u);
+  compute_stress(m, st);
+  Eigen::Matrix3Xd x = hmps::test::random_field(m.n, 1, 1), mx, mx1, work;
+  zero_fixed(m, x);
+  mg.update(st);
+  mg.apply(x, mx, work);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  mg.update(st);
+  mg.apply(x, mx1, work);
+  omp_set_num_threads(threads);
+  INFO(threads << " threads");
+  REQUIRE(mx.allFinite());
+  REQUIRE((mx1 - mx).cwiseAbs().maxCoeff() == 0);
 }
 
 TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the CG iterations",
