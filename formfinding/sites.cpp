@@ -116,13 +116,7 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
       }
 
   // neighbourhoods of the inner analysis and of the filter
-  {
-    sites_within(s.x, s.re * (1 - 1e-9), false, s.near_offset, s.near_index);
-    s.near_delta.resize(s.near_index.size());
-    for (int i = 0; i < s.n; ++i)
-      for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
-        s.near_delta[e] = s.ijk[s.near_index[e]] - s.ijk[i];
-  }
+  sites_within(s.x, s.re * (1 - 1e-9), false, s.near_offset, s.near_index);
   build_filter(s, filter_radius);
 
   // symmetry planes: the domain's, or those of its particles, supports and loads
@@ -234,7 +228,7 @@ double moment_ratio(const Sites& s, const std::vector<std::uint8_t>& solid, int 
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e) {
     if (!solid[s.near_index[e]]) continue;
-    const Eigen::Vector3d r = s.near_delta[e].cast<double>();
+    const Eigen::Vector3d r = (s.ijk[s.near_index[e]] - s.ijk[i]).cast<double>();
     const double w = s.re / (s.l0 * r.norm()) - 1;
     A += w * r * r.transpose();
   }

@@ -32,9 +32,9 @@ struct Sites {
   /// a case without self-weight): it leaves with a removed particle.
   std::vector<double> self_weight;
   std::vector<std::array<int, 6>> face;  ///< face neighbours (−x, +x, −y, +y, −z, +z), −1: none
-  /// Sites within re of each site (CSR, ascending), with the lattice offset of each entry.
+  /// Sites within re of each site (CSR, ascending; an entry's lattice offset is the difference
+  /// of the two sites' ijk, not stored: 12 bytes per entry, about 380 per site, saved).
   std::vector<int> near_offset, near_index;
-  std::vector<Eigen::Vector3i> near_delta;
   /// Filter neighbourhood within the filter radius (CSR, the site itself included) and the
   /// weights r_min − d [m].
   std::vector<int> filter_offset, filter_index;
