@@ -28,27 +28,35 @@ void zero_fixed(const Model& m, Eigen::Matrix3Xd& x) {
         if (m.fixed[i] >> c & 1) x(c, i) = 0;
 }
 
+namespace {
+
+// a vector reflected across the axes `fl` (bit a: axis a): dst = R src
+void reflect_vector(std::uint8_t fl, const double* src, double* dst) {
+  for (int c = 0; c < 3; ++c) dst[c] = (fl >> c & 1) ? -src[c] : src[c];
+}
+
+// a column-major 3×3 tensor with column pitch `col` (3, or 4 with a zeroed pad) reflected
+// across the axes `fl`: dst = R src R
+void reflect_tensor(std::uint8_t fl, const double* src, double* dst, int col) {
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r)
+      dst[col * c + r] = (((fl >> r) ^ (fl >> c)) & 1 ? -1.0 : 1.0) * src[col * c + r];
+    if (col == 4) dst[col * c + 3] = 0;
+  }
+}
+
+}  // namespace
+
 void expand_mirror(const Model& m, Eigen::Matrix3Xd& x) {
   const int r = m.real();
-  for (int g = 0; g < m.mirror.ghosts; ++g) {
-    const std::uint8_t fl = m.mirror.flip[g];
-    for (int c = 0; c < 3; ++c)
-      x(c, r + g) = (fl >> c & 1) ? -x(c, m.mirror.source[g]) : x(c, m.mirror.source[g]);
-  }
+  for (int g = 0; g < m.mirror.ghosts; ++g)
+    reflect_vector(m.mirror.flip[g], x.col(m.mirror.source[g]).data(), x.col(r + g).data());
 }
 
 void expand_mirror_tensors(const Model& m, double* T, int stride) {
   const int real = m.real(), col = stride == 9 ? 3 : 4;  // column pitch
-  for (int g = 0; g < m.mirror.ghosts; ++g) {
-    const std::uint8_t fl = m.mirror.flip[g];
-    const double* src = T + stride * m.mirror.source[g];
-    double* dst = T + stride * (real + g);
-    for (int c = 0; c < 3; ++c) {
-      for (int r = 0; r < 3; ++r)
-        dst[col * c + r] = (((fl >> r) ^ (fl >> c)) & 1 ? -1.0 : 1.0) * src[col * c + r];
-      if (col == 4) dst[col * c + 3] = 0;
-    }
-  }
+  for (int g = 0; g < m.mirror.ghosts; ++g)
+    reflect_tensor(m.mirror.flip[g], T + stride * m.mirror.source[g], T + stride * (real + g), col);
 }
 
 MirrorImages mirror_images(const Eigen::Matrix3Xd& X, const std::vector<MirrorPlane>& planes,
@@ -334,16 +342,9 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
   m.moment_col = std::move(column);
   // ghosts: their source's A⁻¹ and Σ w r0, reflected
   for (int g = 0; g < m.mirror.ghosts; ++g) {
-    const int i = real + g, src = m.mirror.source[g], c = m.moment_col[i];
-    const std::uint8_t fl = m.mirror.flip[g];
-    const double* a = m.ainv(src);
-    const double* w = m.wr(src);
-    for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row)
-        m.Ainv(3 * col + row, c) =
-            (((fl >> row) ^ (fl >> col)) & 1 ? -1.0 : 1.0) * a[3 * col + row];
-      m.wr_sum(col, c) = (fl >> col & 1 ? -1.0 : 1.0) * w[col];
-    }
+    const int src = m.mirror.source[g], c = m.moment_col[real + g];
+    reflect_tensor(m.mirror.flip[g], m.ainv(src), m.Ainv.col(c).data(), 3);
+    reflect_vector(m.mirror.flip[g], m.wr(src), m.wr_sum.col(c).data());
   }
   if (options.lifted) *options.lifted = lifted;
   if (options.reused) *options.reused = reused;

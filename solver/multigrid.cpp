@@ -32,8 +32,8 @@ struct Multigrid::Level {
   std::vector<SymBlock> dinv;  // block-Jacobi inverse blocks (fixed rows identity)
   double lmax = 1;             // estimate of λmax(D⁻¹K), with a safety factor
   // prolongation to this level from the next coarser one: fine i ← Σ w coarse J (CSR); the
-  // weights in single precision (products of ¾ and ¼, renormalised; R holds the same values,
-  // so the cycle stays symmetric), up to 8 per fine particle
+  // weights in single precision (products of ¾ and ¼, renormalised; the restriction scatters
+  // the same values, so the cycle stays symmetric), up to 8 per fine particle
   std::vector<int> p_off, p_idx;
   std::vector<float> p_w;
   // its transpose, the restriction, as a scatter over the same rows (no second copy): the rows
@@ -43,7 +43,7 @@ struct Multigrid::Level {
   int colours = 0;
   Eigen::VectorXd p_wsum;  // per coarse site, the sum of its weights (averages of update())
   // right-hand side, iterate, residual, step, product scratch; the fine level has no b, x or t
-  // of its own: during apply() they are the caller's r, z and work (Multigrid::rhs, scratch)
+  // of its own: during apply() they are the caller's r, z and work (Multigrid::b, scratch)
   Eigen::Matrix3Xd b, x, r, d, t;
 };
 
