@@ -227,8 +227,10 @@ void add_bench(CLI::App& app, Commands& commands) {
       bench->add_subcommand("multigrid", "Newton CG iterations and time against particle count");
   mbench->add_option("--json", bs->json_file, "write the rows as a JSON array");
   mbench->add_option("--repeats", bs->repeats, "solves per configuration (median)");
-  mbench->add_flag("--full", bs->full, "add l0 = 0.0005 (525,000 particles)");
+  mbench->add_flag("--full", bs->full, "add l0 = 0.0005 (525,000 particles) and a 10^6 plate");
   mbench->add_option("--out", bs->out_dir, "folder of multigrid.md");
+  mbench->add_option("--case", bs->cases, "further analysis case files (e.g. a form_edge.json)")
+      ->check(CLI::ExistingFile);
   CLI::App* fbench =
       bench->add_subcommand("formfind", "the bundled design domains to their forms (case table)");
   fbench->add_option("--json", bs->json_file, "write the rows as a JSON array");

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace hmps::bench {
 
@@ -18,6 +19,8 @@ struct BenchOptions {
   /// quality: run only the runs whose name (domain label _ variant) contains it
   std::string only;
   bool progress = false;  ///< quality: the SIMP reference's iterations on stderr
+  /// multigrid: further analysis case files (e.g. a form's form_edge.json), solved with each cycle
+  std::vector<std::string> cases;
 };
 int run_kernel(const BenchOptions& args);
 
@@ -39,13 +42,21 @@ int run_quality(const BenchOptions& args);
 /// to convergence, with the wall-time split (the form-finding speed goal).
 int run_speed(const BenchOptions& args);
 
-/// `hmps bench multigrid [--full]`: CG iterations and wall time against particle count.
+/// `hmps bench multigrid [--full] [--case FILE ...]`: CG iterations and wall time of Newton
+/// per preconditioner and multigrid cycle (V, W): the cantilever family against particle count,
+/// the thin plate at 10⁵ and 3 × 10⁵ particles (--full: 10⁶), and the given case files.
 int run_multigrid(const BenchOptions& args);
 
 /// `hmps bench memory [--full] [--only SHAPE]`: peak RSS per particle and the time split of one
 /// static solve of a solid block (10⁵, 10⁶ particles; --full 10⁷) and a thin plate (10⁵,
 /// 3 × 10⁵; --full 10⁶), each in a child process.
 int run_memory(const BenchOptions& args);
+
+/// The analysis case JSON of about `target` particles (steel, Newton to 10⁻⁶, no frames):
+/// "block", a 4 : 1 : 1 cantilever clamped at x = 0 under a tip load; "plate", a square plate
+/// eight particles thick (l0 = 2 mm) on four clamped corner patches under a load on its top
+/// layer (the sparse domain: most of its particles are near a surface).
+nlohmann::json static_case(const std::string& shape, double target);
 
 /// `hmps bench voxelize [--json FILE]`.
 int run_voxelize(const BenchOptions& args);

@@ -21,16 +21,10 @@
 
 namespace hmps::bench {
 
-namespace {
-
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-/// A static case of about `target` particles: "block", a 4 : 1 : 1 steel cantilever clamped at
-/// x = 0 under a tip load; "plate", a square steel plate eight particles thick on four clamped
-/// corner patches under a load on its top layer (the sparse domain: most of its particles are
-/// near a surface).
 json static_case(const std::string& shape, double target) {
   json box, constraints, loads;
   double l0 = 0;
@@ -63,6 +57,8 @@ json static_case(const std::string& shape, double target) {
           {"solver", {{"strategy", "newton"}, {"tolerance", 1e-6}}},
           {"output", {{"vtu_interval", 0}}}};
 }
+
+namespace {
 
 struct Row {
   std::string shape;

@@ -1,12 +1,15 @@
-// `hmps bench multigrid`: CG iterations and wall time of Newton against the particle count, per
-// preconditioner, on the cantilever family (the scaling study of the static solver).
+// `hmps bench multigrid`: CG iterations and wall time of Newton per preconditioner and multigrid
+// cycle, on the cantilever family against the particle count (the scaling study of the static
+// solver), on the thin plate and on given case files (saved forms).
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -28,24 +31,25 @@ using namespace hmps::io;
 using Clock = std::chrono::steady_clock;
 
 struct Row {
-  double wall = 0;   // median wall time of the complete solve, setup included [s]
-  double setup = 0;  // median preconditioner set-up (TangentCG construction) [s]
-  long cg = 0;       // CG iterations
-  int newton = 0;    // Newton iterations
-  double tip = 0;    // tip probe of the solution [m]
+  double wall = 0;     // median wall time of the complete solve, setup included [s]
+  double setup = 0;    // median preconditioner set-up (TangentCG construction) [s]
+  long cg = 0;         // CG iterations
+  int newton = 0;      // Newton iterations
+  double probe = NAN;  // the case's first probe of the solution [m] (none: NaN)
   bool converged = false;
 };
 
-Row run(const PreparedCase& pc, Preconditioner p, int repeats) {
+Row run(const PreparedCase& pc, Preconditioner p, MultigridCycle cycle, int repeats) {
   Row row;
   std::vector<double> walls, setups;
   const Model& m = pc.cm.model;
   for (int r = 0; r < repeats; ++r) {
-    State st = make_state(m);
+    State st = make_state(m, Motion::statics);
     NewtonOptions no;
     no.tolerance = 1e-6;
     no.preconditioner = p;
     no.multigrid.min_particles = 0;  // measure the hierarchy even where the default skips it
+    no.multigrid.cycle = cycle;
     NewtonStats ns;
     auto t0 = Clock::now();
     { TangentCG probe(m, p, no.multigrid); }
@@ -56,13 +60,67 @@ Row run(const PreparedCase& pc, Preconditioner p, int repeats) {
     row.cg = ns.cg_iterations;
     row.newton = ns.newton_iterations;
     compute_stress(m, st);
-    row.tip = evaluate_probes(pc, st)[0];
+    const std::vector<double> probes = evaluate_probes(pc, st);
+    if (!probes.empty()) row.probe = probes[0];
   }
   std::sort(walls.begin(), walls.end());
   std::sort(setups.begin(), setups.end());
   row.wall = walls[walls.size() / 2];
   row.setup = setups[setups.size() / 2];
   return row;
+}
+
+// one case's rows: block Jacobi (when asked), the multigrid V- and W-cycle
+void solve_rows(const std::string& label, const PreparedCase& pc, bool block_jacobi, int repeats,
+                std::ostringstream& md, nlohmann::json& rows) {
+  const Model& m = pc.cm.model;
+  std::fprintf(stderr, "bench multigrid: %s (%d particles)\n", label.c_str(), m.n);
+  MultigridOptions wo;
+  wo.cycle = MultigridCycle::w;
+  const MultigridInfo info = Multigrid(m, block_jacobi_inverse(m), wo).info();
+  const MultigridCycle chosen = Multigrid(m, block_jacobi_inverse(m)).info().cycle;  // default
+  std::string levels, omega;
+  for (int n : info.particles) levels += (levels.empty() ? "" : " / ") + std::to_string(n);
+  for (double w : info.omega) {
+    char t[16];
+    std::snprintf(t, sizeof t, "%.2g", w);
+    omega += (omega.empty() ? "" : " / ") + std::string(t);
+  }
+  struct Config {
+    const char* name;
+    Preconditioner p;
+    MultigridCycle cycle;
+  };
+  std::vector<Config> configs;
+  if (block_jacobi)
+    configs.push_back({"block Jacobi", Preconditioner::block_jacobi, MultigridCycle::v});
+  configs.push_back({"multigrid V", Preconditioner::multigrid, MultigridCycle::v});
+  configs.push_back({"multigrid W", Preconditioner::multigrid, MultigridCycle::w});
+  for (const Config& c : configs) {
+    const Row r = run(pc, c.p, c.cycle, repeats);
+    const bool mgp = c.p == Preconditioner::multigrid;
+    char probe[32] = "";
+    if (!std::isnan(r.probe)) std::snprintf(probe, sizeof probe, "%.6g", r.probe);
+    char line[512];
+    const bool w = mgp && c.cycle == MultigridCycle::w;
+    std::snprintf(line, sizeof line,
+                  "| %s | %d | %s | %s%s%s%s | %d | %ld | %.3g | %.3g | %s%s |\n", label.c_str(),
+                  m.n, mgp ? levels.c_str() : "1", c.name, w ? ", ω " : "", w ? omega.c_str() : "",
+                  mgp && c.cycle == chosen ? " (the default)" : "", r.newton, r.cg, r.wall, r.setup,
+                  probe, r.converged ? "" : " (not converged)");
+    md << line;
+    std::printf("%s", line);
+    std::fflush(stdout);
+    rows.push_back({{"case", label},
+                    {"particles", m.n},
+                    {"preconditioner", c.name},
+                    {"newton", r.newton},
+                    {"cg_iterations", r.cg},
+                    {"wall_s", r.wall},
+                    {"setup_s", r.setup},
+                    {"probe", std::isnan(r.probe) ? nlohmann::json() : nlohmann::json(r.probe)},
+                    {"converged", r.converged}});
+  }
 }
 
 }  // namespace
@@ -75,45 +133,39 @@ int run_multigrid(const BenchOptions& a) {
   const std::filesystem::path out = a.out_dir.empty() ? "results/bench" : a.out_dir;
   std::filesystem::create_directories(out);
   std::ostringstream md;
-  md << "Newton to a residual of 1e-6 on the L = 0.16 m cantilever (stabilised model, c = "
-     << kDefaultStabilisation << "), " << threads << " threads, median of " << a.repeats
-     << " solves; wall time includes the preconditioner's set-up (also given alone).\n\n"
-        "| l0 [m] | particles | levels | preconditioner | Newton | CG iterations | wall [s] | "
-        "set-up [s] | tip w [m] |\n|---|---|---|---|---|---|---|---|---|\n";
+  md << "Newton to a residual of 1e-6 (stabilised model, c = " << kDefaultStabilisation << "), "
+     << threads << " threads, median of " << a.repeats
+     << " solves; wall time includes the preconditioner's set-up (also given alone); probe: the "
+        "cantilever's tip deflection w [m].\n\n"
+        "| case | particles | levels | preconditioner | Newton | CG iterations | wall [s] | "
+        "set-up [s] | probe |\n|---|---|---|---|---|---|---|---|---|\n";
+  std::printf("%s", md.str().c_str());
   nlohmann::json rows = nlohmann::json::array();
+  // the L = 0.16 m cantilever: the thesis's case file, or the finest one with the spacing
+  // changed (regions are in metres)
   for (double l0 : spacings) {
-    // the thesis's case file, or the finest one with the spacing changed (regions are in metres)
-    char file[64];
+    char file[64], label[64];
     std::snprintf(file, sizeof file, "/cantilever_L0.16_l0_%g.json", std::max(l0, 0.001));
+    std::snprintf(label, sizeof label, "cantilever l0 = %g m", l0);
     AnalysisCase spec = load_case(std::string(HMPS_CASES_DIR) + file);
     spec.l0 = l0;
     spec.stabilisation = kDefaultStabilisation;
-    const PreparedCase pc = prepare_case(spec);
-    const Model& m = pc.cm.model;
-    std::fprintf(stderr, "bench multigrid: l0 = %g (%d particles)\n", l0, m.n);
-    const Multigrid mg(m, block_jacobi_inverse(m));
-    std::string levels;
-    for (int n : mg.info().particles) levels += (levels.empty() ? "" : " / ") + std::to_string(n);
-    for (Preconditioner p : {Preconditioner::block_jacobi, Preconditioner::multigrid}) {
-      const char* name = p == Preconditioner::multigrid ? "multigrid" : "block Jacobi";
-      const Row r = run(pc, p, a.repeats);
-      char line[256];
-      std::snprintf(line, sizeof line, "| %g | %d | %s | %s | %d | %ld | %.3g | %.3g | %.6g%s |\n",
-                    l0, m.n, p == Preconditioner::multigrid ? levels.c_str() : "1", name, r.newton,
-                    r.cg, r.wall, r.setup, r.tip, r.converged ? "" : " (not converged)");
-      md << line;
-      rows.push_back({{"l0", l0},
-                      {"particles", m.n},
-                      {"preconditioner", name},
-                      {"newton", r.newton},
-                      {"cg_iterations", r.cg},
-                      {"wall_s", r.wall},
-                      {"setup_s", r.setup},
-                      {"tip_w", r.tip},
-                      {"converged", r.converged}});
-    }
+    solve_rows(label, prepare_case(spec), true, a.repeats, md, rows);
   }
-  std::printf("%s", md.str().c_str());
+  // the thin plate of `hmps bench memory` (its semi-coarsened levels are sheets)
+  std::vector<double> plates = {1e5, 3e5};
+  if (a.full) plates.push_back(1e6);
+  const std::filesystem::path tmp = std::filesystem::temp_directory_path() /
+                                    ("hmps-bench-multigrid-" + std::to_string(getpid()) + ".json");
+  for (double target : plates) {
+    std::ofstream(tmp) << static_case("plate", target).dump();
+    const PreparedCase pc = prepare_case(load_case(tmp));
+    std::filesystem::remove(tmp);
+    solve_rows("plate, 8 particles thick", pc, false, a.repeats, md, rows);
+  }
+  for (const std::string& file : a.cases)
+    solve_rows(std::filesystem::path(file).filename().string(), prepare_case(load_case(file)),
+               false, a.repeats, md, rows);
   write_file_atomic(out / "multigrid.md", md.str());
   write_rows(a.json_file, rows);
   return 0;

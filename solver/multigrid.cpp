@@ -45,6 +45,8 @@ struct Multigrid::Level {
   // right-hand side, iterate, residual, step, product scratch; the fine level has no b, x or t
   // of its own: during apply() they are the caller's r, z and work (Multigrid::b, scratch)
   Eigen::Matrix3Xd b, x, r, d, t;
+  // a W-cycle's weight of the second coarse correction (see Multigrid::Multigrid)
+  double omega = 1;
 };
 
 namespace {
@@ -357,6 +359,41 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
   dense_ = cm.n <= 4 * o.coarsest_particles;
   factorise();
   factor_ref_ = factor_;
+
+  // the cycle: automatic takes W where some level is semi-coarsened (a plate or shell)
+  bool semi = false;
+  for (size_t l = 1; l < levels_.size(); ++l)
+    semi = semi || (levels_[l]->h.array() < 1.5 * levels_[l - 1]->h.array()).any();
+  w_cycle_ = o.cycle == MultigridCycle::w || (o.cycle == MultigridCycle::automatic && semi);
+
+  // a W-cycle's weights, coarse to fine (each level's estimate uses the finished cycles below
+  // it): the coarse correction T = P B R K is K-self-adjoint with eigenvalues μ in [0, μmax],
+  // where μmax exceeds 2 wherever the coarse level is softer than the fine one for some mode;
+  // the two corrections' (1 − μ)(1 − ω μ) stay below 1 for μ < 1 + 1/ω, so ω = 1 / (1.1 μ̂)
+  // (μ̂ a power-iteration estimate of μmax, from below) keeps the cycle positive definite with
+  // a wide margin, and ω = 1 where μ̂ is small enough
+  for (int l = static_cast<int>(levels_.size()) - 2; l >= 0; --l) {
+    Level& F = *levels_[l];
+    if (!second_visit(l)) continue;
+    Eigen::Matrix3Xd& v = F.d;
+    Eigen::Matrix3Xd& w = F.r;       // K v
+    Eigen::Matrix3Xd tv(3, F.m->n);  // T v
+    for (int i = 0; i < F.m->n; ++i)
+      v.col(i) = Eigen::Vector3d(std::cos(0.9 * i + 0.4), std::sin(1.7 * i), std::cos(3.1 * i));
+    zero_fixed(*F.m, v);
+    v /= v.norm();
+    double mu = 0;
+    for (int k = 0; k < o.power_iterations; ++k) {
+      product(l, v, w);
+      const double vkv = (v.array() * w.array()).sum();
+      if (!(vkv > 0)) break;
+      tv.setZero();
+      correct(l, w, tv, 1);
+      mu = (w.array() * tv.array()).sum() / vkv;  // vᵀ K T v / vᵀ K v
+      v = tv / tv.norm();
+    }
+    F.omega = std::min(1.0, 1 / (1.1 * mu));
+  }
   fine_state_ = nullptr;
 }
 
@@ -367,6 +404,8 @@ MultigridInfo Multigrid::info() const {
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
   for (size_t l = 0; l + 1 < levels_.size(); ++l) in.scatter_colours.push_back(levels_[l]->colours);
   in.dense_coarsest = dense_;
+  in.cycle = w_cycle_ ? MultigridCycle::w : MultigridCycle::v;
+  for (size_t l = 0; l + 1 < levels_.size(); ++l) in.omega.push_back(levels_[l]->omega);
   return in;
 }
 
@@ -506,10 +545,23 @@ void Multigrid::cycle(int l) {
     return;
   }
   Level& F = *levels_[l];
-  Level& C = *levels_[l + 1];
   smooth(l, true);
+  correct(l, F.r, F.x, 1);
+  if (second_visit(l)) {
+    // a W-cycle's second coarse correction, on the residual the first one left, weighted by ω:
+    // the correction's error operator is then (I − ω T)(I − T), T = P B R K
+    product(l, F.x, scratch(l));
+    F.r = b(l) - scratch(l);
+    correct(l, F.r, F.x, F.omega);
+  }
+  smooth(l, false);
+}
+
+void Multigrid::correct(int l, const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& x, double weight) {
+  Level& F = *levels_[l];
+  Level& C = *levels_[l + 1];
   // restrict the residual
-  restrict_to(F, F.r, C.b);
+  restrict_to(F, r, C.b);
   zero_fixed(*C.m, C.b);
   cycle(l + 1);
   // prolong the correction
@@ -517,10 +569,14 @@ void Multigrid::cycle(int l) {
   for (int i = 0; i < F.m->n; ++i) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
     for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) s += double(F.p_w[e]) * C.x.col(F.p_idx[e]);
-    F.x.col(i) += s;
+    x.col(i) += weight * s;
   }
-  zero_fixed(*F.m, F.x);
-  smooth(l, false);
+  zero_fixed(*F.m, x);
+}
+
+bool Multigrid::second_visit(int l) const {
+  const int last = static_cast<int>(levels_.size()) - 1;
+  return w_cycle_ && (l + 1 < last || !dense_);
 }
 
 const Eigen::Matrix3Xd& Multigrid::b(int l) const { return l == 0 ? *fine_b_ : levels_[l]->b; }

@@ -11,8 +11,26 @@
 
 namespace hmps::solver {
 
-/// Settings of the multigrid V-cycle.
+/// How a level's cycle visits the next coarser level.
+enum class MultigridCycle {
+  v,  ///< once: a V-cycle
+  /// twice, the second time on the residual the first correction left (a W-cycle; once above
+  /// the factorised coarsest level)
+  w,
+  /// W where the hierarchy has a semi-coarsened level (a body thin along some axis: a plate, a
+  /// shell), else V
+  automatic,
+};
+
+/// Settings of the multigrid cycle.
 struct MultigridOptions {
+  /// The cycle's shape. W takes fewer CG iterations where the rediscretised levels are weakest
+  /// (`hmps bench multigrid`, two runs: a plate eight particles thick at 3 × 10⁵ particles 82
+  /// instead of 198 and 16.7 / 23.2 s instead of 32.4 / 24.4 s; saved forms of the 64 and 128
+  /// cantilever runs 81 / 71 instead of 103 / 119, but 0.73 / 0.91 s against 0.56 / 0.69 s and
+  /// 3.7 / 5.0 s against 4.2 / 4.2 s: each iteration costs more and the set-up estimates ω), so
+  /// the default takes it for plates and shells only.
+  MultigridCycle cycle = MultigridCycle::automatic;
   int smoothing_degree = 2;  ///< Chebyshev polynomial degree of the pre- and post-smoother
   /// The smoother damps eigenvalues of D⁻¹K in [λmax / smoothing_range, λmax] [-].
   double smoothing_range = 8;
@@ -55,6 +73,10 @@ struct MultigridInfo {
   bool dense_coarsest = false;  ///< the coarsest level is solved by a factorisation
   /// Per level but the coarsest, the colours of its restriction's parallel scatter (0: serial)
   std::vector<int> scatter_colours;
+  MultigridCycle cycle = MultigridCycle::v;  ///< the cycle's shape (V or W, never automatic)
+  /// W-cycle: per level but the coarsest, the weight ω of its second coarse correction (1 where
+  /// the level visits the coarser one once)
+  std::vector<double> omega;
 };
 
 /// The coarsest level's factorisation: pivoted LDLᵀ of the assembled tangent whose pivots at or
@@ -73,17 +95,24 @@ struct CoarseFactor {
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 };
 
-/// A geometric multigrid V-cycle for K = −V ∂f/∂u. The coarse levels are the same HMPS model
-/// rediscretised on lattices of spacing 2ˡ l0 (a coarse site wherever one of its 8 children
-/// exists; a component is fixed if it is fixed at any child; with connected_bonds, a coarse pair
-/// is bonded only where a child of one is bonded to a child of the other, or, two cells apart,
-/// through the middle site; where a coarse lattice has particles in sheets or strands, their
-/// moment matrices are lifted, see regularise_moments), with trilinear prolongation from
-/// the coarse cell centres (weights ¾ and ¼ per axis, renormalised over the coarse sites that
-/// exist) and restriction by its transpose. Smoother: Chebyshev on block-Jacobi, the same
-/// polynomial before and after the coarse correction, so that the cycle is a fixed symmetric
-/// positive definite operator as conjugate gradients need. The coarsest level is factorised
-/// (CoarseFactor).
+/// A geometric multigrid cycle (V or W, MultigridOptions::cycle) for K = −V ∂f/∂u. The coarse
+/// levels are the same HMPS model rediscretised on lattices of spacing 2ˡ l0 (a coarse site
+/// wherever one of its 8 children exists; a component is fixed if it is fixed at any child; with
+/// connected_bonds, a coarse pair is bonded only where a child of one is bonded to a child of the
+/// other, or, two cells apart, through the middle site; where a coarse lattice has particles in
+/// sheets or strands, their moment matrices are lifted, see regularise_moments), with trilinear
+/// prolongation from the coarse cell centres (weights ¾ and ¼ per axis, renormalised over the
+/// coarse sites that exist) and restriction by its transpose. Smoother: Chebyshev on block-Jacobi,
+/// the same polynomial before and after the coarse correction, so that the cycle is a fixed
+/// symmetric positive definite operator as conjugate gradients need. The coarsest level is
+/// factorised (CoarseFactor).
+///
+/// A W-cycle corrects twice between its smoothers, the second time from the residual the first
+/// correction left and weighted by ω ≤ 1: its error operator is S·(I−ωT)·(I−T)·S with
+/// T = P·B·R·K, symmetric like the V-cycle's S·(I−T)·S, and positive definite for every
+/// eigenvalue of T below 1 + 1/ω; ω follows from a power-iteration estimate of T's largest
+/// eigenvalue at set-up (MultigridInfo::omega).
+///
 /// update() carries the fine state's deformation to the coarse levels (weighted averages of the
 /// displacement), so that every level uses the tangent at the current deformation.
 class Multigrid {
@@ -109,6 +138,9 @@ class Multigrid {
 
  private:
   void cycle(int l);
+  // x += weight P B R r: restrict r from level l, cycle the coarser level, prolong
+  void correct(int l, const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& x, double weight);
+  bool second_visit(int l) const;  // a W-cycle's level l visits the coarser one twice
   void smooth(int l, bool from_zero);
   void coarsest(int l);
   void factorise();
@@ -128,6 +160,7 @@ class Multigrid {
   std::vector<int> dof_;  // coarsest: free dof index per component, or −1
   int nd_ = 0;            // coarsest: free dofs
   bool dense_ = true;     // the coarsest level is factorised
+  bool w_cycle_ = false;  // the cycle is a W-cycle (MultigridOptions::cycle)
 };
 
 }  // namespace hmps::solver

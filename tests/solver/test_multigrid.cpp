@@ -38,11 +38,16 @@ PreparedCase cantilever(const std::string& file) {
 
 }  // namespace
 
-TEST_CASE("the V-cycle is a symmetric positive definite operator", "[multigrid]") {
+TEST_CASE("the V- and W-cycles are symmetric positive definite operators", "[multigrid]") {
+  const MultigridCycle cycle = GENERATE(MultigridCycle::v, MultigridCycle::w);
+  CAPTURE(cycle == MultigridCycle::w ? "W" : "V");
   const Model m = clamped_box(40, 8, 8);
-  Multigrid mg(m, block_jacobi_inverse(m));
+  MultigridOptions o;
+  o.cycle = cycle;
+  Multigrid mg(m, block_jacobi_inverse(m), o);
   const MultigridInfo info = mg.info();
-  REQUIRE(info.particles.size() >= 2);
+  REQUIRE(info.cycle == cycle);
+  REQUIRE(info.particles.size() >= 3);  // a W-cycle visits a level above the one above the coarsest
   for (size_t l = 1; l < info.particles.size(); ++l)
     REQUIRE(info.particles[l] * 4 < info.particles[l - 1]);
   // at a deformed state too: the coarse levels follow the restricted deformation
@@ -138,6 +143,40 @@ TEST_CASE("a plate too thin to coarsen in thickness is semi-coarsened in its pla
   INFO("CG iterations multigrid " << sa.cg_iterations << ", block Jacobi " << sb.cg_iterations);
   REQUIRE((a.u - b.u).norm() < 1e-5 * b.u.norm());
   REQUIRE(sa.cg_iterations * 4 < sb.cg_iterations);
+}
+
+TEST_CASE("on a thin plate the W-cycle needs fewer CG iterations than the V-cycle", "[multigrid]") {
+  // a plate eight particles thick on four clamped corner patches under a load on its top layer:
+  // its coarse levels are sheets two particles thick, too stiff in bending (a rediscretised
+  // plate of two layers has 26 % less compliance than one of eight, docs/results.md "Multigrid"),
+  // and a V-cycle compounds that error level by level (measured: 35 against 25 CG iterations)
+  Model m = hmps::test::box_model(64, 64, 8);
+  const double side = 64e-3, patch = 6e-3;
+  for (int i = 0; i < m.n; ++i) {
+    const double x = m.X(0, i), y = m.X(1, i);
+    if ((x < patch || x > side - patch) && (y < patch || y > side - patch))
+      m.fixed[i] = kFixX | kFixY | kFixZ;
+    if (m.X(2, i) > 7e-3) m.load(2, i) = -1.0;
+  }
+  m.stabilisation = kDefaultStabilisation;
+  long cg[2];
+  Eigen::Matrix3Xd u[2];
+  for (int k = 0; k < 2; ++k) {
+    NewtonOptions no;
+    no.multigrid.cycle = k ? MultigridCycle::w : MultigridCycle::v;
+    State st = make_state(m, Motion::statics);
+    NewtonStats ns;
+    REQUIRE(solve_newton(m, st, no, &ns).stop == Stop::converged);
+    cg[k] = ns.cg_iterations;
+    u[k] = st.u;
+  }
+  INFO("CG iterations V " << cg[0] << ", W " << cg[1]);
+  REQUIRE((u[0] - u[1]).norm() < 1e-5 * u[0].norm());
+  REQUIRE(cg[1] < cg[0]);
+  // the default cycle takes W for the plate (semi-coarsened levels), V for a solid box
+  REQUIRE(Multigrid(m, block_jacobi_inverse(m)).info().cycle == MultigridCycle::w);
+  const Model box = clamped_box(40, 8, 8);
+  REQUIRE(Multigrid(box, block_jacobi_inverse(box)).info().cycle == MultigridCycle::v);
 }
 
 TEST_CASE("without a coarse level the cycle falls back to a Chebyshev smoother", "[multigrid]") {
@@ -298,6 +337,7 @@ TEST_CASE("a mirrored perforated form's V-cycle is symmetric, coarse sites on th
     const Model m = perforated_half(seed);
     MultigridOptions o;
     o.min_particles = 0;
+    o.cycle = seed % 2 ? MultigridCycle::v : MultigridCycle::w;
     Multigrid mg(m, block_jacobi_inverse(m), o);
     const MultigridInfo info = mg.info();
     std::string levels;
