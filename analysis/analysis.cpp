@@ -211,6 +211,7 @@ AnalysisResult run_analysis(const PreparedCase& pc, const RunOptions& ro) {
     NewtonOptions no;
     no.tolerance = so.tolerance;
     no.preconditioner = pc.spec.solver.preconditioner;
+    no.multigrid.cycle = pc.spec.solver.multigrid_cycle;
     NewtonStats stats;
     res.solve =
         ro.static_solve ? ro.static_solve(m, st, no, &stats) : solve_newton(m, st, no, &stats);

@@ -218,6 +218,10 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
       c.solver.preconditioner = p == "multigrid"      ? Preconditioner::multigrid
                                 : p == "block_jacobi" ? Preconditioner::block_jacobi
                                                       : Preconditioner::none;
+      const std::string mc = s.string("multigrid_cycle", "automatic", {"automatic", "v", "w"});
+      c.solver.multigrid_cycle = mc == "v"   ? solver::MultigridCycle::v
+                                 : mc == "w" ? solver::MultigridCycle::w
+                                             : solver::MultigridCycle::automatic;
     }
     s.finish();
   }

@@ -64,6 +64,8 @@ struct SolverSpec {
   int threads = 0;              ///< 0: all cores
   /// newton: CG preconditioner "multigrid" (default), "block_jacobi" or "none"
   solver::Preconditioner preconditioner = solver::Preconditioner::multigrid;
+  /// newton with multigrid: the cycle, "automatic" (default: W for plates and shells), "v", "w"
+  solver::MultigridCycle multigrid_cycle = solver::MultigridCycle::automatic;
 };
 
 /// Output settings.

@@ -8,19 +8,9 @@
 
 #include "block_jacobi.hpp"
 #include "kernels.hpp"
+#include "strategy.hpp"
 
 namespace hmps::solver {
-
-/// How a level's cycle visits the next coarser level.
-enum class MultigridCycle {
-  v,  ///< once: a V-cycle
-  /// twice, the second time on the residual the first correction left (a W-cycle; once above
-  /// the factorised coarsest level)
-  w,
-  /// W where the hierarchy has a semi-coarsened level (a body thin along some axis: a plate, a
-  /// shell), else V
-  automatic,
-};
 
 /// Settings of the multigrid cycle.
 struct MultigridOptions {

@@ -17,6 +17,17 @@ enum class Preconditioner {
                  ///< MultigridOptions::min_particles, where it does not pay
 };
 
+/// How a multigrid level's cycle visits the next coarser level (MultigridOptions::cycle).
+enum class MultigridCycle {
+  v,  ///< once: a V-cycle
+  /// twice, the second time on the residual the first correction left (a W-cycle; once above
+  /// the factorised coarsest level)
+  w,
+  /// W where the hierarchy has a semi-coarsened level (a body thin along some axis: a plate, a
+  /// shell), else V
+  automatic,
+};
+
 /// How the static load is applied.
 enum class Strategy {
   relaxation,      ///< full load from t = 0; the damped motion settles (thesis: 動的緩和法)

@@ -121,6 +121,17 @@ TEST_CASE("a static analysis without a strategy is solved by Newton", "[input]")
   REQUIRE(parse_case(d, "test.json").solver.strategy == Strategy::newton);
 }
 
+TEST_CASE("the multigrid cycle is chosen per case, automatic by default", "[input]") {
+  json d = base();
+  REQUIRE(parse_case(d, "test.json").solver.multigrid_cycle == MultigridCycle::automatic);
+  d["solver"]["multigrid_cycle"] = "w";
+  REQUIRE(parse_case(d, "test.json").solver.multigrid_cycle == MultigridCycle::w);
+  d["solver"]["multigrid_cycle"] = "v";
+  REQUIRE(parse_case(d, "test.json").solver.multigrid_cycle == MultigridCycle::v);
+  d["solver"]["multigrid_cycle"] = "f";
+  REQUIRE_THAT(error_of(d), Catch::StartsWith("/solver/multigrid_cycle: unknown value"));
+}
+
 TEST_CASE("the quadratic fit is chosen per case, with its own default penalty", "[input]") {
   json d = base();
   d["lattice"].erase("stabilisation");

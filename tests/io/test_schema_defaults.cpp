@@ -390,6 +390,13 @@ TEST_CASE("the analysis schema's defaults are the analysis loader's", "[schema][
       {"/solver/threads", In::both, [](const AnalysisCase& c) { return json(c.solver.threads); }},
       {"/solver/preconditioner", In::both,
        [](const AnalysisCase& c) { return json(preconditioner_name(c.solver.preconditioner)); }},
+      {"/solver/multigrid_cycle", In::both,
+       [](const AnalysisCase& c) {
+         const auto k = c.solver.multigrid_cycle;
+         return json(k == hmps::solver::MultigridCycle::v   ? "v"
+                     : k == hmps::solver::MultigridCycle::w ? "w"
+                                                            : "automatic");
+       }},
       {"/output/history_interval", In::both,
        [](const AnalysisCase& c) { return json(c.output.history_interval); }},
       {"/output/vtu_interval", In::both,
