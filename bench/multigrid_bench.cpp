@@ -2,14 +2,12 @@
 // cycle, on the cantilever family against the particle count (the scaling study of the static
 // solver), on the thin plate and on given case files (saved forms).
 #include <omp.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -75,10 +73,14 @@ void solve_rows(const std::string& label, const PreparedCase& pc, bool block_jac
                 std::ostringstream& md, nlohmann::json& rows) {
   const Model& m = pc.cm.model;
   std::fprintf(stderr, "bench multigrid: %s (%d particles)\n", label.c_str(), m.n);
-  MultigridOptions wo;
-  wo.cycle = MultigridCycle::w;
-  const MultigridInfo info = Multigrid(m, block_jacobi_inverse(m), wo).info();
-  const MultigridCycle chosen = Multigrid(m, block_jacobi_inverse(m)).info().cycle;  // default
+  // the default's hierarchy, and the W-cycle's for its weights where the default is V
+  MultigridInfo info = Multigrid(m, block_jacobi_inverse(m)).info();
+  const MultigridCycle chosen = info.cycle;
+  if (chosen != MultigridCycle::w) {
+    MultigridOptions wo;
+    wo.cycle = MultigridCycle::w;
+    info = Multigrid(m, block_jacobi_inverse(m), wo).info();
+  }
   std::string levels, omega;
   for (int n : info.particles) levels += (levels.empty() ? "" : " / ") + std::to_string(n);
   for (double w : info.omega) {
@@ -155,14 +157,10 @@ int run_multigrid(const BenchOptions& a) {
   // the thin plate of `hmps bench memory` (its semi-coarsened levels are sheets)
   std::vector<double> plates = {1e5, 3e5};
   if (a.full) plates.push_back(1e6);
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path() /
-                                    ("hmps-bench-multigrid-" + std::to_string(getpid()) + ".json");
-  for (double target : plates) {
-    std::ofstream(tmp) << static_case("plate", target).dump();
-    const PreparedCase pc = prepare_case(load_case(tmp));
-    std::filesystem::remove(tmp);
-    solve_rows("plate, 8 particles thick", pc, false, a.repeats, md, rows);
-  }
+  for (double target : plates)
+    solve_rows("plate, 8 particles thick",
+               prepare_case(parse_case(static_case("plate", target), "plate.json")), false,
+               a.repeats, md, rows);
   for (const std::string& file : a.cases)
     solve_rows(std::filesystem::path(file).filename().string(), prepare_case(load_case(file)),
                false, a.repeats, md, rows);
