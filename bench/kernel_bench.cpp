@@ -1,4 +1,5 @@
-// `hmps bench kernel`: cost of a full step (stress, force, viscosity, update) per neighbour entry.
+// `hmps bench kernel`: cost per neighbour entry of a full explicit step (stress, force, viscosity,
+// update) and of the tangent product, with the quad passes and row by row.
 #include <omp.h>
 
 #include <algorithm>
@@ -31,50 +32,86 @@ Model cube_model(int side, double l0) {
 
 }  // namespace
 
+// median over `repeats` (after one warm-up) of fn's wall time [s]
+template <class Fn>
+double median_time(int repeats, Fn fn) {
+  std::vector<double> t;
+  for (int r = 0; r < repeats + 1; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r > 0) t.push_back(el);
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
 int run_kernel(const BenchOptions& a) {
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("hmps bench kernel: %u hardware threads, OpenMP max %d\n", cores,
               omp_get_num_procs());
   std::printf(
-      "| threads | particles | entries | full-stencil share | ns/entry/step (median of %d) | "
-      "min | max |\n|---|---|---|---|---|---|---|\n",
+      "ns per neighbour entry per pass (median of %d): *step* = stress pass + fused force, "
+      "viscosity and update (explicit dynamics), *tangent* = K du at the reference state "
+      "(the static solves' product); *quads* = the kernels' four-row passes (Model::quads), "
+      "*rows* = the same model row by row\n\n",
       a.repeats);
+  std::printf(
+      "| model | threads | particles | entries | in quads | step, rows | step, quads | "
+      "tangent, rows | tangent, quads |\n|---|---|---|---|---|---|---|---|---|\n");
   nlohmann::json rows = nlohmann::json::array();
-  for (int side : {15, 32}) {
-    const Model m = cube_model(side, 0.001);
-    long interior = std::count(m.kind.begin(), m.kind.end(), StencilKind::full);
-    State st = make_state(m);
-    std::mt19937 rng(7);
-    std::normal_distribution<double> nd(0, 1e-9);
-    for (int i = 0; i < m.n; ++i)
-      for (int c = 0; c < 3; ++c) st.u(c, i) = nd(rng), st.v(c, i) = nd(rng);
-    StepParams p;
-    p.dt = 1e-8;
-    p.visc = 1e5;                    // a viscosity pass is included
-    const long target = 40'000'000;  // entry-steps per repeat
-    const int steps = std::max<long>(5, target / m.entries());
-    for (int threads : {1, 2}) {
-      omp_set_num_threads(threads);
-      std::vector<double> ns;
-      for (int r = 0; r < a.repeats + 1; ++r) {
-        const auto t0 = std::chrono::steady_clock::now();
-        for (int s = 0; s < steps; ++s) {
-          compute_stress(m, st);
-          force_and_update(m, st, p);
+  for (const double stab : {0.0, kDefaultStabilisation}) {
+    for (int side : {15, 32}) {
+      Model with = cube_model(side, 0.001);
+      with.stabilisation = stab;
+      Model without = with;
+      without.quads.clear();
+      const long in_quads = 4 * std::count(with.quads.begin(), with.quads.end(), 1);
+      State st = make_state(with);
+      std::mt19937 rng(7);
+      std::normal_distribution<double> nd(0, 1e-9);
+      for (int i = 0; i < with.n; ++i)
+        for (int c = 0; c < 3; ++c) st.u(c, i) = nd(rng), st.v(c, i) = nd(rng);
+      const Eigen::Matrix3Xd du = st.u;
+      StepParams p;
+      p.dt = 1e-8;
+      p.visc = 1e5;                    // a viscosity pass is included
+      const long target = 40'000'000;  // entry-passes per repeat
+      const int steps = std::max<long>(5, target / with.entries());
+      const double per = 1e9 / (double(steps) * with.entries());
+      for (int threads : {1, 2}) {
+        omp_set_num_threads(threads);
+        double step[2], tangent[2];
+        for (int v = 0; v < 2; ++v) {
+          const Model& m = v ? with : without;
+          State s = st;
+          TangentScratch sc;
+          Eigen::Matrix3Xd df;
+          step[v] = per * median_time(a.repeats, [&] {
+                      for (int k = 0; k < steps; ++k) {
+                        compute_stress(m, s);
+                        force_and_update(m, s, p);
+                      }
+                    });
+          tangent[v] = per * median_time(a.repeats, [&] {
+                         for (int k = 0; k < steps; ++k) tangent_product(m, State{}, du, sc, df);
+                       });
         }
-        const double el =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (r > 0) ns.push_back(el * 1e9 / (double(steps) * m.entries()));  // first is warm-up
+        const char* name = stab > 0 ? "stabilised (c = 3.5)" : "plain (c = 0)";
+        std::printf("| %s | %d | %d | %d | %.0f %% | %.3f | %.3f | %.3f | %.3f |\n", name, threads,
+                    with.n, with.entries(), 100.0 * in_quads / with.n, step[0], step[1], tangent[0],
+                    tangent[1]);
+        rows.push_back({{"model", name},
+                        {"threads", threads},
+                        {"particles", with.n},
+                        {"entries", with.entries()},
+                        {"in_quads", double(in_quads) / with.n},
+                        {"ns_per_entry_step_rows", step[0]},
+                        {"ns_per_entry_step", step[1]},
+                        {"ns_per_entry_tangent_rows", tangent[0]},
+                        {"ns_per_entry_tangent", tangent[1]},
+                        {"cores", cores}});
       }
-      std::sort(ns.begin(), ns.end());
-      const double med = ns[ns.size() / 2];
-      std::printf("| %d | %d | %d | %.2f | %.3f | %.3f | %.3f |\n", threads, m.n, m.entries(),
-                  double(interior) / m.n, med, ns.front(), ns.back());
-      rows.push_back({{"threads", threads},
-                      {"particles", m.n},
-                      {"entries", m.entries()},
-                      {"ns_per_entry_step", med},
-                      {"cores", cores}});
     }
   }
   write_rows(a.json_file, rows);

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "kernel_rows.hpp"
+#include "kernel_quads.hpp"
 #include "quadratic.hpp"
 
 namespace hmps::solver {
@@ -19,16 +19,32 @@ void compute_force(const Model& m, const State& st, Eigen::Matrix3Xd& f) {
   }
   const double* Q = st.Q.data();
   const bool rest = st.Q.rows() == kQStrideRest;
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m.n; ++i) {
+  const bool with_g = st.g.cols() == m.n;
+  auto add_g = [&](int i) {
+    if (with_g)
+      for (int c = 0; c < 3; ++c) f(c, i) += st.g(c, i);
+  };
+  auto row = [&](int i) {
     double lv[3];
     if (rest)
       force_at<false, kQStrideRest>(m, Q, i, f.data() + 3 * i, lv);
     else
       force_at<false, kQStride>(m, Q, i, f.data() + 3 * i, lv);
-    if (st.g.cols() == m.n)
-      for (int c = 0; c < 3; ++c) f(c, i) += st.g(c, i);
-  }
+    add_g(i);
+  };
+  auto quad = [&](int i) {
+    double fq[4][3];
+    const int* nb = m.neighbor.data() + m.offset[i];
+    if (rest)
+      force_quad<false, kQStrideRest>(nb, m.pair_table.data(), Q, i, m.n0, fq, nullptr);
+    else
+      force_quad<false, kQStride>(nb, m.pair_table.data(), Q, i, m.n0, fq, nullptr);
+    for (int q = 0; q < 4; ++q) {
+      std::copy(fq[q], fq[q] + 3, f.data() + 3 * (i + q));
+      add_g(i + q);
+    }
+  };
+  for_rows(m, row, quad);
   weight_rows(m, f);
 }
 
@@ -49,16 +65,8 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
   const bool quad = m.quadratic();
   // the quadratic fit's force includes the penalty's direct part
   const double* g = st.g.cols() == m.n && !quad ? st.g.data() : nullptr;
-  for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
-    double f[3], lv[3] = {0, 0, 0};
-    if (quad) {
-      quadratic_force_at(m, st, i, f);  // the penalty's direct force included
-      if (p.visc != 0) laplacian_row(m, v, i, lv);
-    } else if (p.visc != 0) {
-      force_at<true, kQStride>(m, Q, i, f, lv);
-    } else {
-      force_at<false, kQStride>(m, Q, i, f, lv);
-    }
+  // the update of particle i from its elastic force f [N/m³] and viscous sum lv
+  auto update = [&](int i, double* f, const double* lv, BlockSums& s) {
     if (g)
       for (int c = 0; c < 3; ++c) f[c] += g[3 * i + c];
     const std::uint8_t fx = m.fixed[i];
@@ -83,7 +91,30 @@ StepSums force_and_update(const Model& m, State& st, const StepParams& p) {
     }
     s.b += ke;
     if (!std::isfinite(ke)) s.finite = false;
-  });
+  };
+  auto row = [&](int i, BlockSums& s) {
+    double f[3], lv[3] = {0, 0, 0};
+    if (quad) {
+      quadratic_force_at(m, st, i, f);  // the penalty's direct force included
+      if (p.visc != 0) laplacian_row(m, v, i, lv);
+    } else if (p.visc != 0) {
+      force_at<true, kQStride>(m, Q, i, f, lv);
+    } else {
+      force_at<false, kQStride>(m, Q, i, f, lv);
+    }
+    update(i, f, lv, s);
+  };
+  // a quad's four rows in one pass over the stencil (never a quadratic-fit model's)
+  auto quad4 = [&](int i, BlockSums& s) {
+    double f[4][3], lv[4][3] = {};
+    const int* nb = m.neighbor.data() + m.offset[i];
+    if (p.visc != 0)
+      force_quad<true, kQStride>(nb, m.pair_table.data(), Q, i, m.n0, f, lv);
+    else
+      force_quad<false, kQStride>(nb, m.pair_table.data(), Q, i, m.n0, f, nullptr);
+    for (int q = 0; q < 4; ++q) update(i + q, f[q], lv[q], s);
+  };
+  for_block_rows(m, st.blocks, row, quad4);
   StepSums out;
   for (const BlockSums& b : st.blocks) {
     out.residual2 += b.a;

@@ -145,33 +145,45 @@ inline v4 load4(const double* p) {
 }
 
 // M = Σ_k (u_j − u_i) ⊗ t_k over a row, as three column vectors. Full rows (KK > 0) read the
-// table in order; other rows through their pair ids.
-template <int KK, bool Lap = false>
+// table in order; other rows through their pair ids. Lap: also the penalty's row sum lap =
+// Σ_k w_k (u_j − u_i); Sq: and sq = Σ_k w_k |u_j − u_i|².
+template <int KK, bool Lap = false, bool Sq = false>
 inline void moment_row(const int* __restrict nb, const int* __restrict pid,
                        const double* __restrict table, int count, const double* __restrict u,
-                       const double* __restrict ui, double* M, double* lap = nullptr) {
-  v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, a3 = a0, b0 = a0, b1 = a0, b2 = a0, b3 = a0;
+                       const double* __restrict ui, double* M, double* lap = nullptr,
+                       double* sq = nullptr) {
+  static_assert(Lap || !Sq, "the squared sum comes with the Laplacian");
+  v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, a3 = a0, a4 = a0, b0 = a0, b1 = a0, b2 = a0, b3 = a0,
+     b4 = a0;
   const v4 uiv = {ui[0], ui[1], ui[2], 0};
   const int K = KK > 0 ? KK : count;
-  auto entry = [&](int k, v4& c0, v4& c1, v4& c2, v4& c3) {
+  auto entry = [&](int k, v4& c0, v4& c1, v4& c2, v4& c3, v4& c4) {
     const double* uj = u + 3 * nb[k];
     const double* t = table + 4 * (KK > 0 ? k : pid[k]);
     const v4 d = v4{uj[0], uj[1], uj[2], 0} - uiv;
     c0 += d * t[0], c1 += d * t[1], c2 += d * t[2];
-    if constexpr (Lap) c3 += d * t[3];  // the penalty's Σ w (u_j − u_i) in the same pass
+    if constexpr (Lap) {  // the penalty's sums in the same pass
+      const v4 e = d * t[3];
+      c3 += e;
+      if constexpr (Sq) c4 += e * d;
+    }
   };
   // two interleaved accumulator sets halve the floating-point dependency chains
   int k = 0;
   for (; k + 1 < K; k += 2) {
-    entry(k, a0, a1, a2, a3);
-    entry(k + 1, b0, b1, b2, b3);
+    entry(k, a0, a1, a2, a3, a4);
+    entry(k + 1, b0, b1, b2, b3, b4);
   }
-  if (k < K) entry(k, a0, a1, a2, a3);
+  if (k < K) entry(k, a0, a1, a2, a3, a4);
   a0 += b0, a1 += b1, a2 += b2;
   for (int r = 0; r < 3; ++r) M[r] = a0[r], M[3 + r] = a1[r], M[6 + r] = a2[r];
   if constexpr (Lap) {
     a3 += b3;
     for (int r = 0; r < 3; ++r) lap[r] = a3[r];
+  }
+  if constexpr (Sq) {
+    a4 += b4;
+    *sq = a4[0] + a4[1] + a4[2];
   }
 }
 
@@ -273,19 +285,6 @@ inline void store_padded(const double* dQ, double* q) {
   for (int c = 0; c < 3; ++c)
     q[4 * c] = dQ[3 * c], q[4 * c + 1] = dQ[3 * c + 1], q[4 * c + 2] = dQ[3 * c + 2],
           q[4 * c + 3] = 0;
-}
-
-// the force formula on the padded δQ, plus the penalty's δg when given
-inline void force_pass(const Model& m, const TangentScratch& sc, bool with_dg,
-                       Eigen::Matrix3Xd& df) {
-  df.resize(3, m.n);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m.n; ++i) {
-    double lv[3];
-    force_at<false, kQStrideRest>(m, sc.dQ.data(), i, df.data() + 3 * i, lv);
-    if (with_dg)
-      for (int c = 0; c < 3; ++c) df(c, i) += sc.dg(c, i);
-  }
 }
 
 }  // namespace hmps::solver::detail

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "neighbors.hpp"
+#include "state.hpp"
 
 namespace hmps::solver {
 
@@ -122,6 +123,38 @@ Stencil make_stencil(double re_factor) {
         st.offsets.emplace_back(a, b, c);
       }
   return st;
+}
+
+}  // namespace
+
+namespace {
+
+// Model::quads: runs of four complete rows whose neighbours are the first row's shifted by one
+// particle each (lattice order along the fastest axis), inside one reduction block
+void mark_quads(Model& m) {
+  m.quads.clear();
+  if (m.stencil_size != 32) return;
+  auto full = [&](int i) {
+    return m.kind[i] == StencilKind::full && m.moment_col[i] < 0 &&
+           m.offset[i + 1] - m.offset[i] == 32;
+  };
+  std::vector<std::uint8_t> quad(m.n, 0);
+  bool any = false;
+  for (int b = 0; b < m.n; b += kBlockSize) {
+    const int end = std::min(m.n, b + kBlockSize);
+    for (int i = b; i + 3 < end;) {
+      bool ok = full(i) && full(i + 1) && full(i + 2) && full(i + 3);
+      for (int s = 1; ok && s < 4; ++s)
+        for (int k = 0; k < 32 && ok; ++k)
+          ok = m.neighbor[m.offset[i + s] + k] == m.neighbor[m.offset[i] + k] + s;
+      if (ok) {
+        quad[i] = 1, any = true, i += 4;
+      } else {
+        ++i;
+      }
+    }
+  }
+  if (any) m.quads = std::move(quad);
 }
 
 }  // namespace
@@ -346,6 +379,7 @@ Model build_model(const Eigen::Matrix3Xd& X, double l0, double re_factor, const 
     reflect_tensor(m.mirror.flip[g], m.ainv(src), m.Ainv.col(c).data(), 3);
     reflect_vector(m.mirror.flip[g], m.wr(src), m.wr_sum.col(c).data());
   }
+  mark_quads(m);
   if (options.lifted) *options.lifted = lifted;
   if (options.reused) *options.reused = reused;
   return m;

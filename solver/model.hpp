@@ -139,7 +139,13 @@ struct Model {
   std::vector<int> moment_col;  ///< per particle, its column of Ainv and wr_sum, or −1, n
   Eigen::Matrix<double, 9, 1> ainv_full = Eigen::Matrix<double, 9, 1>::Zero();  ///< [1/m²]
   std::vector<StencilKind> kind;  ///< stencil class per particle
-  double n0 = 0;                  ///< Σ_j w0 of the complete stencil [-] (MPS number density)
+  /// Per particle, 1 where a quad starts (n, or empty: none): particles i .. i + 3 have complete
+  /// stencils of 32 entries, the shared A⁻¹, and neighbour rows that are row i's shifted by
+  /// 0, 1, 2, 3, so that the kernels serve the four rows in one pass; quads do not cross a
+  /// reduction block (kBlockSize). Set by build_model(); the linear fit's (make_quadratic() clears
+  /// it).
+  std::vector<std::uint8_t> quads;
+  double n0 = 0;          ///< Σ_j w0 of the complete stencil [-] (MPS number density)
   double lap_lambda = 0;  ///< MPS Laplacian λ = Σ w r² / Σ w of the complete stencil [m²]
 
   /// Coefficient c of the non-affine (zero-energy-mode) penalty [-]; 0: the seed's plain model.

@@ -346,6 +346,7 @@ void make_quadratic(Model& m) {
     throw ModelError{"the quadratic fit needs symmetric neighbour lists"};
   q.unresolved = unresolved;
   m.fit = Fit::quadratic;
+  m.quads.clear();  // the quads' passes are the linear fit's
 }
 
 StressSums quadratic_stress(const Model& m, State& st) {

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "kernel_rows.hpp"
+#include "kernel_quads.hpp"
 #include "quadratic.hpp"
 
 namespace hmps::solver {
@@ -42,25 +42,17 @@ StressSums compute_stress(const Model& m, State& st) {
     throw std::logic_error(
         "compute_stress: a state with velocities needs Q made by Motion::dynamic");
   const int stride = static_cast<int>(st.Q.rows());
-  for_blocks(m.n, st.blocks, [&](int i, BlockSums& s) {
-    double M[9];
-    const double* ui = u + 3 * i;
-    const int b = off[i];
-    if (kind[i] == StencilKind::full && K == 32)
-      moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
-    else
-      moment_row<0>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M);
-    const double* Ai = m.ainv(i);
-    double* H = st.H.data() + 9 * i;
-    mul33(M, Ai, H);
-    double P[9], det = 1;
-    double psi = svk(H, m.lambda, m.mu, P, det);
-    double Q[9];
-    mul33(P, Ai, Q);
+  // the rest of row i from its moment M, gradient H, P A⁻¹ (in Q), ψ and det F; the penalty's
+  // row sums lap and sq where the moment pass has them (null: summed here)
+  auto finish = [&](int i, const double* M, const double* H, double* Q, double psi, double det,
+                    const double* lap_in, double sq, BlockSums& s) {
     if (cs > 0) {
       // penalty: Σ_j w |d_ij|² = Σ_j w |Δu|² − H : M (H = M A⁻¹ is the least-squares fit)
       double lap[3];
-      const double sq = laplacian_row(m, u, i, lap);
+      if (lap_in)
+        std::copy(lap_in, lap_in + 3, lap);
+      else
+        sq = laplacian_row(m, u, i, lap);
       double hm = 0;
       for (int k = 0; k < 9; ++k) hm += H[k] * M[k], Q[k] -= cs * H[k];
       if (!bond) psi += 0.5 * cs * (sq - hm);  // bond: the energy and −c T A⁻¹ in pass 2
@@ -79,7 +71,46 @@ StressSums compute_stress(const Model& m, State& st) {
     s.a += m.mirror.weight.empty() ? psi : m.mirror.weight[i] * psi;
     s.lo = std::min(s.lo, det);
     if (!std::isfinite(psi)) s.finite = false;
-  });
+  };
+  auto row = [&](int i, BlockSums& s) {
+    double M[9], lap[3], sq = 0;
+    const double* ui = u + 3 * i;
+    const int b = off[i];
+    const bool full = kind[i] == StencilKind::full && K == 32;
+    if (cs > 0 && full)  // the penalty's row sums in the same pass
+      moment_row<32, true, true>(nbr + b, nullptr, table, K, u, ui, M, lap, &sq);
+    else if (cs > 0)
+      moment_row<0, true, true>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M, lap, &sq);
+    else if (full)
+      moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
+    else
+      moment_row<0>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M);
+    const double* Ai = m.ainv(i);
+    double* H = st.H.data() + 9 * i;
+    mul33(M, Ai, H);
+    double P[9], det = 1;
+    const double psi = svk(H, m.lambda, m.mu, P, det);
+    double Q[9];
+    mul33(P, Ai, Q);
+    finish(i, M, H, Q, psi, det, cs > 0 ? lap : nullptr, sq, s);
+  };
+  // a quad: one pass over the stencil (the penalty's sums fused), the stress across lanes
+  auto quad = [&](int i, BlockSums& s) {
+    double T[3][12], L[12], W[12], H[4][9], Q[4][9], psi[4], det[4];
+    if (cs > 0)
+      moment_quad<true>(nbr + off[i], table, u, i, T, L, W);
+    else
+      moment_quad<false>(nbr + off[i], table, u, i, T);
+    svk_quad(T, m.ainv_full.data(), m.lambda, m.mu, H, Q, psi, det);
+    for (int q = 0; q < 4; ++q) {
+      double M[9];
+      quad_moment(T, q, M);
+      std::copy(H[q], H[q] + 9, st.H.data() + 9 * (i + q));
+      const double sq = cs > 0 ? W[3 * q] + W[3 * q + 1] + W[3 * q + 2] : 0.0;
+      finish(i + q, M, H[q], Q[q], psi[q], det[q], cs > 0 ? L + 3 * q : nullptr, sq, s);
+    }
+  };
+  for_block_rows(m, st.blocks, row, quad);
   double bond_energy = 0;  // Σ_i ω_i ½ c Σ_j w |d_ij|² [J/m³]
   if (bond) {
     // pass 2 (every H known, the ghosts' too): the energy of the bond-averaged residuals and

@@ -1,6 +1,6 @@
 #include "tangent.hpp"
 
-#include "kernel_rows.hpp"
+#include "kernel_quads.hpp"
 #include "quadratic.hpp"
 
 namespace hmps::solver {
@@ -16,15 +16,9 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
   const bool bond = m.bond_penalty();
   if (cs > 0) sc.dg.resize(3, m.n);
   if (bond) sc.dH.resize(9, m.n);
-    // pass 1: δQ_i from δu
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m.n; ++i) {
-    double dH[9], lap[3];
-    const bool fused = cs > 0 && m.scale.empty();
-    if (fused)
-      delta_h<true>(m, d, i, dH, lap);
-    else
-      delta_h(m, d, i, dH);
+  const bool fused = cs > 0 && m.scale.empty();  // the penalty's row sums in the moment pass
+  // pass 1: δQ_i from δH_i (and the penalty's row sum lap when fused)
+  auto finish = [&](int i, const double* dH, double* lap) {
     const double* Ai = m.ainv(i);
     const Eigen::Map<const Eigen::Matrix3d> dHm(dH);
     double dQ[9];
@@ -52,7 +46,30 @@ void tangent_product(const Model& m, const State& st, const Eigen::Matrix3Xd& du
       for (int k = 0; k < 9; ++k) dQ[k] *= m.scale[i];
     store_padded(dQ, sc.dQ.data() + kQStrideRest * i);
     if (bond) std::copy(dH, dH + 9, sc.dH.data() + 9 * i);
-  }
+  };
+  auto row = [&](int i) {
+    double dH[9], lap[3] = {0, 0, 0};
+    if (fused)
+      delta_h<true>(m, d, i, dH, lap);
+    else
+      delta_h(m, d, i, dH);
+    finish(i, dH, lap);
+  };
+  auto quad = [&](int i) {
+    double T[3][12], L[12], W[12];
+    if (fused)
+      moment_quad<true>(m.neighbor.data() + m.offset[i], m.pair_table.data(), d, i, T, L, W);
+    else
+      moment_quad<false>(m.neighbor.data() + m.offset[i], m.pair_table.data(), d, i, T);
+    for (int q = 0; q < 4; ++q) {
+      double dM[9], dH[9], lap[3] = {0, 0, 0};
+      quad_moment(T, q, dM);
+      mul33(dM, m.ainv_full.data(), dH);
+      if (fused) std::copy(L + 3 * q, L + 3 * q + 3, lap);
+      finish(i + q, dH, lap);
+    }
+  };
+  for_rows(m, row, quad);
   if (bond) {
     // the bond-averaged penalty's −c δT_i A_i⁻¹ (every δH known, the ghosts' too)
     if (m.mirrored()) expand_mirror_tensors(m, sc.dH.data());
@@ -77,14 +94,28 @@ void geometric_product(const Model& m, const TensorField& S, const Eigen::Matrix
   if (m.quadratic()) return quadratic_geometric(m, S, du, sc, df);
   sc.dQ.resize(kQStrideRest, m.n);  // every slot the force pass reads is written below
   const double* d = with_ghosts(m, du, sc);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < m.n; ++i) {
-    double dH[9], dP[9], dQ[9];
-    delta_h(m, d, i, dH);
+  auto finish = [&](int i, const double* dH) {
+    double dP[9], dQ[9];
     mul33(dH, S.data() + 9 * i, dP);
     mul33(dP, m.ainv(i), dQ);
     store_padded(dQ, sc.dQ.data() + kQStrideRest * i);
-  }
+  };
+  auto row = [&](int i) {
+    double dH[9];
+    delta_h(m, d, i, dH);
+    finish(i, dH);
+  };
+  auto quad = [&](int i) {
+    double T[3][12];
+    moment_quad<false>(m.neighbor.data() + m.offset[i], m.pair_table.data(), d, i, T);
+    for (int q = 0; q < 4; ++q) {
+      double dM[9], dH[9];
+      quad_moment(T, q, dM);
+      mul33(dM, m.ainv_full.data(), dH);
+      finish(i + q, dH);
+    }
+  };
+  for_rows(m, row, quad);
   if (m.mirrored()) mirror_blocks(m, sc.dQ.data(), kQStrideRest, false);
   force_pass(m, sc, false, df);
   weight_rows(m, df);

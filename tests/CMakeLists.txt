@@ -28,6 +28,7 @@ add_executable(hmps_tests
   solver/test_multigrid.cpp
   solver/test_neighbors.cpp
   solver/test_quadratic.cpp
+  solver/test_quads.cpp
   solver/test_newton.cpp
   solver/test_robustness.cpp
   solver/test_seed_cases.cpp
