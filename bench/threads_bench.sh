@@ -4,10 +4,11 @@
 # and one thread; REPEAT runs each, the median wall time. "Loaded": as many busy processes as
 # cores (a designer's workstation doing other work). The final objectives must agree.
 # (hmps re-executes itself with OMP_WAIT_POLICY=passive when the variable is unset, app/main.cpp)
-# Usage: bench/threads_bench.sh [HMPS] [ITER] [REPEAT]   (Markdown on stdout)
+# DOMAIN defaults to the demo's.
+# Usage: bench/threads_bench.sh [HMPS] [ITER] [REPEAT] [DOMAIN]   (Markdown on stdout)
 set -u
 hmps=${1:-build/app/hmps} iter=${2:-8} repeat=${3:-3}
-domain=cases/domains/cantilever_2x1x1_demo.json
+domain=${4:-cases/domains/cantilever_2x1x1_demo.json}
 tmp=$(mktemp -d)
 loaders=()
 trap 'kill "${loaders[@]}" 2>/dev/null; rm -rf "$tmp"' EXIT
@@ -38,7 +39,7 @@ table() {
 }
 
 cores=$(nproc)
-echo "Demo domain, first $iter iterations, median of $repeat runs [s], $cores cores:"
+echo "$domain, first $iter iterations, median of $repeat runs [s], $cores cores:"
 echo
 echo "| machine | hmps (passive waits, the default) | the OpenMP runtime's own waits (HMPS_KEEP_WAIT_POLICY=1) | one thread | objective after $iter iterations, both |"
 echo "|---|---|---|---|---|"

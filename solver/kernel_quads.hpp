@@ -10,6 +10,10 @@
 
 namespace hmps::solver::detail {
 
+/// Models with fewer particles run their passes on one thread: a pass over them is shorter than
+/// waking the other threads (a multigrid's coarse levels).
+constexpr int kParallelRows = 2048;
+
 /// The rows of a model, block by block (Model::quads marks where a quad starts; quads never cross
 /// a block of kBlockSize particles): row(i, s) for single rows and quad(i, s) for the quad
 /// i .. i + 3, s the block's sums (reduced in block order, so that results do not depend on the
@@ -18,7 +22,7 @@ template <class Row, class Quad>
 void for_block_rows(const Model& m, std::vector<BlockSums>& blocks, Row row, Quad quad) {
   const std::uint8_t* q = m.quads.empty() ? nullptr : m.quads.data();
   const int nb = static_cast<int>(blocks.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (m.n >= kParallelRows)
   for (int b = 0; b < nb; ++b) {
     BlockSums s;
     s.lo = std::numeric_limits<double>::infinity();
@@ -41,7 +45,7 @@ template <class Row, class Quad>
 void for_rows(const Model& m, Row row, Quad quad) {
   const std::uint8_t* q = m.quads.empty() ? nullptr : m.quads.data();
   const int nb = (m.n + kBlockSize - 1) / kBlockSize;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (m.n >= kParallelRows)
   for (int b = 0; b < nb; ++b) {
     const int end = std::min(m.n, (b + 1) * kBlockSize);
     for (int i = b * kBlockSize; i < end;) {
