@@ -22,21 +22,28 @@ template <class Row, class Quad>
 void for_block_rows(const Model& m, std::vector<BlockSums>& blocks, Row row, Quad quad) {
   const std::uint8_t* q = m.quads.empty() ? nullptr : m.quads.data();
   const int nb = static_cast<int>(blocks.size());
-#pragma omp parallel for schedule(static) if (m.n >= kParallelRows)
-  for (int b = 0; b < nb; ++b) {
-    BlockSums s;
-    s.lo = std::numeric_limits<double>::infinity();
-    const int end = std::min(m.n, (b + 1) * kBlockSize);
-    for (int i = b * kBlockSize; i < end;) {
-      if (q && q[i]) {
-        quad(i, s);
-        i += 4;
-      } else {
-        row(i, s);
-        ++i;
+#pragma omp parallel if (m.n >= kParallelRows)
+  {
+    // each thread's own copies: their captured references then stay in registers instead of
+    // being reloaded through the shared closures after every store
+    Row r = row;
+    Quad qd = quad;
+#pragma omp for schedule(static)
+    for (int b = 0; b < nb; ++b) {
+      BlockSums s;
+      s.lo = std::numeric_limits<double>::infinity();
+      const int end = std::min(m.n, (b + 1) * kBlockSize);
+      for (int i = b * kBlockSize; i < end;) {
+        if (q && q[i]) {
+          qd(i, s);
+          i += 4;
+        } else {
+          r(i, s);
+          ++i;
+        }
       }
+      blocks[b] = s;
     }
-    blocks[b] = s;
   }
 }
 
@@ -45,16 +52,21 @@ template <class Row, class Quad>
 void for_rows(const Model& m, Row row, Quad quad) {
   const std::uint8_t* q = m.quads.empty() ? nullptr : m.quads.data();
   const int nb = (m.n + kBlockSize - 1) / kBlockSize;
-#pragma omp parallel for schedule(static) if (m.n >= kParallelRows)
-  for (int b = 0; b < nb; ++b) {
-    const int end = std::min(m.n, (b + 1) * kBlockSize);
-    for (int i = b * kBlockSize; i < end;) {
-      if (q && q[i]) {
-        quad(i);
-        i += 4;
-      } else {
-        row(i);
-        ++i;
+#pragma omp parallel if (m.n >= kParallelRows)
+  {
+    Row r = row;  // each thread's own copies, as above
+    Quad qd = quad;
+#pragma omp for schedule(static)
+    for (int b = 0; b < nb; ++b) {
+      const int end = std::min(m.n, (b + 1) * kBlockSize);
+      for (int i = b * kBlockSize; i < end;) {
+        if (q && q[i]) {
+          qd(i);
+          i += 4;
+        } else {
+          r(i);
+          ++i;
+        }
       }
     }
   }
