@@ -145,43 +145,13 @@ inline v4 load4(const double* p) {
 }
 
 // M = Σ_k (u_j − u_i) ⊗ t_k over a row, as three column vectors. Full rows (KK > 0) read the
-// table in order; other rows through their pair ids.
-template <int KK, bool Lap = false>
+// table in order; other rows through their pair ids. Lap: also the penalty's row sum lap =
+// Σ_k w_k (u_j − u_i); Sq: and sq = Σ_k w_k |u_j − u_i|² (the stress pass's energy).
+template <int KK, bool Lap = false, bool Sq = false>
 inline void moment_row(const int* __restrict nb, const int* __restrict pid,
                        const double* __restrict table, int count, const double* __restrict u,
-                       const double* __restrict ui, double* M, double* lap = nullptr) {
-  v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, a3 = a0, b0 = a0, b1 = a0, b2 = a0, b3 = a0;
-  const v4 uiv = {ui[0], ui[1], ui[2], 0};
-  const int K = KK > 0 ? KK : count;
-  auto entry = [&](int k, v4& c0, v4& c1, v4& c2, v4& c3) {
-    const double* uj = u + 3 * nb[k];
-    const double* t = table + 4 * (KK > 0 ? k : pid[k]);
-    const v4 d = v4{uj[0], uj[1], uj[2], 0} - uiv;
-    c0 += d * t[0], c1 += d * t[1], c2 += d * t[2];
-    if constexpr (Lap) c3 += d * t[3];  // the penalty's Σ w (u_j − u_i) in the same pass
-  };
-  // two interleaved accumulator sets halve the floating-point dependency chains
-  int k = 0;
-  for (; k + 1 < K; k += 2) {
-    entry(k, a0, a1, a2, a3);
-    entry(k + 1, b0, b1, b2, b3);
-  }
-  if (k < K) entry(k, a0, a1, a2, a3);
-  a0 += b0, a1 += b1, a2 += b2;
-  for (int r = 0; r < 3; ++r) M[r] = a0[r], M[3 + r] = a1[r], M[6 + r] = a2[r];
-  if constexpr (Lap) {
-    a3 += b3;
-    for (int r = 0; r < 3; ++r) lap[r] = a3[r];
-  }
-}
-
-// moment_row with the penalty's row sums of the stress pass in the same loop: lap =
-// Σ_k w_k (u_j − u_i) and sq = Σ_k w_k |u_j − u_i|²
-template <int KK, bool Lap = true, bool Sq = true>
-inline void moment_sq_row(const int* __restrict nb, const int* __restrict pid,
-                          const double* __restrict table, int count, const double* __restrict u,
-                          const double* __restrict ui, double* M, double* lap = nullptr,
-                          double* sq = nullptr) {
+                       const double* __restrict ui, double* M, double* lap = nullptr,
+                       double* sq = nullptr) {
   static_assert(Lap || !Sq, "the squared sum comes with the Laplacian");
   v4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, a3 = a0, a4 = a0, b0 = a0, b1 = a0, b2 = a0, b3 = a0,
      b4 = a0;

@@ -78,9 +78,9 @@ StressSums compute_stress(const Model& m, State& st) {
     const int b = off[i];
     const bool full = kind[i] == StencilKind::full && K == 32;
     if (cs > 0 && full)  // the penalty's row sums in the same pass
-      moment_sq_row<32>(nbr + b, nullptr, table, K, u, ui, M, lap, &sq);
+      moment_row<32, true, true>(nbr + b, nullptr, table, K, u, ui, M, lap, &sq);
     else if (cs > 0)
-      moment_sq_row<0>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M, lap, &sq);
+      moment_row<0, true, true>(nbr + b, m.pair_ids(i), table, off[i + 1] - b, u, ui, M, lap, &sq);
     else if (full)
       moment_row<32>(nbr + b, nullptr, table, K, u, ui, M);
     else
