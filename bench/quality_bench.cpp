@@ -108,7 +108,8 @@ int run_quality(const BenchOptions& a) {
   const std::vector<Variant> variants = {{"beso", json::object()},
                                          {"simp_reference", json::object()},
                                          {"beso_frozen_supports", {{"freeze_supports", true}}},
-                                         {"beso_quadratic_fit", {{"fit", "quadratic"}}}};
+                                         {"beso_quadratic_fit", {{"fit", "quadratic"}}},
+                                         {"beso_design_lattice", {{"analysis_refinement", 1}}}};
   const int threads = omp_get_max_threads();
   std::ostringstream md;
   md << "Final forms judged by continuum FE of their own voxels (CalculiX C3D8I, one hexahedron "
@@ -125,10 +126,11 @@ int run_quality(const BenchOptions& a) {
         "the SIMP reference (formfinding/simp.hpp: p = 3, density filter of the same radius, OC, "
         "every site in the inner model) thresholded to the volume (hmps C: the thresholded "
         "form's; grey C: the last grey design's).\n\n"
-        "| domain | variant | l0 [m] | filter [m] | particles | volume fraction | iterations | "
+        "| domain | variant | l0 [m] | analysis r | filter [m] | particles | volume fraction | "
+        "iterations | "
         "status | wall [s] | hmps C [J] | grey C [J] | FE C faces [J] | FE C particles [J] | "
         "hmps C / FE C particles | C / C solid (FE) | C / C thinning (FE) | pieces | defects |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   json rows = json::array();
   int failures = 0;
   // one row: the form judged by FE with both placements (the full domain's FE once per domain)
@@ -163,17 +165,19 @@ int run_quality(const BenchOptions& a) {
     const int pc = pieces(s, solid);
     const long defects = symmetry_defects(s, solid);
     char line[700];
-    std::snprintf(line, sizeof line,
-                  "| %s | %s | %.5g | %.5g | %ld | %.4f | %d | %s | %.1f | %.5g | %.5g | %.5g | "
-                  "%.5g | %.4f | %.4f | %.4f | %d | %ld |\n",
-                  label.c_str(), variant.c_str(), s.l0, filter, n, volume_fraction, iterations,
-                  status, wall, hmps_c, grey_c, fe_faces, fe_parts, hmps_c / fe_parts, over_solid,
-                  over_thin, pc, defects);
+    std::snprintf(
+        line, sizeof line,
+        "| %s | %s | %.5g | %d | %.5g | %ld | %.4f | %d | %s | %.1f | %.5g | %.5g | %.5g | "
+        "%.5g | %.4f | %.4f | %.4f | %d | %ld |\n",
+        label.c_str(), variant.c_str(), s.l0, s.refinement, filter, n, volume_fraction, iterations,
+        status, wall, hmps_c, grey_c, fe_faces, fe_parts, hmps_c / fe_parts, over_solid, over_thin,
+        pc, defects);
     md << line;
     auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
     rows.push_back({{"domain", label},
                     {"variant", variant},
                     {"l0", s.l0},
+                    {"analysis_refinement", s.refinement},
                     {"filter_radius", filter},
                     {"particles", n},
                     {"volume_fraction", volume_fraction},
@@ -199,6 +203,8 @@ int run_quality(const BenchOptions& a) {
       if (v.name == "beso_quadratic_fit" && !cantilever && !a.full) continue;
       // the SIMP reference (every site in every solve, 250 iterations) likewise
       if (v.name == "simp_reference" && !cantilever && !a.full) continue;
+      // the inner analysis on the design lattice where the default refines it (the 32 grid)
+      if (v.name == "beso_design_lattice" && label != "cantilever_32") continue;
       const std::string name = label + "_" + v.name;
       if (!a.only.empty() && name.find(a.only) == std::string::npos) continue;
       std::fprintf(stderr, "bench quality: %s\n", name.c_str());

@@ -126,18 +126,38 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
                   solver::physical_memory() / 1e9, solver::kFormFindBytesPerParticle / 1e3);
     throw io::InputError(e.path(), what.substr(what.find(": ") + 2) + extra);
   }
+  int refinement = settings.analysis_refinement;
+  if (const int r = refinement; r > 1) {
+    const double analysed = double(ps.size()) * r * r * r;
+    if (analysed > particle_limit(o) && settings.analysis_refinement_auto) {
+      refinement = 1;  // the rule's choice gives way to the limit
+      vs.notes.push_back("the inner analysis runs on the design lattice: refined " +
+                         std::to_string(r) + " times (for the filter radius below 2 l0) it " +
+                         "would have " + std::to_string(long(analysed)) +
+                         " particles, more than the limit (--max-particles)");
+    } else if (analysed > particle_limit(o))
+      throw io::InputError("/form_finding/analysis_refinement",
+                           "the inner analysis would have " + std::to_string(long(analysed)) +
+                               " particles (" + std::to_string(r * r * r) +
+                               " per design particle), more than the limit of " +
+                               std::to_string(long(particle_limit(o))) +
+                               " (--max-particles); lower analysis_refinement");
+  }
   for (const std::string& note : vs.notes)
     std::fprintf(stderr, "hmps formfind: %s\n", note.c_str());
   if (const std::string motion = solver::free_rigid_motion(ps.x, ps.fixed); !motion.empty())
     throw io::InputError(
         "/supports",
         "the supports leave a rigid-body motion of the domain free (" + motion + "); add supports");
+  Settings used = settings;  // as run: the refinement chosen
+  used.analysis_refinement = refinement;
   FormFindResult res;
-  res.sites = std::make_shared<const Sites>(make_sites(d, settings, ps, o.re_factor));
-  res.settings = settings;
+  res.sites =
+      std::make_shared<const Sites>(make_refined_sites(d, used, ps, o.re_factor, refinement));
+  res.settings = used;
   const Sites& s = *res.sites;
   if (s.design_sites == 0) throw io::InputError("/bodies", "the domain has no design particle");
-  const Run run = make_run(d, settings, s, o, t_start);
+  const Run run = make_run(d, used, s, o, t_start);
   if (run.write())
     if (const std::string err = io::prepare_output_dir(o.out_dir.string()); !err.empty())
       throw io::InputError("--out", err);

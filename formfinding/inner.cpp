@@ -135,12 +135,99 @@ bool symmetric_form(const Sites& s, const std::vector<std::uint8_t>& solid) {
     if (solid[i] != solid[s.mirror_rep[i]]) return false;
   return true;
 }
+// the solid set of the refined lattice: every child as its site
+std::vector<std::uint8_t> fine_solid(const Sites& s, const std::vector<std::uint8_t>& solid) {
+  const int r3 = s.refinement * s.refinement * s.refinement;
+  std::vector<std::uint8_t> f(s.fine->n);
+  for (int k = 0; k < s.fine->n; ++k) f[k] = solid[k / r3];
+  return f;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd refine_displacement(const Sites& s, const std::vector<std::uint8_t>& solid,
+                                     const Eigen::Matrix3Xd& warm,
+                                     const std::vector<std::uint8_t>* valid) {
+  const int r = s.refinement, r3 = r * r * r;
+  Eigen::Matrix3Xd u = warm;
+  std::vector<std::uint8_t> ok(s.n);
+  for (int i = 0; i < s.n; ++i) ok[i] = solid[i] && (!valid || (*valid)[i]);
+  for (int i = 0; i < s.n; ++i) {
+    if (!solid[i] || ok[i]) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int cnt = 0;
+    for (int j : s.face[i])
+      if (j >= 0 && ok[j]) sum += warm.col(j), ++cnt;
+    u.col(i) = cnt ? Eigen::Vector3d(sum / cnt) : Eigen::Vector3d::Zero();
+  }
+  Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, s.fine->n);
+  for (int i = 0; i < s.n; ++i) {
+    if (!solid[i]) continue;
+    Eigen::Matrix3d g = Eigen::Matrix3d::Zero();  // column a: ∂u/∂x_a [-]
+    for (int a = 0; a < 3; ++a) {
+      const int lo = s.face[i][2 * a], hi = s.face[i][2 * a + 1];
+      const bool l = lo >= 0 && ok[lo], h = hi >= 0 && ok[hi];
+      if (l && h)
+        g.col(a) = (u.col(hi) - u.col(lo)) / (2 * s.l0);
+      else if (h)
+        g.col(a) = (u.col(hi) - u.col(i)) / s.l0;
+      else if (l)
+        g.col(a) = (u.col(i) - u.col(lo)) / s.l0;
+    }
+    for (int c = 0; c < r3; ++c) {
+      const Eigen::Vector3d off((c / (r * r) + 0.5) / r - 0.5, (c / r % r + 0.5) / r - 0.5,
+                                (c % r + 0.5) / r - 0.5);
+      f.col(static_cast<long>(r3) * i + c) = u.col(i) + g * (off * s.l0);
+    }
+  }
+  return f;
+}
+
+namespace {
+// analyse() on the refined lattice (Sites::fine), its results gathered to the sites: the
+// children's sensitivities summed (the energy lost when the whole voxel goes, to first order),
+// stresses the largest, displacements and warm starts the mean
+InnerResult analyse_refined(const Sites& s, const std::vector<std::uint8_t>& solid,
+                            const solver::Material& material, const InnerOptions& o,
+                            std::vector<Eigen::Matrix3Xd>& warm,
+                            const std::vector<std::uint8_t>* warm_valid, InnerCache* cache) {
+  const Sites& f = *s.fine;
+  const int r3 = s.refinement * s.refinement * s.refinement;
+  InnerOptions fo = o;
+  if (!o.site_scale.empty()) {
+    fo.site_scale.resize(f.n);
+    for (int k = 0; k < f.n; ++k) fo.site_scale[k] = o.site_scale[k / r3];
+  }
+  std::vector<Eigen::Matrix3Xd> fw;
+  for (const auto& w : warm) fw.push_back(refine_displacement(s, solid, w, warm_valid));
+  InnerResult r = analyse(f, fine_solid(s, solid), material, fo, fw, nullptr, cache);
+  if (!r.ok) return r;
+  r.particles = static_cast<int>(std::count(solid.begin(), solid.end(), 1));
+  const Eigen::VectorXd sens = std::move(r.sensitivity), vm = std::move(r.von_mises);
+  const Eigen::Matrix3Xd disp = std::move(r.displacement);
+  r.sensitivity = Eigen::VectorXd::Zero(s.n);
+  r.von_mises = Eigen::VectorXd::Zero(s.n);
+  r.displacement = Eigen::Matrix3Xd::Zero(3, s.n);
+  for (int k = 0; k < f.n; ++k) {
+    const int i = k / r3;
+    if (!solid[i]) continue;
+    r.sensitivity[i] += sens[k];
+    r.von_mises[i] = std::max(r.von_mises[i], vm[k]);
+    r.displacement.col(i) += disp.col(k) / r3;
+  }
+  for (size_t c = 0; c < warm.size(); ++c)
+    for (int i = 0; i < s.n; ++i)
+      if (solid[i])
+        warm[c].col(i) = fw[c].middleCols(static_cast<long>(r3) * i, r3).rowwise().mean();
+  return r;
+}
 }  // namespace
 
 InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
                     const solver::Material& material, const InnerOptions& o,
                     std::vector<Eigen::Matrix3Xd>& warm,
                     const std::vector<std::uint8_t>* warm_valid, InnerCache* cache) {
+  if (s.fine) return analyse_refined(s, solid, material, o, warm, warm_valid, cache);
   InnerResult r;
   const auto t0 = std::chrono::steady_clock::now();
   const bool scaled = !o.site_scale.empty();
@@ -312,6 +399,14 @@ InnerCache::~InnerCache() = default;
 BucklingPass buckling_pass(const Sites& s, const std::vector<std::uint8_t>& solid,
                            const solver::Material& material, double stabilisation,
                            solver::Fit fit) {
+  if (s.fine) {  // on the refined lattice, each site's indicator its children's largest
+    BucklingPass bp = buckling_pass(*s.fine, fine_solid(s, solid), material, stabilisation, fit);
+    const int r3 = s.refinement * s.refinement * s.refinement;
+    Eigen::VectorXd ind = Eigen::VectorXd::Zero(s.n);
+    for (int k = 0; k < s.fine->n; ++k) ind[k / r3] = std::max(ind[k / r3], bp.indicator[k]);
+    bp.indicator = std::move(ind);
+    return bp;
+  }
   BucklingPass bp;
   const auto t0 = std::chrono::steady_clock::now();
   bp.indicator = Eigen::VectorXd::Zero(s.n);

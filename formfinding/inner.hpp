@@ -98,12 +98,25 @@ struct InnerCache {
 /// With a cache, rows whose neighbourhood (within re) did not change since the cached model are
 /// taken from it (renumbered) instead of rebuilt, and the new model is left in it; when the form
 /// and the way it is solved (whole or symmetric part) are those of the cached model, the model
-/// and its CG solver are used as they are.
+/// and its CG solver are used as they are. Sites with a refined lattice (Sites::fine) are
+/// analysed on it, from refine_displacement() of `warm`: a site's sensitivity is the sum of
+/// its children's, its von Mises stress their largest, its displacement (and new warm start)
+/// their mean; `particles` counts sites, `solved` refined particles, and the cache holds the
+/// refined model.
 InnerResult analyse(const Sites& sites, const std::vector<std::uint8_t>& solid,
                     const solver::Material& material, const InnerOptions& options,
                     std::vector<Eigen::Matrix3Xd>& warm,
                     const std::vector<std::uint8_t>* warm_valid = nullptr,
                     InnerCache* cache = nullptr);
+
+/// A site-indexed displacement field (3×n [m]) on the refined lattice (Sites::fine, 3×n_fine):
+/// each solid site's value (one not `valid`: its valid solid face neighbours' mean) moved to its
+/// children along the gradient of its valid solid face neighbours' values (central differences,
+/// else one-sided, else none), so that a linear field is reproduced; void sites' children 0.
+/// analyse() starts the refined lattice's solves from it.
+Eigen::Matrix3Xd refine_displacement(const Sites& sites, const std::vector<std::uint8_t>& solid,
+                                     const Eigen::Matrix3Xd& u,
+                                     const std::vector<std::uint8_t>* valid = nullptr);
 
 /// The buckling pass of a form.
 struct BucklingPass {

@@ -20,6 +20,35 @@ using nlohmann::json;
 
 namespace {
 
+// the fields of an analysis on the refined lattice, gathered to the form's particles (centres
+// X [m], 3×n, spacing l0 [m]): each one's children (the refined particles in its voxel) give
+// the mean displacement and the largest von Mises stress
+void gather_fields(const Eigen::Matrix3Xd& X, double l0, analysis::AnalysisResult& ar) {
+  std::map<std::array<long, 3>, int> voxel;
+  auto key = [&](const Eigen::Vector3d& p) {
+    return std::array<long, 3>{std::lround(std::floor(p[0] / l0)),
+                               std::lround(std::floor(p[1] / l0)),
+                               std::lround(std::floor(p[2] / l0))};
+  };
+  for (Eigen::Index i = 0; i < X.cols(); ++i) voxel[key(X.col(i))] = static_cast<int>(i);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, X.cols());
+  Eigen::VectorXd vm = Eigen::VectorXd::Zero(X.cols()), count = vm;
+  for (Eigen::Index k = 0; k < ar.positions.cols(); ++k) {
+    const auto it = voxel.find(key(ar.positions.col(k)));
+    if (it == voxel.end()) continue;
+    u.col(it->second) += ar.displacement.col(k);
+    vm[it->second] = std::max(vm[it->second], ar.von_mises[k]);
+    count[it->second] += 1;
+  }
+  for (Eigen::Index i = 0; i < X.cols(); ++i)
+    if (count[i] > 0) u.col(i) /= count[i];
+  ar.positions = X;
+  ar.displacement = std::move(u);
+  ar.von_mises = std::move(vm);
+  ar.stress.resize(9, 0);
+  ar.det_F.resize(0);
+}
+
 // boxes covering the given sites exactly: runs of consecutive k at equal (i, j)
 json run_boxes(const Sites& s, const std::vector<int>& sites) {
   json boxes = json::array();
@@ -251,7 +280,9 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
                      {"inner_analysis", r.linear ? "linear" : "nonlinear"}};
   // the last inner analysis: the symmetric part only (mirror images), or the whole form
   sm["inner_model"] = {{"symmetric_part_only", r.mirrored},
-                       {"particles_solved", r.solved_particles}};
+                       {"particles_solved", r.solved_particles},
+                       {"refinement", s->refinement},
+                       {"l0", s->l0 / s->refinement * unit.per_metre}};
   if (r.final_buckling_factor >= 0) sm["buckling_load_factor"] = r.final_buckling_factor;
   rr.ok = true;
 
@@ -280,10 +311,15 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
                 {"file", file},
                 {"optimiser_compliance", r.history.back().compliance[c]}};
     try {
-      const analysis::PreparedCase pc = analysis::prepare_case(io::load_case(out / file));
+      // on the run's analysis lattice: l0 / r where the run refined it (the file keeps the
+      // design's l0, one voxel per particle), the fields gathered to the form's particles
+      io::AnalysisCase ac = io::load_case(out / file);
+      ac.l0 /= s->refinement;
+      const analysis::PreparedCase pc = analysis::prepare_case(ac);
       analysis::RunOptions ro;
       ro.keep_fields = c == 0;  // the exports' fields: load case 0's re-analysis
       analysis::AnalysisResult ar = analysis::run_analysis(pc, ro);
+      if (s->refinement > 1 && ro.keep_fields) gather_fields(r.particles, s->l0, ar);
       row["stop"] = analysis::stop_name(ar.solve.stop);
       row["reanalysed_compliance"] = ar.solve.last.external_work;
       row["relative_difference"] = ar.solve.last.external_work / r.history.back().compliance[c] - 1;

@@ -1,5 +1,7 @@
 #include "settings.hpp"
 
+#include <cmath>
+
 #include "io/case_format.hpp"
 #include "io/json.hpp"
 
@@ -8,6 +10,10 @@ namespace hmps::formfinding {
 using io::InputError;
 using io::ObjectReader;
 using nlohmann::json;
+
+int auto_refinement(double l0, double filter_radius) {
+  return static_cast<int>(std::ceil(2 * l0 / filter_radius - 1e-9));
+}
 
 Settings read_settings(const io::Domain& d) {
   Settings st;
@@ -84,10 +90,16 @@ Settings read_settings(const io::Domain& d) {
         throw InputError("/form_finding/freeze_supports", "expected true or false");
       ff.freeze_supports = fs->get<bool>();
     }
+    ff.analysis_refinement = static_cast<int>(r.integer("analysis_refinement", 0));
+    if (ff.analysis_refinement < 0 || ff.analysis_refinement > 4)
+      throw InputError("/form_finding/analysis_refinement",
+                       "must be 1, 2, 3 or 4 (0: chosen from the filter radius)");
+    ff.analysis_refinement_auto = ff.analysis_refinement == 0;
     io::parse_inner_model(r, ff.fit, ff.stabilisation);
     r.finish();
   }
   if (st.filter_radius == 0) st.filter_radius = 3 * d.l0;
+  if (st.analysis_refinement_auto) st.analysis_refinement = auto_refinement(d.l0, st.filter_radius);
   return st;
 }
 

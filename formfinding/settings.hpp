@@ -55,7 +55,18 @@ struct Settings {
   /// Supports: false, attachment zones (the optimiser may remove supported design particles as
   /// long as the form stays connected to some); true, every supported particle stays solid.
   bool freeze_supports = false;
+  /// The inner analysis on a lattice r times finer than the design's (each design particle
+  /// analysed as r³ particles of spacing l0 / r filling its voxel), so that members one or two
+  /// design particles thick are analysed with two to four particles across [-]; 1: the design
+  /// lattice itself. The JSON's 0 (the default) chooses r = ⌈2 l0 / filter_radius⌉: 2 where the
+  /// filter radius is below 2 l0 (members that thin), else 1.
+  int analysis_refinement = 1;
+  bool analysis_refinement_auto = true;  ///< r was chosen by the rule above
 };
+
+/// The analysis refinement that Settings::analysis_refinement's 0 chooses: ⌈2 l0 / filter_radius⌉
+/// (l0 and filter_radius [m]; 1 or 2 for radii of at least l0).
+int auto_refinement(double l0, double filter_radius);
 
 /// Validates domain.form_finding and fills its defaults (lengths to metres); throws
 /// io::InputError with the JSON path.

@@ -78,7 +78,8 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
 
   // frozen: non-design, carrying an explicit load (self-weight does not freeze), or supported
   // when supports are frozen (otherwise a support region is an attachment zone)
-  const double sw = io::particle_self_weight(d);
+  // per particle of this lattice (a refined one's particles are smaller than the domain's)
+  const double sw = io::particle_self_weight(d) * std::pow(ps.l0 / d.l0, 3);
   for (const auto& lc : d.load_cases) s.self_weight.push_back(lc.self_weight ? sw : 0.0);
   s.frozen.assign(s.n, 0);
   for (int i = 0; i < s.n; ++i) {
@@ -168,6 +169,39 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
   std::vector<std::uint8_t> orbit_frozen(s.n, 0);
   for (int i = 0; i < s.n; ++i) orbit_frozen[s.orbit[i]] |= s.frozen[i];
   for (int i = 0; i < s.n; ++i) s.frozen[i] = orbit_frozen[s.orbit[i]];
+  return s;
+}
+
+geometry::ParticleSet refine_particles(const geometry::ParticleSet& ps, int r) {
+  const int r3 = r * r * r, n = ps.size();
+  geometry::ParticleSet f;
+  f.l0 = ps.l0 / r;
+  f.x.resize(3, static_cast<long>(n) * r3);
+  f.ijk.resize(static_cast<size_t>(n) * r3);
+  f.role.resize(f.ijk.size());
+  f.fixed.resize(f.ijk.size());
+  f.loads.assign(ps.loads.size(), Eigen::Matrix3Xd(3, f.x.cols()));
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < r3; ++c) {
+      const long k = static_cast<long>(r3) * i + c;
+      const Eigen::Vector3i ijk = r * ps.ijk[i] + Eigen::Vector3i(c / (r * r), c / r % r, c % r);
+      f.ijk[k] = ijk;
+      f.x.col(k) = (ijk.cast<double>().array() + 0.5) * f.l0;
+      f.role[k] = ps.role[i];
+      f.fixed[k] = ps.fixed[i];
+      for (size_t lc = 0; lc < ps.loads.size(); ++lc) f.loads[lc].col(k) = ps.loads[lc].col(i) / r3;
+    }
+  return f;
+}
+
+Sites make_refined_sites(const io::Domain& d, const Settings& settings,
+                         const geometry::ParticleSet& ps, double re_factor, int r) {
+  Sites s = make_sites(d, settings, ps, re_factor);
+  if (r <= 1) return s;
+  Settings fs = settings;
+  fs.filter_radius = ps.l0 / r;  // the fine lattice is only analysed: no filter neighbourhoods
+  s.fine = std::make_shared<const Sites>(make_sites(d, fs, refine_particles(ps, r), re_factor));
+  s.refinement = r;
   return s;
 }
 

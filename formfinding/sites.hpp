@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "geometry/voxelize.hpp"
@@ -50,6 +51,12 @@ struct Sites {
   /// Supports and every load case are symmetric about the planes (loads reflect into loads).
   bool symmetric_loads = false;
   long design_sites = 0;  ///< sites of role design (the volume fraction's base)
+  /// The inner analysis's lattice where it is finer than the design's
+  /// (Settings::analysis_refinement r > 1): every site split into r³ sites of spacing l0 / r,
+  /// site i's being r³ i .. r³ i + r³ − 1 (refine_particles()); null: the inner analysis runs on
+  /// these sites.
+  std::shared_ptr<const Sites> fine;
+  int refinement = 1;  ///< r: analysis sites per design site along each axis [-]
 };
 
 /// Builds the site set of a voxelised domain: neighbourhoods, filter weights for radius
@@ -57,6 +64,16 @@ struct Sites {
 /// symmetry planes, frozen and keep-out flags.
 Sites make_sites(const io::Domain& domain, const Settings& settings,
                  const geometry::ParticleSet& particles, double re_factor);
+
+/// Every particle split into r³ particles of spacing l0 / r filling its voxel (particle i's are
+/// r³ i + (a r + b) r + c for the offsets a, b, c along x, y, z): role and support bits inherited,
+/// each load case's force shared equally, so that totals and load regions stay the same.
+geometry::ParticleSet refine_particles(const geometry::ParticleSet& particles, int r);
+
+/// The sites of a design domain with the inner analysis on the lattice refined r times
+/// (Sites::fine; r = 1: make_sites itself).
+Sites make_refined_sites(const io::Domain& domain, const Settings& settings,
+                         const geometry::ParticleSet& particles, double re_factor, int r);
 
 /// The mirror planes of a site set: per axis, the mid-plane of the lattice's extent when every
 /// site has a mirror image with the same role, support bits and keep-out flag and every load

@@ -227,3 +227,136 @@ TEST_CASE("the support-release term: the energy a released support gives up, a l
   REQUIRE(dc >= 2 * term[best] * (1 - 1e-6));
   REQUIRE(dc < 50 * 2 * term[best]);
 }
+
+TEST_CASE("the analysis on a refined lattice is that of the refined particles, gathered",
+          "[formfinding]") {
+  const io::Domain d = write_domain(cantilever(8, 0.5), "refined_analysis");
+  const geometry::ParticleSet ps = geometry::voxelize(d);
+  const Sites s = make_refined_sites(d, read_settings(d), ps, 2.1, 2);
+  const Sites f = make_sites(d, read_settings(d), refine_particles(ps, 2), 2.1);
+  REQUIRE(s.symmetric_loads);
+  // a perforated symmetric form
+  std::vector<std::uint8_t> solid(s.n, 1);
+  for (int i = 0; i < s.n; ++i) {
+    const Eigen::Vector3i k = s.ijk[s.mirror_rep[i]];
+    if (k[0] % 3 == 1 && k[0] > 1 && k[2] >= 1 && k[2] <= 2 && k[1] <= 1) solid[i] = 0;
+  }
+  std::vector<std::uint8_t> fsolid(f.n);
+  for (int k = 0; k < f.n; ++k) fsolid[k] = solid[k / 8];
+  for (const bool mirror : {true, false}) {
+    CAPTURE(mirror);
+    InnerOptions io;
+    io.tolerance = 1e-10;
+    io.stabilisation = 3.5;
+    io.mirror = mirror;
+    std::vector<Eigen::Matrix3Xd> ws(1, Eigen::Matrix3Xd::Zero(3, s.n));
+    std::vector<Eigen::Matrix3Xd> wf(1, Eigen::Matrix3Xd::Zero(3, f.n));
+    const InnerResult rs = analyse(s, solid, d.material, io, ws);
+    const InnerResult rf = analyse(f, fsolid, d.material, io, wf);
+    REQUIRE(rs.ok);
+    REQUIRE(rf.ok);
+    REQUIRE(rs.mirrored == mirror);
+    REQUIRE(rs.particles == std::count(solid.begin(), solid.end(), 1));
+    REQUIRE(rs.solved == rf.solved);
+    REQUIRE(rs.compliance[0] == Approx(rf.compliance[0]).epsilon(1e-8));
+    const double smax = rf.sensitivity.cwiseAbs().maxCoeff();
+    for (int i = 0; i < s.n; ++i) {
+      const double sum = rf.sensitivity.segment(8 * i, 8).sum();
+      REQUIRE(std::abs(rs.sensitivity[i] - sum) < 1e-6 * smax);
+      if (!solid[i]) continue;
+      REQUIRE(rs.von_mises[i] == Approx(rf.von_mises.segment(8 * i, 8).maxCoeff()).epsilon(1e-6));
+      const Eigen::Vector3d mean = rf.displacement.middleCols(8 * i, 8).rowwise().mean();
+      REQUIRE((rs.displacement.col(i) - mean).norm() < 1e-6 * rf.displacement.norm() / 10);
+      REQUIRE((ws[0].col(i) - mean).norm() < 1e-6 * rf.displacement.norm() / 10);
+    }
+  }
+}
+
+TEST_CASE("the refined lattice's warm start reproduces a linear displacement field",
+          "[formfinding]") {
+  const io::Domain d = write_domain(cantilever(8, 0.5), "refined_warm");
+  const Sites s = make_refined_sites(d, read_settings(d), geometry::voxelize(d), 2.1, 2);
+  std::vector<std::uint8_t> solid(s.n, 1), valid(s.n, 1);
+  for (int i = 0; i < s.n; ++i) {
+    if (s.ijk[i][0] == 3 && s.ijk[i][2] == 2) solid[i] = 0;  // a slot
+    if (s.ijk[i][0] == 5 && s.ijk[i][1] == 1) valid[i] = 0;  // sites new to the form
+  }
+  Eigen::Matrix3d G;
+  G << 1, 2, -1, 0.5, -3, 2, 4, 1, 0.25;
+  const Eigen::Vector3d b(0.1, -0.2, 0.3);
+  Eigen::Matrix3Xd u(3, s.n);
+  for (int i = 0; i < s.n; ++i) u.col(i) = G * s.x.col(i) + b;
+  Eigen::Matrix3Xd stale = u;
+  for (int i = 0; i < s.n; ++i)
+    if (!valid[i] || !solid[i]) stale.col(i).setConstant(1e3);  // values that must not be read
+  const Eigen::Matrix3Xd fu = refine_displacement(s, solid, stale, &valid);
+  long exact = 0, checked = 0;
+  for (int k = 0; k < s.fine->n; ++k) {
+    const int i = k / 8;
+    if (!solid[i]) {
+      REQUIRE(fu.col(k).isZero());
+      continue;
+    }
+    if (!valid[i]) continue;  // a mean of neighbours: exact only for symmetric neighbourhoods
+    ++checked;
+    const Eigen::Vector3d want = G * s.fine->x.col(k) + b;
+    // every valid site with a valid solid face neighbour along each axis gets the exact value
+    bool all_axes = true;
+    for (int a = 0; a < 3; ++a) {
+      const int lo = s.face[i][2 * a], hi = s.face[i][2 * a + 1];
+      all_axes =
+          all_axes && ((lo >= 0 && solid[lo] && valid[lo]) || (hi >= 0 && solid[hi] && valid[hi]));
+    }
+    if (all_axes) {
+      REQUIRE((fu.col(k) - want).norm() < 1e-12 * want.norm() + 1e-12);
+      ++exact;
+    }
+  }
+  REQUIRE(exact > checked * 9 / 10);
+}
+
+TEST_CASE("refining the analysis of a two-particle member converges its bending compliance",
+          "[formfinding]") {
+  // a cantilever 16 x 2 x 2 design particles (0.8 x 0.1 x 0.1 m) clamped on its first layer,
+  // an end load on its last: analysed at 2, 4 and 8 particles across
+  const double l0 = 0.05;
+  json dj = {
+      {"name", "thin_member"},
+      {"units", "m"},
+      {"l0", l0},
+      {"material", {{"E", 210e9}, {"poisson", 0.3}, {"density", 7850}}},
+      {"bodies", {{{"name", "beam"}, {"box", {{"min", {0, 0, 0}}, {"max", {0.8, 0.1, 0.1}}}}}}},
+      {"supports",
+       {{{"region", {{"box", {{"min", {0, 0, 0}}, {"max", {l0, 0.1, 0.1}}}}}},
+         {"fix", {"x", "y", "z"}}}}},
+      {"load_cases",
+       {{{"name", "end"},
+         {"loads",
+          {{{"region", {{"box", {{"min", {0.8 - l0, 0, 0}}, {"max", {0.8, 0.1, 0.1}}}}}},
+            {"force", {0, 0, -1e3}}}}}}}},
+      {"form_finding", json::object()}};
+  const io::Domain d = write_domain(dj, "thin_member");
+  const geometry::ParticleSet ps = geometry::voxelize(d);
+  std::vector<double> c;
+  for (const int r : {1, 2, 4}) {
+    const Sites s = make_refined_sites(d, read_settings(d), ps, 2.1, r);
+    InnerOptions io;
+    io.linear = true;
+    io.tolerance = 1e-9;
+    io.stabilisation = 3.5;
+    std::vector<Eigen::Matrix3Xd> w(1, Eigen::Matrix3Xd::Zero(3, s.n));
+    const InnerResult res = analyse(s, std::vector<std::uint8_t>(s.n, 1), d.material, io, w);
+    REQUIRE(res.ok);
+    c.push_back(res.compliance[0]);
+  }
+  // Timoshenko of the free span (0.75 m from the clamped layer, the load over the last layer)
+  const double E = 210e9, G = E / 2.6, A = 0.01, I = 0.1 * std::pow(0.1, 3) / 12, P = 1e3;
+  const double L = 0.725;  // from the clamped layer's face to the load's centre
+  const double timoshenko = P * P * (L * L * L / (3 * E * I) + L / (5.0 / 6 * G * A));
+  // measured: −16.4 / −7.1 / −2.5 % (the design lattice alone is the member's error)
+  INFO("C at 2 / 4 / 8 across: " << c[0] << " " << c[1] << " " << c[2] << " J; Timoshenko "
+                                 << timoshenko);
+  for (int k = 1; k < 3; ++k)
+    REQUIRE(std::abs(c[k] / timoshenko - 1) < 0.5 * std::abs(c[k - 1] / timoshenko - 1));
+  REQUIRE(std::abs(c[2] / timoshenko - 1) < 0.035);
+}

@@ -79,3 +79,65 @@ TEST_CASE("symmetry planes are detected where particles, supports and loads are 
   const Sites sb = sites_of(write_domain(bar, "detect_bar"));
   REQUIRE(sb.planes.size() == 3);
 }
+
+TEST_CASE("refined particles fill each voxel and share its support and load", "[formfinding]") {
+  json dj = cantilever(8, 0.5);
+  dj["load_cases"][0]["self_weight"] = true;
+  const io::Domain d = write_domain(dj, "refine_particles");
+  const geometry::ParticleSet ps = geometry::voxelize(d);
+  for (const int r : {2, 3}) {
+    CAPTURE(r);
+    const geometry::ParticleSet f = refine_particles(ps, r);
+    const int r3 = r * r * r;
+    REQUIRE(f.size() == r3 * ps.size());
+    REQUIRE(f.l0 == Approx(ps.l0 / r));
+    for (int k = 0; k < f.size(); ++k) {
+      const int i = k / r3;
+      // inside its particle's voxel, at the centre of its own sub-voxel
+      REQUIRE((f.x.col(k) - ps.x.col(i)).cwiseAbs().maxCoeff() <=
+              0.5 * ps.l0 * (1 - 1.0 / r) + 1e-12);
+      REQUIRE((f.x.col(k).array() / f.l0 - 0.5 - f.ijk[k].cast<double>().array()).abs().maxCoeff() <
+              1e-9);
+      REQUIRE(f.ijk[k].cwiseQuotient(Eigen::Vector3i::Constant(r)) == ps.ijk[i]);
+      REQUIRE(f.role[k] == ps.role[i]);
+      REQUIRE(f.fixed[k] == ps.fixed[i]);
+    }
+    // children are distinct, and each load case's total is kept
+    std::vector<Eigen::Vector3i> keys = f.ijk;
+    std::sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    REQUIRE(std::adjacent_find(keys.begin(), keys.end()) == keys.end());
+    REQUIRE((f.loads[0].rowwise().sum() - ps.loads[0].rowwise().sum()).norm() <
+            1e-9 * ps.loads[0].rowwise().sum().norm());
+    // the refined sites: the self-weight per (smaller) particle, the same frozen pattern
+    const Sites s = make_refined_sites(d, read_settings(d), ps, 2.1, r);
+    REQUIRE(s.fine);
+    REQUIRE(s.refinement == r);
+    REQUIRE(s.fine->n == f.size());
+    REQUIRE(s.fine->self_weight[0] == Approx(s.self_weight[0] / r3).epsilon(1e-12));
+    for (int k = 0; k < s.fine->n; ++k) REQUIRE(s.fine->frozen[k] == s.frozen[k / r3]);
+    REQUIRE(s.fine->symmetric_loads == s.symmetric_loads);
+  }
+}
+
+TEST_CASE("the analysis refinement follows the filter radius unless the domain sets it",
+          "[formfinding]") {
+  REQUIRE(auto_refinement(0.1, 0.1) == 2);
+  REQUIRE(auto_refinement(0.1, 0.15) == 2);
+  REQUIRE(auto_refinement(0.1, 0.2) == 1);
+  REQUIRE(auto_refinement(0.1, 0.3) == 1);
+  json dj = cantilever(8, 0.5, {{"filter_radius", 0.375}});  // l0 = 0.25: 1.5 l0
+  Settings st = read_settings(write_domain(dj, "refine_auto"));
+  REQUIRE(st.analysis_refinement == 2);
+  REQUIRE(st.analysis_refinement_auto);
+  dj["form_finding"]["analysis_refinement"] = 1;
+  st = read_settings(write_domain(dj, "refine_one"));
+  REQUIRE(st.analysis_refinement == 1);
+  REQUIRE_FALSE(st.analysis_refinement_auto);
+  for (const int bad : {-1, 5}) {
+    dj["form_finding"]["analysis_refinement"] = bad;
+    const io::Domain d = write_domain(dj, "refine_bad");
+    REQUIRE_THROWS_WITH(read_settings(d), Catch::Contains("/form_finding/analysis_refinement"));
+  }
+}

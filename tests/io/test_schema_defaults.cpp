@@ -328,6 +328,17 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
        }},
       {"/form_finding/freeze_supports", In::both,
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).freeze_supports); }},
+      // the schema's 0 means the rule on the filter radius: a loaded domain holds r itself
+      {"/form_finding/analysis_refinement", In::both,
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).analysis_refinement);
+       },
+       [](const json& dflt, const Domain& d) {
+         const auto st = hmps::formfinding::read_settings(d);
+         return dflt.get<int>() == 0
+                    ? json(hmps::formfinding::auto_refinement(d.l0, st.filter_radius))
+                    : dflt;
+       }},
   };
   check_defaults(schema, table, b, f);
 
