@@ -17,11 +17,11 @@ judges both designs alike. Usage:
         --particles 62908 --out simp_form.json
 """
 import argparse
+import array
 import json
+import math
 import struct
 import sys
-
-import numpy as np
 
 
 def read_string(f):
@@ -31,7 +31,7 @@ def read_string(f):
         if not c:
             sys.exit("topopt_petsc_form: the file ended inside a string")
         if c == b"\x01":
-            return s[:-1].decode("utf-8", errors="replace")
+            return s.rstrip(b"\x00").decode("utf-8", errors="replace")
         s += c
 
 
@@ -43,8 +43,16 @@ def read(f, fmt):
     return struct.unpack(fmt, b)
 
 
+def floats(f, n, code="f"):
+    a = array.array(code)
+    a.frombytes(f.read(a.itemsize * n))
+    if len(a) != n:
+        raise EOFError
+    return a
+
+
 def load(path, iteration):
-    """Cell centroids (m, n × 3) and xPhys (n) of the stored iteration, and the list stored."""
+    """Cell centroids (m, one (x, y, z) per cell) and xPhys of the stored iteration."""
     with open(path, "rb") as f:
         read_string(f)
         n_dom = read(f, "Q")[0]
@@ -55,20 +63,19 @@ def load(path, iteration):
         read_string(f)
         cell_names = [x.strip() for x in read_string(f).split(",")]
         if "xPhys" not in cell_names:
-            sys.exit("topopt_petsc_form: no xPhys cell field in " + path)
+            sys.exit("topopt_petsc_form: no xPhys cell field in %s (%s)" % (path, cell_names))
         k_phys = cell_names.index("xPhys")
-        pts, conn = [], []
+        P = array.array("f")
         for d in range(n_dom):
-            pts.append(np.frombuffer(f.read(12 * n_pts[d]), dtype=np.float32).reshape(-1, 3))
-        offset = 0
+            P.extend(floats(f, 3 * n_pts[d]))
+        C = array.array("q")
         for d in range(n_dom):
-            c = np.frombuffer(f.read(64 * n_cells[d]), dtype=np.int64).reshape(-1, 8)
-            conn.append(c)
-        f.read(8 * sum(n_cells))  # offsets
-        f.read(8 * sum(n_cells))  # types
-        P = np.concatenate(pts).astype(float)
-        C = np.concatenate(conn)
-        centroids = P[C].mean(axis=1)
+            C.extend(floats(f, 8 * n_cells[d], "q"))
+        f.read(16 * sum(n_cells))  # offsets and cell types
+        centroids = []
+        for c in range(len(C) // 8):
+            nodes = C[8 * c:8 * c + 8]
+            centroids.append(tuple(sum(P[3 * v + a] for v in nodes) / 8 for a in range(3)))
         stored = []
         while True:
             try:
@@ -76,13 +83,13 @@ def load(path, iteration):
             except EOFError:
                 break
             stored.append(itr)
-            fields = []
+            rho = []
             for d in range(n_dom):
                 f.read(4 * n_pts[d] * n_pf[d])
-                cf = np.frombuffer(f.read(4 * n_cells[d] * n_cf[d]), dtype=np.float32)
-                fields.append(cf.reshape(n_cf[d], n_cells[d])[k_phys])
+                cf = floats(f, n_cells[d] * n_cf[d])
+                rho.extend(cf[k_phys * n_cells[d]:(k_phys + 1) * n_cells[d]])
             if itr == iteration:
-                return centroids, np.concatenate(fields).astype(float), stored
+                return centroids, rho
         sys.exit("topopt_petsc_form: iteration %d is not stored (stored: %s)" % (iteration, stored))
 
 
@@ -94,15 +101,14 @@ def main():
     ap.add_argument("--particles", type=int, required=True, help="voxels to keep")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    X, rho, _ = load(a.dat, a.iteration)
+    X, rho = load(a.dat, a.iteration)
     doc = json.load(open(a.template))
     l0 = doc["lattice"]["l0"]
-    ijk = np.floor(X / l0 + 1e-6).astype(int)
-    order = np.lexsort((np.arange(len(rho)), -rho))
-    keep = ijk[order[: a.particles]]
-    grey = np.mean((rho > 0.1) & (rho < 0.9))
+    order = sorted(range(len(rho)), key=lambda c: (-rho[c], c))
+    keep = [tuple(int(math.floor(v / l0 + 1e-6)) for v in X[c]) for c in order[:a.particles]]
+    grey = sum(1 for r in rho if 0.1 < r < 0.9) / len(rho)
     # boxes: runs along z of kept voxels
-    keys = sorted(map(tuple, keep))
+    keys = sorted(keep)
     boxes = []
     i = 0
     while i < len(keys):

@@ -94,6 +94,12 @@ add_test(NAME fe_judge_refine
          COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/fe_judge_check.py)
 set_tests_properties(fe_judge_refine PROPERTIES LABELS quick TIMEOUT 300)
 
+# TopOpt_in_PETSc's designs read for the FE judge (scripts/topopt_petsc_form.py) on a synthetic
+# output file
+add_test(NAME topopt_form
+         COMMAND ${HMPS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/topopt_form_check.py)
+set_tests_properties(topopt_form PROPERTIES LABELS quick TIMEOUT 60)
+
 # the FE judge of an exported surface (scripts/fe_surface.py: Gmsh tetrahedra, CalculiX C3D10)
 # against the exact solution of a bar, in metres and in millimetres
 add_test(NAME fe_surface_bar
