@@ -63,6 +63,8 @@ mutate_ff 'd["form_finding"]["target_volume_fraction"] = 1.5' "$tmp/ff2.json"; c
 mutate_ff 'd["form_finding"]["analysis"] = "quadratic"' "$tmp/ff3.json"; check_ff analysis "/form_finding/analysis" "$tmp/ff3.json"
 mutate_ff 'del d["supports"]' "$tmp/ff4.json"; check_ff no_support "/supports: form finding needs a support" "$tmp/ff4.json"
 mutate_ff 'd["form_finding"]["filter_radius"] = 0.01' "$tmp/ff5.json"; check_ff filter "/form_finding/filter_radius: must be at least l0" "$tmp/ff5.json"
+mutate_ff 'd["form_finding"]["analysis_refinement"] = 5' "$tmp/ff5r.json"; check_ff refinement "/form_finding/analysis_refinement: must be 1, 2, 3 or 4" "$tmp/ff5r.json"
+mutate_ff 'd["l0"] = 0.0125; d["form_finding"]["filter_radius"] = 0.0375; d["form_finding"]["analysis_refinement"] = 4' "$tmp/ff5s.json"; check_ff refinement_limit "/form_finding/analysis_refinement: the inner analysis would have" "$tmp/ff5s.json"
 "$hmps" formfind --resume "$tmp/nowhere" >"$tmp/stdout" 2>"$tmp/stderr"
 if [ $? -ne 2 ] || ! grep -qF "checkpoint" "$tmp/stderr"; then echo "FAIL ff_resume_missing"; cat "$tmp/stderr"; fail=1; else echo "ok   ff_resume_missing: $(head -c 160 "$tmp/stderr")"; fi
 
