@@ -50,11 +50,20 @@ void print_preview(const io::Domain& d, const geometry::ParticleSet& ps,
   const double iterations =
       std::min(double(s.max_iterations), std::log(vf) / std::log(1 - er) + 15);
   const double work = design * (1 - vf) / er + design * vf * 15 + fixed * iterations;
-  const double seconds = 11e-6 * work;
+  // a refined inner analysis (form_finding.analysis_refinement) solves r³ particles per
+  // particle: its time scales so, its memory by about 1.5 kB per analysis particle (the 32 and
+  // 64 grids' cantilevers refined twice: 0.7 and 1.2 kB measured)
+  const double r3 = std::pow(s.analysis_refinement, 3);
+  const double seconds = 11e-6 * work * r3;
+  const double bytes = 12e3 * ps.size() + (r3 > 1 ? 1.5e3 * r3 * ps.size() : 0.0);
   std::printf(
-      "  formfind estimate: about %.0f iterations, %.3g GB (12 kB per particle), "
-      "%.2g s on 2 cores if the domain is symmetric (half solved), %.2g s if not\n",
-      iterations, 12e3 * ps.size() / 1e9, seconds, 2 * seconds);
+      "  formfind estimate: about %.0f iterations, %.3g GB (12 kB per particle%s), "
+      "%.2g s on 2 cores if the domain is symmetric (half solved), %.2g s if not%s\n",
+      iterations, bytes / 1e9, r3 > 1 ? " and 1.5 kB per analysis particle" : "", seconds,
+      2 * seconds,
+      r3 > 1
+          ? (", the analysis refined " + std::to_string(s.analysis_refinement) + " times").c_str()
+          : "");
 }
 
 // the domain from above the front right as cubes: design light grey, non-design green,

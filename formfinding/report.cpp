@@ -94,6 +94,7 @@ json form_analysis_json(const io::Domain& d, const FormFindResult& r, int c) {
                      {"density", d.material.density}};
   doc["lattice"] = {{"l0", s.l0},
                     {"re_factor", s.re / s.l0},
+                    {"refinement", s.refinement},
                     {"stabilisation", r.settings.stabilisation},
                     {"fit", r.settings.fit == solver::Fit::quadratic ? "quadratic" : "linear"},
                     {"boxes", run_boxes(s, solid)}};
@@ -311,11 +312,9 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
                 {"file", file},
                 {"optimiser_compliance", r.history.back().compliance[c]}};
     try {
-      // on the run's analysis lattice: l0 / r where the run refined it (the file keeps the
-      // design's l0, one voxel per particle), the fields gathered to the form's particles
-      io::AnalysisCase ac = io::load_case(out / file);
-      ac.l0 /= s->refinement;
-      const analysis::PreparedCase pc = analysis::prepare_case(ac);
+      // on the run's analysis lattice (the file's refinement), the fields gathered to the
+      // form's particles
+      const analysis::PreparedCase pc = analysis::prepare_case(io::load_case(out / file));
       analysis::RunOptions ro;
       ro.keep_fields = c == 0;  // the exports' fields: load case 0's re-analysis
       analysis::AnalysisResult ar = analysis::run_analysis(pc, ro);

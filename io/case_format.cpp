@@ -138,6 +138,10 @@ AnalysisCase parse_case(const json& doc, const std::filesystem::path& file) {
     c.re_factor = l.number("re_factor", 2.1);
     if (!(c.re_factor > 1 && c.re_factor < 6))
       throw InputError("/lattice/re_factor", "must lie in (1, 6)");
+    c.refinement = static_cast<int>(l.integer("refinement", 1));
+    if (c.refinement < 1 || c.refinement > 4)
+      throw InputError("/lattice/refinement", "must be 1, 2, 3 or 4");
+    c.l0 /= c.refinement;
     parse_inner_model(l, c.fit, c.stabilisation);
     const json& boxes = l.array("boxes");
     check_count(boxes, 10000, "/lattice/boxes");

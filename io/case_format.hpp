@@ -80,7 +80,10 @@ struct AnalysisCase {
   std::filesystem::path file;  ///< the JSON file it came from
   std::string name;            ///< "name" or the file stem
   solver::Material material;
-  double l0 = 0;                   ///< particle spacing [m]
+  double l0 = 0;  ///< particle spacing [m] (the JSON's l0 / refinement)
+  /// The JSON's lattice.refinement r: its l0 is a voxel edge, each voxel analysed as r³
+  /// particles (a form finder's form_<case>.json after a refined run) [-].
+  int refinement = 1;
   std::vector<solver::Box> boxes;  ///< lattice boxes [m]
   double re_factor = 2.1;          ///< re / l0
   /// The gradient fit: linear (the seed's) or quadratic (solver/quadratic.hpp).

@@ -1,5 +1,6 @@
 // Form finding: whole runs of the loop on coarse cantilevers.
 #include <catch2/catch.hpp>
+#include <fstream>
 
 #include "fixtures.hpp"
 #include "formfinding/formfind.hpp"
@@ -11,17 +12,23 @@ using namespace hmps::test;
 
 TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses",
           "[formfinding]") {
-  // the linear inner model, and the quadratic fit (whose re-analysis must use it too)
-  const bool quadratic = GENERATE(false, true);
-  CAPTURE(quadratic);
+  // the linear inner model, the quadratic fit (whose re-analysis must use it too), and a filter
+  // radius below 2 l0 (the analysis refined twice: the re-analysis must be refined too)
+  const int mode = GENERATE(0, 1, 2);
+  const bool quadratic = mode == 1, refined = mode == 2;
+  CAPTURE(mode);
   auto j = cantilever(16, 0.5);
   if (quadratic) j["form_finding"]["fit"] = "quadratic";
-  const io::Domain d = write_domain(j, quadratic ? "coarse_quadratic" : "coarse");
+  if (refined) j["form_finding"]["filter_radius"] = 0.1875;  // 1.5 l0
+  const std::string name[] = {"coarse", "coarse_quadratic", "coarse_refined"};
+  const io::Domain d = write_domain(j, name[mode]);
   FormFindOptions o;
-  o.out_dir = temp_dir() / (quadratic ? "coarse_quadratic" : "coarse");
+  o.out_dir = temp_dir() / name[mode];
   const FormFindResult r = form_find(d, read_settings(d), o);
   REQUIRE(r.status == Status::converged);
   const Sites& s = *r.sites;
+  REQUIRE(s.refinement == (refined ? 2 : 1));
+  REQUIRE(bool(s.fine) == refined);
   // the cleanup after the last update may take a few sites more than the target
   REQUIRE(std::abs(r.history.back().volume_fraction - 0.5) <= 0.005);
   REQUIRE(connected(s, r.solid));
@@ -36,6 +43,17 @@ TEST_CASE("a coarse cantilever meets its volume, stays connected and re-analyses
   const double rel = rep.summary["reanalysis"][0]["relative_difference"].get<double>();
   INFO("re-analysis / optimiser - 1 = " << rel);
   REQUIRE(std::abs(rel) < 1e-3);
+  // the form file keeps the design's voxels and states the refinement; the exports are per
+  // form particle
+  const json form = json::parse(std::ifstream(o.out_dir / "form_edge.json"));
+  REQUIRE(form["lattice"]["l0"].get<double>() == Approx(s.l0));
+  REQUIRE(form["lattice"]["refinement"].get<int>() == s.refinement);
+  REQUIRE(rep.summary["inner_model"]["refinement"].get<int>() == s.refinement);
+  std::ifstream csv(o.out_dir / "particles.csv");
+  std::string line;
+  long rows = -1;  // the header
+  while (std::getline(csv, line)) ++rows;
+  REQUIRE(rows == r.particles.cols());
 }
 
 TEST_CASE("the form beats uniform thinning of the same mass", "[formfinding][slow]") {

@@ -379,6 +379,7 @@ TEST_CASE("the analysis schema's defaults are the analysis loader's", "[schema][
   using C = KeyCheck<AnalysisCase>;
   const std::vector<C> table = {
       {"/lattice/re_factor", In::both, [](const AnalysisCase& c) { return json(c.re_factor); }},
+      {"/lattice/refinement", In::both, [](const AnalysisCase& c) { return json(c.refinement); }},
       {"/lattice/fit", In::both,
        [](const AnalysisCase& c) {
          return json(c.fit == hmps::solver::Fit::quadratic ? "quadratic" : "linear");
