@@ -241,6 +241,8 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
     for (int sweep = 0; sweep < 100; ++sweep) {
       std::vector<std::uint8_t> mark(s.n, 0);
       long m = 0;
+      // every site's ratio from the same solid set: independent, so in parallel
+#pragma omp parallel for schedule(static) reduction(+ : m)
       for (int i = 0; i < s.n; ++i)
         if (solid[i] && !pinned[i] && moment_ratio(s, solid, i) < o.min_moment_ratio)
           mark[i] = 1, ++m;
