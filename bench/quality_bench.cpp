@@ -127,9 +127,9 @@ int run_quality(const BenchOptions& a) {
         "every site in the inner model) thresholded to the volume (hmps C: the thresholded "
         "form's; grey C: the last grey design's).\n\n"
         "| domain | variant | l0 [m] | analysis r | filter [m] | particles | volume fraction | "
-        "iterations | "
-        "status | wall [s] | hmps C [J] | grey C [J] | FE C faces [J] | FE C particles [J] | "
-        "hmps C / FE C particles | C / C solid (FE) | C / C thinning (FE) | pieces | defects |\n"
+        "iterations | status | wall [s] | hmps C [J] | grey C [J] | FE C faces [J] | "
+        "FE C particles [J] | hmps C / FE C particles | C / C solid (FE) | C / C thinning (FE) | "
+        "pieces | defects |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   json rows = json::array();
   int failures = 0;

@@ -126,22 +126,24 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
                   solver::physical_memory() / 1e9, solver::kFormFindBytesPerParticle / 1e3);
     throw io::InputError(e.path(), what.substr(what.find(": ") + 2) + extra);
   }
+  // the refined inner analysis must fit the particle limit: the rule's choice gives way, an
+  // explicit one is refused
   int refinement = settings.analysis_refinement;
-  if (const int r = refinement; r > 1) {
-    const double analysed = double(ps.size()) * r * r * r;
-    if (analysed > particle_limit(o) && settings.analysis_refinement_auto) {
-      refinement = 1;  // the rule's choice gives way to the limit
-      vs.notes.push_back("the inner analysis runs on the design lattice: refined " +
-                         std::to_string(r) + " times (for the filter radius below 2 l0) it " +
-                         "would have " + std::to_string(long(analysed)) +
-                         " particles, more than the limit (--max-particles)");
-    } else if (analysed > particle_limit(o))
+  const int r3 = refinement * refinement * refinement;
+  if (const double analysed = double(ps.size()) * r3;
+      refinement > 1 && analysed > particle_limit(o)) {
+    if (!settings.analysis_refinement_auto)
       throw io::InputError("/form_finding/analysis_refinement",
                            "the inner analysis would have " + std::to_string(long(analysed)) +
-                               " particles (" + std::to_string(r * r * r) +
+                               " particles (" + std::to_string(r3) +
                                " per design particle), more than the limit of " +
                                std::to_string(long(particle_limit(o))) +
                                " (--max-particles); lower analysis_refinement");
+    vs.notes.push_back(
+        "the inner analysis runs on the design lattice: refined " + std::to_string(refinement) +
+        " times (for the filter radius below 2 l0) it would have " +
+        std::to_string(long(analysed)) + " particles, more than the limit (--max-particles)");
+    refinement = 1;
   }
   for (const std::string& note : vs.notes)
     std::fprintf(stderr, "hmps formfind: %s\n", note.c_str());

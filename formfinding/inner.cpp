@@ -135,9 +135,23 @@ bool symmetric_form(const Sites& s, const std::vector<std::uint8_t>& solid) {
     if (solid[i] != solid[s.mirror_rep[i]]) return false;
   return true;
 }
+// the warm start of a site without a valid one: the mean of its face neighbours' values that
+// are `usable` (0 when none is)
+Eigen::Vector3d face_mean(const Sites& s, int i, const Eigen::Matrix3Xd& u,
+                          const std::vector<std::uint8_t>& usable) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int cnt = 0;
+  for (int j : s.face[i])
+    if (j >= 0 && usable[j]) sum += u.col(j), ++cnt;
+  return cnt ? Eigen::Vector3d(sum / cnt) : Eigen::Vector3d::Zero();
+}
+
+// refined sites per site, r³
+int children(const Sites& s) { return s.refinement * s.refinement * s.refinement; }
+
 // the solid set of the refined lattice: every child as its site
 std::vector<std::uint8_t> fine_solid(const Sites& s, const std::vector<std::uint8_t>& solid) {
-  const int r3 = s.refinement * s.refinement * s.refinement;
+  const int r3 = children(s);
   std::vector<std::uint8_t> f(s.fine->n);
   for (int k = 0; k < s.fine->n; ++k) f[k] = solid[k / r3];
   return f;
@@ -148,18 +162,12 @@ std::vector<std::uint8_t> fine_solid(const Sites& s, const std::vector<std::uint
 Eigen::Matrix3Xd refine_displacement(const Sites& s, const std::vector<std::uint8_t>& solid,
                                      const Eigen::Matrix3Xd& warm,
                                      const std::vector<std::uint8_t>* valid) {
-  const int r = s.refinement, r3 = r * r * r;
+  const int r = s.refinement, r3 = children(s);
   Eigen::Matrix3Xd u = warm;
   std::vector<std::uint8_t> ok(s.n);
   for (int i = 0; i < s.n; ++i) ok[i] = solid[i] && (!valid || (*valid)[i]);
-  for (int i = 0; i < s.n; ++i) {
-    if (!solid[i] || ok[i]) continue;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int cnt = 0;
-    for (int j : s.face[i])
-      if (j >= 0 && ok[j]) sum += warm.col(j), ++cnt;
-    u.col(i) = cnt ? Eigen::Vector3d(sum / cnt) : Eigen::Vector3d::Zero();
-  }
+  for (int i = 0; i < s.n; ++i)
+    if (solid[i] && !ok[i]) u.col(i) = face_mean(s, i, warm, ok);
   Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, s.fine->n);
   for (int i = 0; i < s.n; ++i) {
     if (!solid[i]) continue;
@@ -192,7 +200,7 @@ InnerResult analyse_refined(const Sites& s, const std::vector<std::uint8_t>& sol
                             std::vector<Eigen::Matrix3Xd>& warm,
                             const std::vector<std::uint8_t>* warm_valid, InnerCache* cache) {
   const Sites& f = *s.fine;
-  const int r3 = s.refinement * s.refinement * s.refinement;
+  const int r3 = children(s);
   InnerOptions fo = o;
   if (!o.site_scale.empty()) {
     fo.site_scale.resize(f.n);
@@ -313,15 +321,8 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
     // warm start; sites new to the form take their solid face neighbours' mean
     for (int p = 0; p < n; ++p) {
       const int i = site[p];
-      if (!warm_valid || (*warm_valid)[i]) {
-        st.u.col(p) = warm[c].col(i);
-        continue;
-      }
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      int cnt = 0;
-      for (int j : s.face[i])
-        if (j >= 0 && (*warm_valid)[j]) sum += warm[c].col(j), ++cnt;
-      st.u.col(p) = cnt ? Eigen::Vector3d(sum / cnt) : Eigen::Vector3d::Zero();
+      st.u.col(p) = !warm_valid || (*warm_valid)[i] ? Eigen::Vector3d(warm[c].col(i))
+                                                    : face_mean(s, i, warm[c], *warm_valid);
     }
     solver::zero_fixed(model, st.u);
     solver::NewtonStats ns;
@@ -401,7 +402,7 @@ BucklingPass buckling_pass(const Sites& s, const std::vector<std::uint8_t>& soli
                            solver::Fit fit) {
   if (s.fine) {  // on the refined lattice, each site's indicator its children's largest
     BucklingPass bp = buckling_pass(*s.fine, fine_solid(s, solid), material, stabilisation, fit);
-    const int r3 = s.refinement * s.refinement * s.refinement;
+    const int r3 = children(s);
     Eigen::VectorXd ind = Eigen::VectorXd::Zero(s.n);
     for (int k = 0; k < s.fine->n; ++k) ind[k / r3] = std::max(ind[k / r3], bp.indicator[k]);
     bp.indicator = std::move(ind);
