@@ -243,7 +243,8 @@ void add_bench(CLI::App& app, Commands& commands) {
   qbench->add_option("--out", bs->out_dir, "folder of quality.md and the domains");
   qbench->add_option("--only", bs->only,
                      "only the runs whose name (domain_variant, e.g. cantilever_64_beso) "
-                     "contains this");
+                     "contains this; a comma-separated list runs each, an item ending in $ "
+                     "ends the name (cantilever_32_beso$,cantilever_64_beso$)");
   qbench->add_flag("--progress", bs->progress, "the SIMP reference's iterations on stderr");
   CLI::App* spbench = bench->add_subcommand(
       "speed",

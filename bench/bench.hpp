@@ -16,7 +16,8 @@ struct BenchOptions {
   std::string model = "stabilised";  ///< static: "seed" or "stabilised"
   std::string out_dir;               ///< static: folder of the table and plots (results/bench)
   double time_limit = 60;            ///< static: wall-time limit of a dynamic run [s]
-  /// quality: run only the runs whose name (domain label _ variant) contains it
+  /// quality: run only the runs whose name (domain label _ variant) contains it (a
+  /// comma-separated list: any item; an item ending in `$` must end the name)
   std::string only;
   bool progress = false;  ///< quality: the SIMP reference's iterations on stderr
   /// multigrid: further analysis case files (e.g. a form's form_edge.json), solved with each cycle

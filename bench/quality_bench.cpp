@@ -3,13 +3,16 @@
 // (supports and loads on the faces) and with hmps's own placement, C / C_solid and C / C_thinning
 // by FE, hmps C / FE C, connected pieces, symmetry defects, iterations and wall time, for the
 // cantilever of the SIMP benchmark at two (three with --full) resolutions with the same filter
-// radius in metres, and the bundled domains; each with the optimiser variants side by side.
+// radius in metres, and the bundled domains at their own spacing and at half of it (the same
+// filter radius); each with the optimiser variants side by side, and per domain the overlap of
+// its default forms at two spacings (mesh independence).
 #include <omp.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -80,6 +83,37 @@ studies::FeResult fe_objective(const io::Domain& d, const Sites& s,
   return studies::form_fe_objective(d, s, solid, o);
 }
 
+// a bundled domain at half its spacing with the same filter radius in its length unit (the
+// default 3 l0 written out first): the second resolution of each bundled domain
+json halved(json j) {
+  const double l0 = j.at("l0").get<double>();
+  json& ff = j["form_finding"];
+  if (!ff.contains("filter_radius") || ff["filter_radius"].get<double>() == 0)
+    ff["filter_radius"] = 3 * l0;
+  j["l0"] = l0 / 2;
+  return j;
+}
+
+// whether a run's name is selected by --only: empty selects every run; otherwise a
+// comma-separated list, a name being selected when it contains an item (one ending in `$`:
+// when it ends with the rest)
+bool selected(const std::string& only, const std::string& name) {
+  if (only.empty()) return true;
+  std::stringstream list(only);
+  for (std::string item; std::getline(list, item, ',');) {
+    if (item.empty()) continue;
+    if (item.back() == '$') {
+      item.pop_back();
+      if (name.size() >= item.size() &&
+          name.compare(name.size() - item.size(), item.size(), item) == 0)
+        return true;
+    } else if (name.find(item) != std::string::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
 struct Variant {
   std::string name;
   json form_finding;  // keys merged into the domain's form_finding
@@ -100,10 +134,15 @@ int run_quality(const BenchOptions& a) {
   for (int nx : {32, 64})
     domains.emplace_back("cantilever_" + std::to_string(nx), cantilever_domain(nx));
   if (a.full) domains.emplace_back("cantilever_128", cantilever_domain(128));
+  // (coarse, fine) labels of the same domain at two spacings
+  std::vector<std::pair<std::string, std::string>> pairs = {{"cantilever_32", "cantilever_64"}};
+  if (a.full) pairs.emplace_back("cantilever_64", "cantilever_128");
   for (const char* stem : {"bridge", "canopy", "arch_stl", "torsion_bar", "mbb_beam"}) {
     std::ifstream f(fs::path(HMPS_CASES_DIR) / "domains" / (std::string(stem) + ".json"));
     json j = json::parse(f);
     domains.emplace_back(stem, j);
+    domains.emplace_back(std::string(stem) + "_fine", halved(j));
+    pairs.emplace_back(stem, std::string(stem) + "_fine");
   }
   const std::vector<Variant> variants = {{"beso", json::object()},
                                          {"simp_reference", json::object()},
@@ -133,6 +172,14 @@ int run_quality(const BenchOptions& a) {
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   json rows = json::array();
   int failures = 0;
+  // the default optimiser's form per domain label, for the resolution pairs
+  struct Form {
+    std::shared_ptr<const Sites> sites;
+    std::vector<std::uint8_t> solid;
+    json fe_faces;  // FE C faces [J] or null
+    double hmps_c = 0;
+  };
+  std::map<std::string, Form> forms;
   // one row: the form judged by FE with both placements (the full domain's FE once per domain)
   auto emit = [&](const std::string& label, const std::string& variant, const io::Domain& d,
                   const Sites& s, double filter, const std::vector<std::uint8_t>& solid,
@@ -205,8 +252,11 @@ int run_quality(const BenchOptions& a) {
       if (v.name == "simp_reference" && !cantilever && !a.full) continue;
       // the inner analysis on the design lattice where the default refines it (the 32 grid)
       if (v.name == "beso_design_lattice" && label != "cantilever_32") continue;
+      // the bundled domains' second resolution: the default optimiser only
+      const bool fine = label.size() > 5 && label.compare(label.size() - 5, 5, "_fine") == 0;
+      if (fine && v.name != "beso") continue;
       const std::string name = label + "_" + v.name;
-      if (!a.only.empty() && name.find(a.only) == std::string::npos) continue;
+      if (!selected(a.only, name)) continue;
       std::fprintf(stderr, "bench quality: %s\n", name.c_str());
       json j = dj;
       for (auto& [k, val] : v.form_finding.items()) j["form_finding"][k] = val;
@@ -214,7 +264,7 @@ int run_quality(const BenchOptions& a) {
       fs::create_directories(dir);
       // STL bodies resolve relative to the domain file: keep bundled domains where they are
       fs::path file = dir / "domain.json";
-      if (label == "arch_stl")
+      if (label.rfind("arch_stl", 0) == 0)
         for (auto& b : j["bodies"])
           if (b.contains("stl"))
             b["stl"] =
@@ -258,7 +308,35 @@ int run_quality(const BenchOptions& a) {
       emit(label, v.name, d, *r.sites, r.settings.filter_radius, r.solid, last.volume_fraction,
            int(r.history.size()) - 1, status_name(r.status), r.wall_s, r.final_objective, NAN,
            solid_fe);
+      if (v.name == "beso")
+        forms[label] = {r.sites, r.solid, rows.back()["fe_compliance_faces"], r.final_objective};
     }
+  }
+  // mesh independence: each domain's default forms at its two spacings
+  md << "\nThe same domain at two spacings with the same filter radius (default optimiser): "
+        "overlap = volume of the two forms' intersection / volume of their union.\n\n"
+        "| domain | l0 coarse / fine [m] | overlap | hmps C coarse / fine [J] | "
+        "FE C faces coarse / fine [J] |\n|---|---|---|---|---|\n";
+  for (const auto& [c, f] : pairs) {
+    if (!forms.count(c) || !forms.count(f)) continue;
+    const Form &fc = forms[c], &ff = forms[f];
+    const double iou = form_overlap(*fc.sites, fc.solid, *ff.sites, ff.solid);
+    auto num = [](const json& x) { return x.is_number() ? x.get<double>() : NAN; };
+    char line[300];
+    std::snprintf(line, sizeof line, "| %s | %.5g / %.5g | %.3f | %.5g / %.5g | %.5g / %.5g |\n",
+                  c.c_str(), fc.sites->l0, ff.sites->l0, iou, fc.hmps_c, ff.hmps_c,
+                  num(fc.fe_faces), num(ff.fe_faces));
+    md << line;
+    rows.push_back({{"kind", "resolution_pair"},
+                    {"domain", c},
+                    {"fine", f},
+                    {"l0_coarse", fc.sites->l0},
+                    {"l0_fine", ff.sites->l0},
+                    {"overlap", iou},
+                    {"hmps_compliance_coarse", fc.hmps_c},
+                    {"hmps_compliance_fine", ff.hmps_c},
+                    {"fe_compliance_faces_coarse", fc.fe_faces},
+                    {"fe_compliance_faces_fine", ff.fe_faces}});
   }
   std::printf("%s", md.str().c_str());
   io::write_file_atomic(out / "quality.md", md.str());

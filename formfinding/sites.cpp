@@ -270,4 +270,29 @@ double moment_ratio(const Sites& s, const std::vector<std::uint8_t>& solid, int 
   return ev[2] > 0 ? std::max(0.0, ev[0] / ev[2]) : 0.0;
 }
 
+double form_overlap(const Sites& coarse, const std::vector<std::uint8_t>& coarse_solid,
+                    const Sites& fine, const std::vector<std::uint8_t>& fine_solid) {
+  auto key = [](const Eigen::Vector3i& v) {
+    const long long o = 1 << 20;
+    return ((v.x() + o) << 42) | ((v.y() + o) << 21) | (v.z() + o);
+  };
+  std::unordered_map<long long, int> at;
+  long nc = 0, nf = 0, both = 0;
+  for (int i = 0; i < coarse.n; ++i) {
+    at.emplace(key(coarse.ijk[i]), i);
+    nc += coarse_solid[i];
+  }
+  // each fine solid voxel in the coarse voxel that holds its centre
+  for (int i = 0; i < fine.n; ++i) {
+    if (!fine_solid[i]) continue;
+    ++nf;
+    const Eigen::Vector3i c = (fine.x.col(i) / coarse.l0).array().floor().cast<int>();
+    const auto it = at.find(key(c));
+    both += it != at.end() && coarse_solid[it->second];
+  }
+  const double children = std::pow(std::round(coarse.l0 / fine.l0), 3);
+  const double all = double(nf) + children * double(nc) - double(both);
+  return all > 0 ? double(both) / all : 1.0;
+}
+
 }  // namespace hmps::formfinding

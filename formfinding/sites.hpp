@@ -97,4 +97,11 @@ void sites_within(const Eigen::Matrix3Xd& x, double radius, bool self, std::vect
 /// neighbours (0 when it has none; 1 for a complete stencil).
 double moment_ratio(const Sites& sites, const std::vector<std::uint8_t>& solid, int i);
 
+/// How far two forms of one domain at two spacings are the same body: the volume of their
+/// intersection over the volume of their union, 1 for the same voxels, 0 for disjoint ones.
+/// Both lattices have their voxel corners at multiples of their spacing (geometry::voxelize), and
+/// `coarse.l0` is an integer multiple of `fine.l0`, so that coarse voxels nest fine ones.
+double form_overlap(const Sites& coarse, const std::vector<std::uint8_t>& coarse_solid,
+                    const Sites& fine, const std::vector<std::uint8_t>& fine_solid);
+
 }  // namespace hmps::formfinding

@@ -141,3 +141,29 @@ TEST_CASE("the analysis refinement follows the filter radius unless the domain s
     REQUIRE_THROWS_WITH(read_settings(d), Catch::Contains("/form_finding/analysis_refinement"));
   }
 }
+
+TEST_CASE("the overlap of two forms at two spacings counts the volume they share",
+          "[formfinding]") {
+  // the same domain voxelised at two spacings (l0 and l0 / 2)
+  const Sites c = sites_of(write_domain(cantilever(8, 0.5), "overlap_coarse"));
+  const Sites f = sites_of(write_domain(cantilever(16, 0.5), "overlap_fine"));
+  REQUIRE(f.n == 8 * c.n);
+  std::vector<std::uint8_t> cs(c.n, 1), fs(f.n, 1);
+  REQUIRE(form_overlap(c, cs, f, fs) == Approx(1).epsilon(1e-12));
+  // the coarse form: the half x < 1 m; the fine form: the same half, by position
+  for (int i = 0; i < c.n; ++i) cs[i] = c.x(0, i) < 1;
+  for (int i = 0; i < f.n; ++i) fs[i] = f.x(0, i) < 1;
+  REQUIRE(form_overlap(c, cs, f, fs) == Approx(1).epsilon(1e-12));
+  // one fine voxel less: intersection and union lose nothing but that voxel
+  const long half = f.n / 2;
+  int first = 0;
+  while (!fs[first]) ++first;
+  fs[first] = 0;
+  REQUIRE(form_overlap(c, cs, f, fs) == Approx(double(half - 1) / double(half)).epsilon(1e-12));
+  // the fine form shifted by one coarse layer (x < 1.25 m): a quarter of the union not shared
+  for (int i = 0; i < f.n; ++i) fs[i] = f.x(0, i) < 1.25;
+  REQUIRE(form_overlap(c, cs, f, fs) == Approx(0.8).epsilon(1e-12));
+  // disjoint forms
+  for (int i = 0; i < f.n; ++i) fs[i] = f.x(0, i) > 1;
+  REQUIRE(form_overlap(c, cs, f, fs) == 0);
+}
