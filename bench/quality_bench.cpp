@@ -21,6 +21,7 @@
 #include "formfinding/settings.hpp"
 #include "formfinding/simp.hpp"
 #include "formfinding/update.hpp"
+#include "geometry/voxel_topology.hpp"
 #include "geometry/voxelize.hpp"
 #include "io/benchmark_domains.hpp"
 #include "io/domain_format.hpp"
@@ -160,7 +161,9 @@ int run_quality(const BenchOptions& a) {
         "hmps's placement (the supported voxels' nodes fixed, each particle's force over its "
         "voxel's nodes). C solid / C thinning by FE: the full design domain's FE (faces), "
         "thinning = C_solid × sites / particles (E scaled by the volume ratio, linear). Pieces: "
-        "face-connected components. Defects: solid particles whose mirror image about a plane "
+        "face-connected components. Tunnels, cavities: β1 and β2 of the voxels' union (a ring has "
+        "one tunnel; geometry::voxel_topology). Defects: solid particles whose mirror image about "
+        "a plane "
         "of the problem's symmetry is void. Wall: the form finding alone. simp_reference: "
         "the SIMP reference (formfinding/simp.hpp: p = 3, density filter of the same radius, OC, "
         "every site in the inner model) thresholded to the volume (hmps C: the thresholded "
@@ -168,8 +171,8 @@ int run_quality(const BenchOptions& a) {
         "| domain | variant | l0 [m] | analysis r | filter [m] | particles | volume fraction | "
         "iterations | status | wall [s] | hmps C [J] | grey C [J] | FE C faces [J] | "
         "FE C particles [J] | hmps C / FE C particles | C / C solid (FE) | C / C thinning (FE) | "
-        "pieces | defects |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "pieces | tunnels | cavities | defects |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   json rows = json::array();
   int failures = 0;
   // the default optimiser's form per domain label, for the resolution pairs
@@ -178,6 +181,7 @@ int run_quality(const BenchOptions& a) {
     std::vector<std::uint8_t> solid;
     json fe_faces;  // FE C faces [J] or null
     double hmps_c = 0;
+    long tunnels = 0;
   };
   std::map<std::string, Form> forms;
   // one row: the form judged by FE with both placements (the full domain's FE once per domain)
@@ -211,14 +215,18 @@ int run_quality(const BenchOptions& a) {
     const double over_thin = over_solid * double(n) / double(s.n);
     const int pc = pieces(s, solid);
     const long defects = symmetry_defects(s, solid);
+    std::vector<Eigen::Vector3i> voxels;
+    for (int i = 0; i < s.n; ++i)
+      if (solid[i]) voxels.push_back(s.ijk[i]);
+    const geometry::VoxelTopology topo = geometry::voxel_topology(voxels);
     char line[700];
     std::snprintf(
         line, sizeof line,
         "| %s | %s | %.5g | %d | %.5g | %ld | %.4f | %d | %s | %.1f | %.5g | %.5g | %.5g | "
-        "%.5g | %.4f | %.4f | %.4f | %d | %ld |\n",
+        "%.5g | %.4f | %.4f | %.4f | %d | %ld | %ld | %ld |\n",
         label.c_str(), variant.c_str(), s.l0, s.refinement, filter, n, volume_fraction, iterations,
         status, wall, hmps_c, grey_c, fe_faces, fe_parts, hmps_c / fe_parts, over_solid, over_thin,
-        pc, defects);
+        pc, topo.tunnels, topo.cavities, defects);
     md << line;
     auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
     rows.push_back({{"domain", label},
@@ -239,6 +247,8 @@ int run_quality(const BenchOptions& a) {
                     {"fe_compliance_over_solid", num(over_solid)},
                     {"fe_compliance_over_thinning", num(over_thin)},
                     {"pieces", pc},
+                    {"tunnels", topo.tunnels},
+                    {"cavities", topo.cavities},
                     {"symmetry_defects", defects}});
   };
   for (const auto& [label, dj] : domains) {
@@ -309,23 +319,25 @@ int run_quality(const BenchOptions& a) {
            int(r.history.size()) - 1, status_name(r.status), r.wall_s, r.final_objective, NAN,
            solid_fe);
       if (v.name == "beso")
-        forms[label] = {r.sites, r.solid, rows.back()["fe_compliance_faces"], r.final_objective};
+        forms[label] = {r.sites, r.solid, rows.back()["fe_compliance_faces"], r.final_objective,
+                        rows.back()["tunnels"].get<long>()};
     }
   }
   // mesh independence: each domain's default forms at its two spacings
   md << "\nThe same domain at two spacings with the same filter radius (default optimiser): "
         "overlap = volume of the two forms' intersection / volume of their union.\n\n"
-        "| domain | l0 coarse / fine [m] | overlap | hmps C coarse / fine [J] | "
-        "FE C faces coarse / fine [J] |\n|---|---|---|---|---|\n";
+        "| domain | l0 coarse / fine [m] | overlap | tunnels coarse / fine | "
+        "hmps C coarse / fine [J] | FE C faces coarse / fine [J] |\n|---|---|---|---|---|---|\n";
   for (const auto& [c, f] : pairs) {
     if (!forms.count(c) || !forms.count(f)) continue;
     const Form &fc = forms[c], &ff = forms[f];
     const double iou = form_overlap(*fc.sites, fc.solid, *ff.sites, ff.solid);
     auto num = [](const json& x) { return x.is_number() ? x.get<double>() : NAN; };
     char line[300];
-    std::snprintf(line, sizeof line, "| %s | %.5g / %.5g | %.3f | %.5g / %.5g | %.5g / %.5g |\n",
-                  c.c_str(), fc.sites->l0, ff.sites->l0, iou, fc.hmps_c, ff.hmps_c,
-                  num(fc.fe_faces), num(ff.fe_faces));
+    std::snprintf(line, sizeof line,
+                  "| %s | %.5g / %.5g | %.3f | %ld / %ld | %.5g / %.5g | %.5g / %.5g |\n",
+                  c.c_str(), fc.sites->l0, ff.sites->l0, iou, fc.tunnels, ff.tunnels, fc.hmps_c,
+                  ff.hmps_c, num(fc.fe_faces), num(ff.fe_faces));
     md << line;
     rows.push_back({{"kind", "resolution_pair"},
                     {"domain", c},
@@ -333,6 +345,8 @@ int run_quality(const BenchOptions& a) {
                     {"l0_coarse", fc.sites->l0},
                     {"l0_fine", ff.sites->l0},
                     {"overlap", iou},
+                    {"tunnels_coarse", fc.tunnels},
+                    {"tunnels_fine", ff.tunnels},
                     {"hmps_compliance_coarse", fc.hmps_c},
                     {"hmps_compliance_fine", ff.hmps_c},
                     {"fe_compliance_faces_coarse", fc.fe_faces},

@@ -7,6 +7,7 @@ add_library(hmps_geometry STATIC
   stl.cpp
   surface_export.cpp
   surface_extract.cpp
+  voxel_topology.cpp
   voxelize.cpp
 )
 add_library(hmps::geometry ALIAS hmps_geometry)

@@ -17,7 +17,9 @@ Two placements of supports and loads:
              uniform traction on the loaded voxels' faces on that side, by the consistent
              nodal loads of the element faces; a constraint with a "face" fixes the nodes of the
              selected voxels' faces on that side. An analysis case (with "constraints" and
-             "loads") is judged by its own regions; a design domain's form needs --domain.
+             "loads") is judged by its own regions; a design domain's form needs --domain,
+             and its load case's "self_weight" adds rho g l0^3 per voxel along -z (a uniform
+             body force, by its consistent nodal loads), as hmps bench quality's judge does.
 --refine N meshes every voxel with N x N x N elements (particles placement only; each loaded
 particle's force is then a uniform body force over its voxel, by its consistent nodal loads):
 the check of whether one element per voxel is converged on a form's thin members.
@@ -151,7 +153,8 @@ def solve(l0, pts, doc, placement, etype, regions=None, refine=1):
         return True
 
     fixed = {}  # node -> set of dofs
-    supports, loads = (regions if regions else (doc["constraints"], doc["loads"]))
+    supports, loads, self_weight = (regions if regions else
+                                    (doc["constraints"], doc["loads"], False))
     for c in supports:
         box = c["region"]["box"]
         dofs = {AXES[f] + 1 for f in c["fix"]}
@@ -211,6 +214,13 @@ def solve(l0, pts, doc, placement, etype, regions=None, refine=1):
                 for a in range(3):
                     acc[a] += ld["force"][a] / len(ns)
     m = doc["material"]
+    if self_weight:
+        # the load case's self-weight (the domain's "self_weight"): rho g l0^3 per voxel along -z,
+        # a uniform body force over the voxel by its consistent nodal loads
+        weight = m["density"] * 9.81 * l0 ** 3
+        for p in pts:
+            for k, w in voxel_loads[p].items():
+                forces.setdefault(nid[k], [0.0, 0.0, 0.0])[2] -= w * weight
     with tempfile.TemporaryDirectory() as tmp:
         inp = os.path.join(tmp, "form.inp")
         with open(inp, "w") as f:
@@ -271,7 +281,7 @@ def main():
             sys.exit(f"fe_judge: no load case {a.case}")
         lds = [{"region": box_of(l["region"], "/load_cases/loads"), "force": l["force"]}
                for l in lc["loads"]]
-        regions = (sup, lds)
+        regions = (sup, lds, bool(lc.get("self_weight", False)))
     l0, pts = particles_of(doc)
     etype = "C3D20R" if a.c3d20r else "C3D8I"
     out = {"form": a.form, "placement": a.placement, "element": etype, "l0": l0,

@@ -11,6 +11,7 @@ add_executable(hmps_tests
   formfinding/test_steps.cpp
   formfinding/test_update.cpp
   geometry/test_surface.cpp
+  geometry/test_voxel_topology.cpp
   geometry/test_voxelize.cpp
   io/test_case_format.cpp
   io/test_output.cpp

@@ -8,7 +8,12 @@ field whose mean is F l0 / (3 E A): C = F^2 ((n - 2) + 1/3) l0 / (E A).
   refined, the error falls as 1/N^2 (linear elements, consistent loads).
 - C3D20R, refined: the field is quadratic, so the answer is exact; a wrong consistent share
   (the serendipity corner -1/8, edge midpoint 1/6) fails this.
-- A faces placement with --refine is refused (a line load or a clamp edge is singular)."""
+- A faces placement with --refine is refused (a line load or a clamp edge is singular).
+- Self-weight of a domain's load case (faces placement): a 2 x 2 voxel bar hanging along z from its
+  clamped top face under its own weight alone, C = (rho g)^2 A (L^3 / 3 - n l0^3 / 12) / E for
+  linear elements with consistent loads (nodally exact; each element's interpolation of the
+  parabola misses rho g l0^3 / (12 E) of the mean displacement), 1 - 1 / (4 n^2) of the exact
+  (rho g)^2 A L^3 / (3 E); a judge that drops the self-weight finds no loaded node."""
 import json
 import os
 import subprocess
@@ -52,4 +57,23 @@ with tempfile.TemporaryDirectory() as tmp:
                        capture_output=True, text=True)
     check("faces placement with --refine refused", r.returncode != 0 and "--refine" in r.stderr,
           r.stderr.strip())
+    # the hanging bar: 2 x 2 x n voxels along z (a support box one voxel wide would be thin
+    # against x and y too), a domain clamping the top face, self-weight only
+    hang = dict(case)
+    hang["lattice"] = {"l0": l0, "boxes": [{"min": [0, 0, 0], "max": [2 * l0, 2 * l0, n * l0]}]}
+    path = os.path.join(tmp, "hang.json")
+    json.dump(hang, open(path, "w"))
+    domain = {"units": "m", "supports": [{"region": {"box": {"min": [0, 0, (n - 1) * l0],
+                                                             "max": [2 * l0, 2 * l0, n * l0]}},
+                                          "fix": ["x", "y", "z"]}],
+              "load_cases": [{"name": "own", "loads": [], "self_weight": True}]}
+    dpath = os.path.join(tmp, "hang_domain.json")
+    json.dump(domain, open(dpath, "w"))
+    r = subprocess.run([sys.executable, judge, path, "--placement", "faces", "--domain", dpath],
+                       capture_output=True, text=True)
+    rho_g, L, A = 7850 * 9.81, n * l0, 4 * l0 * l0
+    want = rho_g ** 2 * A * (L ** 3 / 3 - n * l0 ** 3 / 12) / E
+    got = json.loads(r.stdout)["compliance"] if r.returncode == 0 else float("nan")
+    check("self-weight of the domain's load case (faces)", abs(got / want - 1) < 1e-6,
+          f"{got:.6e} against {want:.6e} ({r.stderr.strip()})")
 check.done()
