@@ -261,7 +261,18 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
   co.min_moment_ratio = run.settings.min_moment_ratio;
   co.min_member_size = run.settings.min_member_size;
   const std::vector<std::uint8_t>& before = state.warm_valid;  // the analysed form
+  std::vector<std::uint8_t> updated = state.solid;
   CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid, &before);
+  long refilled = 0;
+  if (co.min_member_size > 0 && cc.problem.empty()) {
+    // the opening takes what it finds too thin, the update's additions among it: the volume it
+    // leaves below the target goes to the best sites that the cleanup keeps
+    std::vector<std::uint8_t> refused(run.sites.n, 0);
+    for (int i = 0; i < run.sites.n; ++i)
+      if (updated[i] && !state.solid[i]) refused[run.sites.orbit[i]] = 1, refused[i] = 1;
+    refilled =
+        refill(run.sites, alpha, state.target, co, state.pinned, state.solid, refused, &before, cc);
+  }
   if (cc.problem.empty() && !supports_hold(run.sites, state.solid)) {
     // the supported particles left no longer hold every rigid-body motion (attachment zones):
     // the supported sites this update removed come back for the rest of the run
@@ -281,7 +292,7 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
           "is free); freeze the supports (form_finding.freeze_supports) or add supports";
   }
   rec.removed = uc.removed;
-  rec.added = uc.added;
+  rec.added = uc.added + refilled;
   rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored - cc.reconnected;  // net
   return cc.problem;
 }

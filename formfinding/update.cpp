@@ -291,4 +291,43 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
   return cc;
 }
 
+long refill(const Sites& s, const Eigen::VectorXd& alpha, long target, const CleanupOptions& o,
+            std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid,
+            std::vector<std::uint8_t>& refused, const std::vector<std::uint8_t>* previous,
+            CleanupCounts& counts, int rounds) {
+  long offered_total = 0;
+  for (int round = 0; round < rounds; ++round) {
+    long deficit = target - solid_design(s, solid);
+    if (deficit <= 0) break;
+    // the best void design orbits that may come back, best first (ties by index)
+    const std::vector<Orbit> orbits = movable_orbits(s, pinned);
+    std::vector<int> cand;
+    for (int k = 0; k < static_cast<int>(orbits.size()); ++k) {
+      const int r = orbits[k].rep;
+      if (!solid[r] && !s.no_add[r] && !refused[r]) cand.push_back(k);
+    }
+    std::sort(cand.begin(), cand.end(), [&](int a, int b) {
+      const double va = alpha[orbits[a].rep], vb = alpha[orbits[b].rep];
+      return va != vb ? va > vb : orbits[a].rep < orbits[b].rep;
+    });
+    if (cand.empty()) break;
+    const long had = std::accumulate(solid.begin(), solid.end(), 0L);
+    for (int k : cand) {
+      if (deficit <= 0) break;
+      solid[orbits[k].rep] = 1;
+      deficit -= orbits[k].size;
+    }
+    apply_orbits(s, pinned, solid);
+    const std::vector<std::uint8_t> offered = solid;
+    offered_total += std::accumulate(solid.begin(), solid.end(), 0L) - had;
+    const CleanupCounts cc = cleanup(s, o, pinned, solid, previous);
+    counts.thin += cc.thin, counts.singular += cc.singular, counts.islands += cc.islands;
+    counts.restored += cc.restored, counts.reconnected += cc.reconnected;
+    if (counts.problem.empty()) counts.problem = cc.problem;
+    for (int i = 0; i < s.n; ++i)
+      if (offered[i] && !solid[i]) refused[s.orbit[i]] = 1, refused[i] = 1;
+  }
+  return offered_total;
+}
+
 }  // namespace hmps::formfinding

@@ -63,6 +63,16 @@ CleanupCounts cleanup(const Sites& sites, const CleanupOptions& options,
                       std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid,
                       const std::vector<std::uint8_t>* previous = nullptr);
 
+/// Tops a form up to `target` solid design sites after a cleanup took it below: the best void
+/// design sites by sensitivity `alpha` (whole mirror orbits; none in a keep-out box, none in
+/// `refused`) are made solid until the target is met (to within an orbit), then the cleanup runs
+/// again; the sites a cleanup removes join `refused`; at most `rounds` times. Returns the sites
+/// made solid (those the cleanups took again are in `counts`, to which their counts are added).
+long refill(const Sites& sites, const Eigen::VectorXd& alpha, long target,
+            const CleanupOptions& options, std::vector<std::uint8_t>& pinned,
+            std::vector<std::uint8_t>& solid, std::vector<std::uint8_t>& refused,
+            const std::vector<std::uint8_t>* previous, CleanupCounts& counts, int rounds = 4);
+
 /// Number of solid design sites.
 long solid_design(const Sites& sites, const std::vector<std::uint8_t>& solid);
 

@@ -149,3 +149,34 @@ TEST_CASE("a cut that leaves a frozen site unattached is undone along the shorte
     if (solid[i]) REQUIRE(whole[i]);         // only sites of the analysed form came back
   }
 }
+
+TEST_CASE("a refill tops a cleaned form up with the best sites that the cleanup keeps",
+          "[formfinding]") {
+  const io::Domain d = write_domain(cantilever(16, 0.5), "refill");
+  const Sites s = sites_of(d);  // 16 × 8 × 8, l0 = 0.125 m
+  std::vector<std::uint8_t> pinned = s.frozen, solid(s.n, 0), refused(s.n, 0);
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(s.n);
+  long layer = 0;
+  for (int i = 0; i < s.n; ++i) {
+    const int k = s.ijk[i].z();
+    solid[i] = k < 4 || s.frozen[i];    // the lower half, attached to the wall
+    if (k == 7) alpha[i] = 10;          // the best: the top layer, detached from the form
+    if (k == 4) alpha[i] = 1, ++layer;  // the next best: the layer on the form
+  }
+  const long before = solid_design(s, solid);
+  CleanupOptions co;
+  CleanupCounts cc;
+  const long offered = refill(s, alpha, before + layer, co, pinned, solid, refused, nullptr, cc);
+  // the detached layer was offered, taken by the cleanup and refused; the attached one stays
+  REQUIRE(solid_design(s, solid) == before + layer);
+  REQUIRE(offered == 2 * layer);
+  REQUIRE(cc.islands + cc.singular == layer);
+  for (int i = 0; i < s.n; ++i) {
+    if (s.ijk[i].z() == 7) REQUIRE((!solid[i] && refused[i]));
+    if (s.ijk[i].z() == 4) REQUIRE(solid[i]);
+  }
+  REQUIRE(connected(s, solid));
+  // at the target already: nothing offered
+  CleanupCounts none;
+  REQUIRE(refill(s, alpha, before + layer, co, pinned, solid, refused, nullptr, none) == 0);
+}
