@@ -22,6 +22,16 @@ struct KeyEq {
   bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
 };
 
+using SiteIndex = std::unordered_map<Eigen::Vector3i, int, KeyHash, KeyEq>;
+
+// each site's lattice index to the site
+SiteIndex site_index(const Sites& s) {
+  SiteIndex where;
+  where.reserve(2 * s.n);
+  for (int i = 0; i < s.n; ++i) where.emplace(s.ijk[i], i);
+  return where;
+}
+
 // largest load component over the load cases [N]
 double largest_load(const Sites& s) {
   double scale = 0;
@@ -100,9 +110,7 @@ Sites make_sites(const io::Domain& d, const Settings& settings, const geometry::
         s.no_add[i] = 1;
 
   // lattice lookup, face neighbours
-  std::unordered_map<Eigen::Vector3i, int, KeyHash, KeyEq> where;
-  where.reserve(2 * s.n);
-  for (int i = 0; i < s.n; ++i) where.emplace(s.ijk[i], i);
+  const SiteIndex where = site_index(s);
   auto find = [&](const Eigen::Vector3i& k) {
     const auto it = where.find(k);
     return it == where.end() ? -1 : it->second;
@@ -210,9 +218,7 @@ int mirror_index(double at, double l0, int k) {
 }
 
 std::vector<int> mirror_sites(const Sites& s, int axis, double at) {
-  std::unordered_map<Eigen::Vector3i, int, KeyHash, KeyEq> where;
-  where.reserve(2 * s.n);
-  for (int i = 0; i < s.n; ++i) where.emplace(s.ijk[i], i);
+  const SiteIndex where = site_index(s);
   std::vector<int> image(s.n, -1);
   for (int i = 0; i < s.n; ++i) {
     Eigen::Vector3i k = s.ijk[i];
@@ -223,9 +229,7 @@ std::vector<int> mirror_sites(const Sites& s, int axis, double at) {
 }
 
 std::vector<io::SymmetryPlane> detect_symmetry(const Sites& s) {
-  std::unordered_map<Eigen::Vector3i, int, KeyHash, KeyEq> where;
-  where.reserve(2 * s.n);
-  for (int i = 0; i < s.n; ++i) where.emplace(s.ijk[i], i);
+  const SiteIndex where = site_index(s);
   const double load_scale = largest_load(s);
   std::vector<io::SymmetryPlane> planes;
   if (s.n == 0) return planes;
@@ -272,22 +276,15 @@ double moment_ratio(const Sites& s, const std::vector<std::uint8_t>& solid, int 
 
 double form_overlap(const Sites& coarse, const std::vector<std::uint8_t>& coarse_solid,
                     const Sites& fine, const std::vector<std::uint8_t>& fine_solid) {
-  auto key = [](const Eigen::Vector3i& v) {
-    const long long o = 1 << 20;
-    return ((v.x() + o) << 42) | ((v.y() + o) << 21) | (v.z() + o);
-  };
-  std::unordered_map<long long, int> at;
+  const SiteIndex at = site_index(coarse);
   long nc = 0, nf = 0, both = 0;
-  for (int i = 0; i < coarse.n; ++i) {
-    at.emplace(key(coarse.ijk[i]), i);
-    nc += coarse_solid[i];
-  }
+  for (int i = 0; i < coarse.n; ++i) nc += coarse_solid[i];
   // each fine solid voxel in the coarse voxel that holds its centre
   for (int i = 0; i < fine.n; ++i) {
     if (!fine_solid[i]) continue;
     ++nf;
     const Eigen::Vector3i c = (fine.x.col(i) / coarse.l0).array().floor().cast<int>();
-    const auto it = at.find(key(c));
+    const auto it = at.find(c);
     both += it != at.end() && coarse_solid[it->second];
   }
   const double children = std::pow(std::round(coarse.l0 / fine.l0), 3);

@@ -261,10 +261,11 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
   co.min_moment_ratio = run.settings.min_moment_ratio;
   co.min_member_size = run.settings.min_member_size;
   const std::vector<std::uint8_t>& before = state.warm_valid;  // the analysed form
-  std::vector<std::uint8_t> updated = state.solid;
+  const bool refills = co.min_member_size > 0;
+  const std::vector<std::uint8_t> updated = refills ? state.solid : std::vector<std::uint8_t>{};
   CleanupCounts cc = cleanup(run.sites, co, state.pinned, state.solid, &before);
   long refilled = 0;
-  if (co.min_member_size > 0 && cc.problem.empty()) {
+  if (refills && cc.problem.empty()) {
     // the opening takes what it finds too thin, the update's additions among it: the volume it
     // leaves below the target goes to the best sites that the cleanup keeps
     std::vector<std::uint8_t> refused(run.sites.n, 0);
@@ -282,10 +283,7 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
       if (s.fixed[i] && before[i] && !state.solid[i]) back[s.orbit[i]] = 1;
     for (int i = 0; i < s.n; ++i)
       if (back[s.orbit[i]] && before[i]) state.solid[i] = 1, state.pinned[i] = 1;
-    const CleanupCounts again = cleanup(run.sites, co, state.pinned, state.solid, &before);
-    cc.thin += again.thin, cc.singular += again.singular, cc.islands += again.islands;
-    cc.restored += again.restored, cc.reconnected += again.reconnected;
-    cc.problem = again.problem;
+    add_counts(cc, cleanup(run.sites, co, state.pinned, state.solid, &before));
     if (cc.problem.empty() && !supports_hold(run.sites, state.solid))
       cc.problem =
           "the supported particles of the form no longer hold it (a rigid-body motion "

@@ -33,6 +33,15 @@ std::vector<Orbit> movable_orbits(const Sites& s, const std::vector<std::uint8_t
   return out;
 }
 
+// orders orbit indices by the sensitivity of their representatives, best first (ties by index)
+void sort_best_first(const std::vector<Orbit>& orbits, const Eigen::VectorXd& alpha,
+                     std::vector<int>& cand) {
+  std::sort(cand.begin(), cand.end(), [&](int a, int b) {
+    const double va = alpha[orbits[a].rep], vb = alpha[orbits[b].rep];
+    return va != vb ? va > vb : orbits[a].rep < orbits[b].rep;
+  });
+}
+
 // sets every member of each orbit to the representative's value
 void apply_orbits(const Sites& s, const std::vector<std::uint8_t>& pinned,
                   std::vector<std::uint8_t>& solid) {
@@ -129,11 +138,7 @@ UpdateCounts beso_update(const Sites& s, const Eigen::VectorXd& alpha, const Upd
     const int r = orbits[k].rep;
     if (solid[r] || !s.no_add[r]) cand.push_back(k);
   }
-  auto better = [&](int a, int b) {
-    const double va = alpha[orbits[a].rep], vb = alpha[orbits[b].rep];
-    return va != vb ? va > vb : orbits[a].rep < orbits[b].rep;
-  };
-  std::sort(cand.begin(), cand.end(), better);
+  sort_best_first(orbits, alpha, cand);
   std::vector<std::uint8_t> pick(orbits.size(), 0);
   long count = 0, added = 0;
   for (int k : cand) {
@@ -291,6 +296,12 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
   return cc;
 }
 
+void add_counts(CleanupCounts& into, const CleanupCounts& more) {
+  into.thin += more.thin, into.singular += more.singular, into.islands += more.islands;
+  into.restored += more.restored, into.reconnected += more.reconnected;
+  if (into.problem.empty()) into.problem = more.problem;
+}
+
 long refill(const Sites& s, const Eigen::VectorXd& alpha, long target, const CleanupOptions& o,
             std::vector<std::uint8_t>& pinned, std::vector<std::uint8_t>& solid,
             std::vector<std::uint8_t>& refused, const std::vector<std::uint8_t>* previous,
@@ -306,11 +317,8 @@ long refill(const Sites& s, const Eigen::VectorXd& alpha, long target, const Cle
       const int r = orbits[k].rep;
       if (!solid[r] && !s.no_add[r] && !refused[r]) cand.push_back(k);
     }
-    std::sort(cand.begin(), cand.end(), [&](int a, int b) {
-      const double va = alpha[orbits[a].rep], vb = alpha[orbits[b].rep];
-      return va != vb ? va > vb : orbits[a].rep < orbits[b].rep;
-    });
     if (cand.empty()) break;
+    sort_best_first(orbits, alpha, cand);
     const long had = std::accumulate(solid.begin(), solid.end(), 0L);
     for (int k : cand) {
       if (deficit <= 0) break;
@@ -320,10 +328,7 @@ long refill(const Sites& s, const Eigen::VectorXd& alpha, long target, const Cle
     apply_orbits(s, pinned, solid);
     const std::vector<std::uint8_t> offered = solid;
     offered_total += std::accumulate(solid.begin(), solid.end(), 0L) - had;
-    const CleanupCounts cc = cleanup(s, o, pinned, solid, previous);
-    counts.thin += cc.thin, counts.singular += cc.singular, counts.islands += cc.islands;
-    counts.restored += cc.restored, counts.reconnected += cc.reconnected;
-    if (counts.problem.empty()) counts.problem = cc.problem;
+    add_counts(counts, cleanup(s, o, pinned, solid, previous));
     for (int i = 0; i < s.n; ++i)
       if (offered[i] && !solid[i]) refused[s.orbit[i]] = 1, refused[i] = 1;
   }

@@ -48,6 +48,9 @@ struct CleanupCounts {
   std::string problem;   ///< non-empty when frozen sites fail a rule (names the site)
 };
 
+/// Adds the counts of a later cleanup `more` to `into`; `into`'s problem is kept when it has one.
+void add_counts(CleanupCounts& into, const CleanupCounts& more);
+
 /// Removes design sites that the inner analysis cannot carry: members thinner than the minimum
 /// size (opening by a ball), sites whose moment matrix is ill-conditioned (one-particle sheets
 /// and strands), and islands not face-connected to a support, repeated until nothing changes;

@@ -3,31 +3,24 @@
 #include <algorithm>
 #include <unordered_set>
 
+#include "solver/lattice.hpp"
+
 namespace hmps::geometry {
-
-namespace {
-
-// a cell of the doubled lattice: coordinates 2 i + 1 for a cube's interior along an axis, even
-// for its bounding planes; packed into one integer
-long long pack(long x, long y, long z) {
-  const long long o = 1 << 20;
-  return ((x + o) << 42) | ((y + o) << 21) | (z + o);
-}
-
-}  // namespace
 
 VoxelTopology voxel_topology(const std::vector<Eigen::Vector3i>& voxels) {
   VoxelTopology t;
   if (voxels.empty()) return t;
-  // χ: every cell of the union once, counted with the sign (−1)^dimension
-  std::unordered_set<long long> cells;
+  // χ: every cell of the union once, counted with the sign (−1)^dimension; a cell of the
+  // doubled lattice has the coordinate 2 i + 1 along an axis where it spans the cube's interior,
+  // an even one where it lies on a bounding plane
+  std::unordered_set<std::int64_t> cells;
   cells.reserve(8 * voxels.size());
   for (const Eigen::Vector3i& v : voxels)
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         for (int c = 0; c < 3; ++c) {
-          const long x = 2L * v.x() + a, y = 2L * v.y() + b, z = 2L * v.z() + c;
-          if (!cells.insert(pack(x, y, z)).second) continue;
+          const Eigen::Vector3i cell = 2 * v + Eigen::Vector3i(a, b, c);
+          if (!cells.insert(solver::lattice_key(cell)).second) continue;
           const int dim = (a == 1) + (b == 1) + (c == 1);
           t.euler += dim % 2 == 0 ? 1 : -1;
         }
