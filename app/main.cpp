@@ -123,7 +123,7 @@ void add_buckle(CLI::App& app, Commands& commands) {
                    "free length L [m] of a clamped-free column: add its post-buckling elastica "
                    "at the same P / lambda1 to path.csv, path.svg and stdout")
       ->check(within(0.0, 1e6));
-  add_max_particles(buckle, a->max_particles, "case", hmps::solver::kFormFindBytesPerParticle);
+  add_max_particles(buckle, a->max_particles, "case", hmps::solver::kBuckleBytesPerParticle);
   commands.emplace_back(buckle, [a] { return hmps::app::run_buckle(*a); });
 }
 

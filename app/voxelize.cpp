@@ -55,14 +55,16 @@ void print_preview(const io::Domain& d, const geometry::ParticleSet& ps,
   // 64 grids' cantilevers refined twice: 0.7 and 1.2 kB measured)
   const double r3 = std::pow(s.analysis_refinement, 3);
   const double seconds = 11e-6 * work * r3;
-  const double bytes = 12e3 * ps.size() + (r3 > 1 ? 1.5e3 * r3 * ps.size() : 0.0);
+  const double bytes =
+      solver::kFormFindBytesPerParticle * ps.size() + (r3 > 1 ? 1.5e3 * r3 * ps.size() : 0.0);
   const std::string per = r3 > 1 ? " and 1.5 kB per analysis particle" : "";
   const std::string refined =
       r3 > 1 ? ", the analysis refined " + std::to_string(s.analysis_refinement) + " times" : "";
   std::printf(
-      "  formfind estimate: about %.0f iterations, %.3g GB (12 kB per particle%s), "
+      "  formfind estimate: about %.0f iterations, %.3g GB (%.0f kB per particle%s), "
       "%.2g s on 2 cores if the domain is symmetric (half solved), %.2g s if not%s\n",
-      iterations, bytes / 1e9, per.c_str(), seconds, 2 * seconds, refined.c_str());
+      iterations, bytes / 1e9, solver::kFormFindBytesPerParticle / 1e3, per.c_str(), seconds,
+      2 * seconds, refined.c_str());
 }
 
 // the domain from above the front right as cubes: design light grey, non-design green,

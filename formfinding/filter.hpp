@@ -8,10 +8,39 @@
 
 namespace hmps::formfinding {
 
-/// Fills sites.filter_offset, filter_index and filter_weight: per site, the sites within
-/// `radius` [m] (itself included) with the weights radius − distance [m]; and per site their
-/// sum, filter_weight_sum [m].
-void build_filter(Sites& sites, double radius);
+/// How build_filter holds the neighbourhoods.
+enum class FilterLayout {
+  automatic,  ///< the grid, unless it would exceed 16 cells per site beyond 2²² cells
+  grid,       ///< the stencil and the grid of site indices
+  stored      ///< a list per site (CSR)
+};
+
+/// Fills sites.filter: the sites within `radius` [m] of each site (0 < distance < radius, and
+/// the site itself) with the weights radius − distance [m], as the lattice offsets of that ball
+/// and a grid that finds the site at each offset, or stored per site (`layout`); and per site
+/// the sum of its weights, filter_weight_sum [m]. Reads n, l0, ijk and x.
+void build_filter(Sites& sites, double radius, FilterLayout layout = FilterLayout::automatic);
+
+/// Calls f(j, w) for every site j in site i's filter neighbourhood (i itself included), in
+/// ascending j, with its weight w [m].
+template <class F>
+inline void for_each_filter_neighbour(const Sites& s, int i, F&& f) {
+  const FilterNeighbourhood& fn = s.filter;
+  if (fn.cell_site.empty()) {
+    for (int e = fn.offset[i]; e < fn.offset[i + 1]; ++e) f(fn.index[e], fn.entry_weight[e]);
+    return;
+  }
+  const Eigen::Vector3i k = s.ijk[i] - fn.lo;
+  const int* cell = fn.cell_site.data() +
+                    (std::int64_t(k[0]) * fn.dims[1] + k[1]) * std::int64_t(fn.dims[2]) + k[2];
+  const std::int64_t* step = fn.step.data();
+  const double* w = fn.weight.data();
+  const int m = static_cast<int>(fn.step.size());
+  for (int o = 0; o < m; ++o) {
+    const int j = cell[step[o]];
+    if (j >= 0) f(j, w[o]);
+  }
+}
 
 /// Filtered sensitivity: out_k = Σ_j w_kj a_j / Σ_j w_kj over the filter neighbourhood, with
 /// a_j = 0 on void sites (a mesh-independent smoothing; it also spreads sensitivity to void

@@ -33,8 +33,8 @@ struct FormFindOptions {
   /// Stop as if interrupted after this many iterations of this call (0: never); for tests.
   int stop_after = 0;
   /// Refuse a domain with more particles than this (geometry::voxelize's estimate); 0: what
-  /// the machine's memory holds at about 12 kB per site (the 128 × 64 × 64 cantilever peaked at
-  /// 6.2 GB for 524,288 sites), at most geometry::kDefaultMaxParticles.
+  /// the machine's memory holds at solver::kFormFindBytesPerParticle per site, at most
+  /// geometry::kDefaultMaxParticles.
   double max_particles = 0;
   /// Set from outside (Ctrl-C): the loop stops after the current iteration's checkpoint.
   const std::atomic<bool>* interrupt = nullptr;

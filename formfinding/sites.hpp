@@ -14,6 +14,23 @@
 
 namespace hmps::formfinding {
 
+/// The sensitivity filter's neighbourhoods, not stored per site: the neighbours of every site
+/// within the filter radius are the sites at one fixed set of lattice offsets (the stencil),
+/// found through a grid of site indices over the lattice's bounding box padded by the stencil's
+/// reach (4 bytes per cell; at a filter radius of 6 l0 a stored list took 905 entries of 12 bytes
+/// per site). Where that grid would be far larger than the site set (a sparse, elongated
+/// domain), the neighbourhoods are stored per site instead (`cell_site` empty).
+struct FilterNeighbourhood {
+  double radius = 0;                 ///< filter radius r_min [m]
+  std::vector<std::int64_t> step;    ///< per stencil offset, its step in the grid's cell index
+  std::vector<double> weight;        ///< per stencil offset, r_min − l0 |offset| [m]
+  Eigen::Vector3i lo{0, 0, 0};       ///< lattice index of the grid's first cell
+  Eigen::Vector3i dims{0, 0, 0};     ///< grid cells along x, y, z
+  std::vector<int> cell_site;        ///< per grid cell (z fastest), its site; −1: none
+  std::vector<int> offset, index;    ///< the stored neighbourhoods (CSR, ascending), if no grid
+  std::vector<double> entry_weight;  ///< per stored entry, r_min − d [m]
+};
+
 /// Every lattice site of the voxelised design domain (all solid at the start), fixed for a run.
 /// The changing solid set is a mask over these sites.
 struct Sites {
@@ -36,10 +53,7 @@ struct Sites {
   /// Sites within re of each site (CSR, ascending; an entry's lattice offset is the difference
   /// of the two sites' ijk, not stored: 12 bytes per entry, about 380 per site, saved).
   std::vector<int> near_offset, near_index;
-  /// Filter neighbourhood within the filter radius (CSR, the site itself included) and the
-  /// weights r_min − d [m].
-  std::vector<int> filter_offset, filter_index;
-  std::vector<double> filter_weight;
+  FilterNeighbourhood filter;               ///< the sensitivity filter's neighbourhoods
   std::vector<double> filter_weight_sum;    ///< per site, Σ of its filter weights [m]
   std::vector<int> orbit;                   ///< smallest site index of the site's mirror orbit
   std::vector<solver::MirrorPlane> planes;  ///< the symmetry planes (the domain's or detected)

@@ -62,9 +62,15 @@ constexpr double kDefaultMaxParticles = 2e7;
 /// This machine's physical memory [bytes] (0 when unknown).
 double physical_memory();
 
-/// Memory of a form-finding run per lattice site [bytes]: the 128 × 64 × 64 cantilever peaked
-/// at 6.2 GB for 524,288 sites.
-constexpr double kFormFindBytesPerParticle = 12e3;
+/// Memory of a form-finding run per lattice site [bytes]: the 128 × 64 × 64 cantilever peaked at
+/// 885,544 kB for 524,288 sites (1.7 kB; 11.5 kB while the filter's neighbourhoods were stored),
+/// the 64 × 32 × 32 one solved whole (`--whole`) at 190,868 kB for 65,536 sites (3.0 kB); with a
+/// margin.
+constexpr double kFormFindBytesPerParticle = 4e3;
+
+/// Memory of a buckling analysis per particle [bytes] (the form finder's figure before its filter
+/// stopped storing neighbourhoods; not remeasured since).
+constexpr double kBuckleBytesPerParticle = 12e3;
 
 /// Memory of a static analysis per particle [bytes]: `hmps bench memory` measured 1.47 kB (a
 /// Newton solve with multigrid CG, 10⁶ and 10⁷ particles), with a margin.
