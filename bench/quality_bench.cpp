@@ -77,9 +77,11 @@ long symmetry_defects(const Sites& s, const std::vector<std::uint8_t>& solid) {
 // the FE objective of a form with the placement asked for
 studies::FeResult fe_objective(const io::Domain& d, const Sites& s,
                                const std::vector<std::uint8_t>& solid,
-                               studies::FePlacement placement) {
+                               studies::FePlacement placement,
+                               studies::FeElement element = studies::FeElement::c3d8i) {
   studies::FeOptions o;
   o.placement = placement;
+  o.element = element;
   o.threads = omp_get_max_threads();
   return studies::form_fe_objective(d, s, solid, o);
 }
@@ -167,12 +169,17 @@ int run_quality(const BenchOptions& a) {
         "of the problem's symmetry is void. Wall: the form finding alone. simp_reference: "
         "the SIMP reference (formfinding/simp.hpp: p = 3, density filter of the same radius, OC, "
         "every site in the inner model) thresholded to the volume (hmps C: the thresholded "
-        "form's; grey C: the last grey design's).\n\n"
+        "form's; grey C: the last grey design's). C3D20R: FE particles again with one 20-node "
+        "hexahedron per voxel (the check of C3D8I on members two or three voxels thick, which "
+        "one C3D8I per voxel makes too stiff; forms of at most 20,000 particles, all with "
+        "--full).\n\n"
         "| domain | variant | l0 [m] | analysis r | filter [m] | particles | volume fraction | "
         "iterations | status | wall [s] | hmps C [J] | grey C [J] | FE C faces [J] | "
-        "FE C particles [J] | hmps C / FE C particles | C / C solid (FE) | C / C thinning (FE) | "
+        "FE C particles [J] | hmps C / FE C particles | FE C particles C3D20R [J] | "
+        "hmps C / FE C3D20R | C / C solid (FE) | C / C thinning (FE) | "
         "pieces | tunnels | cavities | defects |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "---|\n";
   json rows = json::array();
   int failures = 0;
   // the default optimiser's form per domain label, for the resolution pairs
@@ -190,10 +197,19 @@ int run_quality(const BenchOptions& a) {
                   double volume_fraction, int iterations, const char* status, double wall,
                   double hmps_c, double grey_c, double& solid_fe) {
     const std::string name = label + "_" + variant;
-    studies::FeResult faces, parts;
+    long n = 0;
+    for (auto b : solid) n += b;
+    studies::FeResult faces, parts, parts20;
     if (fe) {
       faces = fe_objective(d, s, solid, studies::FePlacement::faces);
       parts = fe_objective(d, s, solid, studies::FePlacement::particles);
+      if (n <= 20000 || a.full) {
+        parts20 =
+            fe_objective(d, s, solid, studies::FePlacement::particles, studies::FeElement::c3d20r);
+        if (!parts20.ok)
+          std::fprintf(stderr, "bench quality: %s: FE particles C3D20R: %s\n", name.c_str(),
+                       parts20.message.c_str());
+      }
       const bool box_small = s.n <= 40000 || a.full;
       if (std::isnan(solid_fe) && box_small) {
         const studies::FeResult full =
@@ -207,10 +223,9 @@ int run_quality(const BenchOptions& a) {
         std::fprintf(stderr, "bench quality: %s: FE particles: %s\n", name.c_str(),
                      parts.message.c_str());
     }
-    long n = 0;
-    for (auto b : solid) n += b;
     const double fe_faces = faces.ok ? faces.compliance : NAN;
     const double fe_parts = parts.ok ? parts.compliance : NAN;
+    const double fe_parts20 = parts20.ok ? parts20.compliance : NAN;
     const double over_solid = fe_faces / solid_fe;
     const double over_thin = over_solid * double(n) / double(s.n);
     const int pc = pieces(s, solid);
@@ -223,10 +238,10 @@ int run_quality(const BenchOptions& a) {
     std::snprintf(
         line, sizeof line,
         "| %s | %s | %.5g | %d | %.5g | %ld | %.4f | %d | %s | %.1f | %.5g | %.5g | %.5g | "
-        "%.5g | %.4f | %.4f | %.4f | %d | %ld | %ld | %ld |\n",
+        "%.5g | %.4f | %.5g | %.4f | %.4f | %.4f | %d | %ld | %ld | %ld |\n",
         label.c_str(), variant.c_str(), s.l0, s.refinement, filter, n, volume_fraction, iterations,
-        status, wall, hmps_c, grey_c, fe_faces, fe_parts, hmps_c / fe_parts, over_solid, over_thin,
-        pc, topo.tunnels, topo.cavities, defects);
+        status, wall, hmps_c, grey_c, fe_faces, fe_parts, hmps_c / fe_parts, fe_parts20,
+        hmps_c / fe_parts20, over_solid, over_thin, pc, topo.tunnels, topo.cavities, defects);
     md << line;
     auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
     rows.push_back({{"domain", label},
@@ -244,6 +259,8 @@ int run_quality(const BenchOptions& a) {
                     {"fe_compliance_faces", num(fe_faces)},
                     {"fe_compliance_particles", num(fe_parts)},
                     {"hmps_over_fe_particles", num(hmps_c / fe_parts)},
+                    {"fe_compliance_particles_c3d20r", num(fe_parts20)},
+                    {"hmps_over_fe_particles_c3d20r", num(hmps_c / fe_parts20)},
                     {"fe_compliance_over_solid", num(over_solid)},
                     {"fe_compliance_over_thinning", num(over_thin)},
                     {"pieces", pc},
