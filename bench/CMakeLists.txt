@@ -1,5 +1,6 @@
 # hmps::bench: the benchmarks behind `hmps bench`.
 add_library(hmps_bench STATIC
+  child.cpp
   formfind_bench.cpp
   kernel_bench.cpp
   memory_bench.cpp

@@ -1,8 +1,6 @@
 // `hmps bench memory`: peak memory per particle and the time split of one static solve (model
 // build, Newton with multigrid CG, the VTU frame and summary), on a solid block and on a thin
 // plate, each size in a child process of its own so that its peak RSS is its own.
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +13,7 @@
 
 #include "analysis/analysis.hpp"
 #include "bench/bench.hpp"
+#include "bench/child.hpp"
 #include "io/case_format.hpp"
 #include "io/json.hpp"
 #include "io/output.hpp"
@@ -70,55 +69,31 @@ struct Row {
   std::string error;
 };
 
-/// Runs one case in a child process; the child reports its row through a pipe.
-Row run_child(const std::string& shape, double target, const fs::path& dir) {
+/// Runs one case in a child process of its own (its peak RSS is the case's).
+Row run_case(const std::string& shape, double target, const fs::path& dir) {
   Row row;
   row.shape = shape;
-  int fds[2];
-  if (pipe(fds) != 0) return row.error = "pipe failed", row;
-  std::fflush(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    json out;
-    try {
-      const fs::path file = dir / (shape + ".json");
-      std::ofstream(file) << static_case(shape, target).dump();
-      const auto t0 = Clock::now();
-      const analysis::PreparedCase pc = analysis::prepare_case(io::load_case(file), 2e7);
-      const auto t1 = Clock::now();
-      analysis::RunOptions ro;
-      ro.out_dir = dir / shape;
-      fs::create_directories(ro.out_dir);
-      const analysis::AnalysisResult r = analysis::run_analysis(pc, ro);
-      const auto t2 = Clock::now();
-      out = {{"particles", pc.cm.model.n},
-             {"build_s", std::chrono::duration<double>(t1 - t0).count()},
-             {"solve_s", r.wall_s},
-             {"output_s", std::chrono::duration<double>(t2 - t1).count() - r.wall_s},
-             {"cg", r.cg_iterations},
-             {"converged", r.solve.stop == solver::Stop::converged}};
-    } catch (const std::exception& e) {
-      out = {{"error", e.what()}};
-    }
-    const std::string s = out.dump();
-    if (write(fds[1], s.data(), s.size()) < 0) _exit(1);
-    close(fds[1]);
-    _exit(0);
-  }
-  close(fds[1]);
-  std::string text;
-  char buf[4096];
-  for (ssize_t k; (k = read(fds[0], buf, sizeof buf)) > 0;) text.append(buf, k);
-  close(fds[0]);
-  int status = 0;
-  rusage ru{};
-  wait4(pid, &status, 0, &ru);
-  row.peak_rss_kb = ru.ru_maxrss;
-  if (text.empty())
-    return row.error = "the child process died (status " + std::to_string(status) + ")", row;
-  const json j = json::parse(text);
-  if (j.contains("error")) return row.error = j["error"], row;
+  const ChildRun c = run_in_child([&] {
+    const fs::path file = dir / (shape + ".json");
+    std::ofstream(file) << static_case(shape, target).dump();
+    const auto t0 = Clock::now();
+    const analysis::PreparedCase pc = analysis::prepare_case(io::load_case(file), 2e7);
+    const auto t1 = Clock::now();
+    analysis::RunOptions ro;
+    ro.out_dir = dir / shape;
+    fs::create_directories(ro.out_dir);
+    const analysis::AnalysisResult r = analysis::run_analysis(pc, ro);
+    const auto t2 = Clock::now();
+    return json{{"particles", pc.cm.model.n},
+                {"build_s", std::chrono::duration<double>(t1 - t0).count()},
+                {"solve_s", r.wall_s},
+                {"output_s", std::chrono::duration<double>(t2 - t1).count() - r.wall_s},
+                {"cg", r.cg_iterations},
+                {"converged", r.solve.stop == solver::Stop::converged}};
+  });
+  row.peak_rss_kb = c.peak_rss_kb;
+  if (!c.error.empty()) return row.error = c.error, row;
+  const json& j = c.out;
   row.particles = j["particles"];
   row.build_s = j["build_s"];
   row.solve_s = j["solve_s"];
@@ -149,7 +124,7 @@ int run_memory(const BenchOptions& a) {
     if (a.full) targets.push_back(shape == "block" ? 1e7 : 1e6);
     Row first;
     for (double target : targets) {
-      const Row r = run_child(shape, target, dir);
+      const Row r = run_case(shape, target, dir);
       if (!r.error.empty()) {
         std::printf("| %s | %.0e | failed: %s |\n", shape.c_str(), target, r.error.c_str());
         rc = 1;

@@ -12,8 +12,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "bench/bench.hpp"
+#include "bench/child.hpp"
 #include "formfinding/formfind.hpp"
 #include "formfinding/settings.hpp"
 #include "io/domain_format.hpp"
@@ -74,10 +76,13 @@ int run_speed(const BenchOptions& a) {
         "uniform-thinning baseline); split: inner solves (multigrid set-up included) / model "
         "builds (neighbour lists, moment matrices) / BESO updates (filter, cleanup) / output "
         "(frames, history, checkpoint). Solved: the particles of the last inner model (with the "
-        "symmetry plane y = 0.5 m: the symmetric half, with mirror images).\n\n"
+        "symmetry plane y = 0.5 m: the symmetric half, with mirror images). Peak RSS: the run's "
+        "own (each in a child process), outputs included; bytes / site: over the full lattice's "
+        "sites.\n\n"
         "| grid | particles (full) | solved | inner analysis | iterations | status | wall [s] | s "
-        "/ iteration | solves / builds / updates / output [s] | CG iterations (per solve) | C / "
-        "C solid | C / C thinning |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "/ iteration | solves / builds / updates / output [s] | CG iterations (per solve) | peak "
+        "RSS [MB] | bytes / site | C / C solid | C / C thinning |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json rows = nlohmann::json::array();
   int failures = 0;
   for (const Run& run : runs) {
@@ -86,53 +91,61 @@ int run_speed(const BenchOptions& a) {
     const fs::path file = out / (name + ".json");
     io::write_file_atomic(file, io::json_text(dj, 1) + "\n");
     std::fprintf(stderr, "bench speed: %s\n", name.c_str());
-    FormFindResult r;
-    FormFindOptions o;
-    o.out_dir = out / name;
-    o.progress = true;
-    try {
+    // each run in a child process of its own, so that its peak RSS is its own
+    const ChildRun c = run_in_child([&] {
+      FormFindOptions o;
+      o.out_dir = out / name;
+      o.progress = true;
       const io::Domain d = io::load_domain(file);
       if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
-      r = form_find(d, read_settings(d), o);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "bench speed: %s: %s\n", name.c_str(), e.what());
+      const FormFindResult r = form_find(d, read_settings(d), o);
+      if (r.status == Status::failed || r.history.empty()) throw std::runtime_error(r.message);
+      const RunTotals t = run_totals(r.history);
+      const long iterations = static_cast<long>(r.history.size());
+      return nlohmann::json{{"grid", run.nx},
+                            {"nonlinear", run.nonlinear},
+                            {"symmetric", run.symmetric},
+                            {"particles_solved", r.solved_particles},
+                            {"particles_full", r.history.front().particles},
+                            {"iterations", iterations},
+                            {"status", status_name(r.status)},
+                            {"wall_s", r.wall_s},
+                            {"solve_s", t.solve_s},
+                            {"build_s", t.build_s},
+                            {"update_s", t.update_s},
+                            {"io_s", t.io_s},
+                            {"cg_iterations", t.cg},
+                            {"solves", t.solves},
+                            {"compliance_over_solid", r.final_objective / r.solid_objective},
+                            {"compliance_over_thinning", r.final_objective / r.baseline_objective}};
+    });
+    if (!c.error.empty()) {
+      std::fprintf(stderr, "bench speed: %s: %s\n", name.c_str(), c.error.c_str());
       ++failures;
       continue;
     }
-    if (r.status == Status::failed || r.history.empty()) {
-      std::fprintf(stderr, "bench speed: %s: %s\n", name.c_str(), r.message.c_str());
-      ++failures;
-      continue;
-    }
-    const RunTotals t = run_totals(r.history);
-    const long iterations = static_cast<long>(r.history.size());
+    nlohmann::json row = c.out;
+    const long sites = row["particles_full"], iterations = row["iterations"];
+    const double bytes = 1024.0 * double(c.peak_rss_kb), wall = row["wall_s"];
+    row["peak_rss_kb"] = c.peak_rss_kb;
+    row["bytes_per_site"] = bytes / double(sites);
+    const std::string status = row["status"];
+    const long cg = row["cg_iterations"], solves = row["solves"];
     char line[512];
-    std::snprintf(line, sizeof line,
-                  "| %d × %d × %d | %ld | %ld | %s | %ld | %s | %.1f | %.2f | %.1f / %.1f / %.1f "
-                  "/ %.1f | %ld (%.0f) | %.4f | %.4f |\n",
-                  run.nx, run.nx / 2, run.nx / 2, r.history.front().particles, r.solved_particles,
-                  run.nonlinear   ? "nonlinear"
-                  : run.symmetric ? "auto, symmetric half"
-                                  : "auto (linear, checked)",
-                  iterations, status_name(r.status), r.wall_s, r.wall_s / iterations, t.solve_s,
-                  t.build_s, t.update_s, t.io_s, t.cg, double(t.cg) / t.solves,
-                  r.final_objective / r.solid_objective, r.final_objective / r.baseline_objective);
+    std::snprintf(
+        line, sizeof line,
+        "| %d × %d × %d | %ld | %ld | %s | %ld | %s | %.1f | %.2f | %.1f / %.1f / %.1f "
+        "/ %.1f | %ld (%.0f) | %.0f | %.0f | %.4f | %.4f |\n",
+        run.nx, run.nx / 2, run.nx / 2, sites, row["particles_solved"].get<long>(),
+        run.nonlinear   ? "nonlinear"
+        : run.symmetric ? "auto, symmetric half"
+                        : "auto (linear, checked)",
+        iterations, status.c_str(), wall, wall / double(iterations), row["solve_s"].get<double>(),
+        row["build_s"].get<double>(), row["update_s"].get<double>(), row["io_s"].get<double>(), cg,
+        double(cg) / double(solves), bytes / 1e6, bytes / double(sites),
+        row["compliance_over_solid"].get<double>(), row["compliance_over_thinning"].get<double>());
     md << line;
-    rows.push_back({{"grid", run.nx},
-                    {"nonlinear", run.nonlinear},
-                    {"symmetric", run.symmetric},
-                    {"particles_solved", r.solved_particles},
-                    {"particles_full", r.history.front().particles},
-                    {"iterations", iterations},
-                    {"status", status_name(r.status)},
-                    {"wall_s", r.wall_s},
-                    {"solve_s", t.solve_s},
-                    {"build_s", t.build_s},
-                    {"update_s", t.update_s},
-                    {"io_s", t.io_s},
-                    {"cg_iterations", t.cg},
-                    {"compliance_over_solid", r.final_objective / r.solid_objective},
-                    {"compliance_over_thinning", r.final_objective / r.baseline_objective}});
+    rows.push_back(row);
   }
   std::printf("%s", md.str().c_str());
   io::write_file_atomic(out / "speed.md", md.str());
