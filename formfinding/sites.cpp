@@ -270,7 +270,10 @@ double moment_ratio(const Sites& s, const std::vector<std::uint8_t>& solid, int 
     const double w = s.re / (s.l0 * r.norm()) - 1;
     A += w * r * r.transpose();
   }
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvalues();
+  // the closed-form eigenvalues of a symmetric 3 × 3 matrix (Eigen's computeDirect)
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(A, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d ev = es.eigenvalues();
   return ev[2] > 0 ? std::max(0.0, ev[0] / ev[2]) : 0.0;
 }
 
