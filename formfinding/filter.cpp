@@ -9,7 +9,6 @@ namespace hmps::formfinding {
 void build_filter(Sites& s, double radius, FilterLayout layout) {
   FilterNeighbourhood& fn = s.filter;
   fn = FilterNeighbourhood{};
-  fn.radius = radius;
 
   // the bounding box of the lattice, padded by the stencil's reach
   const int reach = std::max(0, static_cast<int>(std::ceil(radius / s.l0)));
@@ -38,10 +37,7 @@ void build_filter(Sites& s, double radius, FilterLayout layout) {
           fn.weight.push_back(radius - d.norm());
         }
     fn.cell_site.assign(static_cast<size_t>(cells), -1);
-    for (int i = 0; i < s.n; ++i) {
-      const Eigen::Vector3i k = s.ijk[i] - fn.lo;
-      fn.cell_site[(std::int64_t(k[0]) * fn.dims[1] + k[1]) * fn.dims[2] + k[2]] = i;
-    }
+    for (int i = 0; i < s.n; ++i) fn.cell_site[fn.cell(s.ijk[i])] = i;
   } else {
     // a sparse domain: the neighbourhoods stored per site
     sites_within(s.x, radius, true, fn.offset, fn.index);

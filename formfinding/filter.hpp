@@ -30,9 +30,7 @@ inline void for_each_filter_neighbour(const Sites& s, int i, F&& f) {
     for (int e = fn.offset[i]; e < fn.offset[i + 1]; ++e) f(fn.index[e], fn.entry_weight[e]);
     return;
   }
-  const Eigen::Vector3i k = s.ijk[i] - fn.lo;
-  const int* cell = fn.cell_site.data() +
-                    (std::int64_t(k[0]) * fn.dims[1] + k[1]) * std::int64_t(fn.dims[2]) + k[2];
+  const int* cell = fn.cell_site.data() + fn.cell(s.ijk[i]);
   const std::int64_t* step = fn.step.data();
   const double* w = fn.weight.data();
   const int m = static_cast<int>(fn.step.size());

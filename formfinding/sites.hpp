@@ -21,7 +21,6 @@ namespace hmps::formfinding {
 /// per site). Where that grid would be far larger than the site set (a sparse, elongated
 /// domain), the neighbourhoods are stored per site instead (`cell_site` empty).
 struct FilterNeighbourhood {
-  double radius = 0;                 ///< filter radius r_min [m]
   std::vector<std::int64_t> step;    ///< per stencil offset, its step in the grid's cell index
   std::vector<double> weight;        ///< per stencil offset, r_min − l0 |offset| [m]
   Eigen::Vector3i lo{0, 0, 0};       ///< lattice index of the grid's first cell
@@ -29,6 +28,11 @@ struct FilterNeighbourhood {
   std::vector<int> cell_site;        ///< per grid cell (z fastest), its site; −1: none
   std::vector<int> offset, index;    ///< the stored neighbourhoods (CSR, ascending), if no grid
   std::vector<double> entry_weight;  ///< per stored entry, r_min − d [m]
+
+  /// The grid cell of lattice index k.
+  std::int64_t cell(const Eigen::Vector3i& k) const {
+    return (std::int64_t(k[0] - lo[0]) * dims[1] + (k[1] - lo[1])) * dims[2] + (k[2] - lo[2]);
+  }
 };
 
 /// Every lattice site of the voxelised design domain (all solid at the start), fixed for a run.
