@@ -13,7 +13,7 @@ namespace hmps::formfinding {
 
 namespace {
 
-constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '5'};
+constexpr char kMagic[8] = {'H', 'M', 'P', 'S', 'F', 'F', '0', '6'};
 
 struct Writer {
   std::string buf;
@@ -119,7 +119,7 @@ void save_checkpoint(const std::filesystem::path& file, const LoopState& c) {
     w.put_vector(r.compliance);
     w.put(r.objective);
     w.put(r.volume_fraction);
-    for (long v : {r.particles, r.removed, r.added, r.cleaned, r.newton, r.cg})
+    for (long v : {r.particles, r.removed, r.added, r.cleaned, r.newton, r.cg, r.rechecks})
       w.put<std::int64_t>(v);
     w.put<std::uint8_t>(r.linear);
     for (double v : {r.nonlinearity, r.build_s, r.solve_s, r.update_s, r.io_s, r.buckling_factor,
@@ -179,7 +179,7 @@ LoopState load_checkpoint(const std::filesystem::path& file) {
     h.compliance = r.get_vector<double>();
     h.objective = r.get<double>();
     h.volume_fraction = r.get<double>();
-    for (long* v : {&h.particles, &h.removed, &h.added, &h.cleaned, &h.newton, &h.cg})
+    for (long* v : {&h.particles, &h.removed, &h.added, &h.cleaned, &h.newton, &h.cg, &h.rechecks})
       *v = r.get<std::int64_t>();
     h.linear = r.get<std::uint8_t>();
     for (double* v : {&h.nonlinearity, &h.build_s, &h.solve_s, &h.update_s, &h.io_s,

@@ -195,11 +195,13 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
     buckling_step(run, st, rec, ir);
 
     const auto t_update = Clock::now();
-    const Eigen::VectorXd alpha = process_sensitivities(run, st, ir.sensitivity);
+    const double inner_before = rec.build_s + rec.solve_s;  // the update's re-solves count there
+    Eigen::VectorXd alpha = process_sensitivities(run, st, ir.sensitivity);
     const StopDecision stop = decide_stop(rule, st.history, rec, design);
     if (!stop.stop) {
       st.target = next_volume_target(st.target, run.target_final, run.settings.evolution_rate);
-      const std::string problem = update_design(run, st, alpha, rec);
+      const std::string problem = certified_update(run, st, ir, alpha, rec, reuse);
+      if (k == 0) st.solid_objective = rec.objective;  // the checked solution's
       if (!problem.empty()) {
         st.history.push_back(rec);
         finish(Status::failed, "iteration " + std::to_string(k) + ": " + problem);
@@ -207,7 +209,7 @@ FormFindResult form_find(const io::Domain& d, const Settings& settings, const Fo
       }
       st.alpha_prev = alpha;
     }
-    rec.update_s = since(t_update);
+    rec.update_s = since(t_update) - (rec.build_s + rec.solve_s - inner_before);
 
     const auto t_io = Clock::now();
     if (frame_due(run, k, stop.stop)) write_frame(run, st, k, ir, alpha, stop.stop);

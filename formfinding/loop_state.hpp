@@ -18,7 +18,8 @@ struct IterationRecord {
   long particles = 0;              ///< particles analysed
   long removed = 0, added = 0;     ///< by the threshold update after this analysis
   long cleaned = 0;                ///< removed by the cleanup rules after the update
-  long newton = 0, cg = 0;         ///< inner iterations of this analysis
+  long newton = 0, cg = 0;         ///< inner iterations of this analysis (re-solves included)
+  long rechecks = 0;               ///< re-solves a decade tighter that checked the update
   bool linear = false;             ///< the inner analysis was linear
   double nonlinearity = -1;        ///< |C_nl − C_lin| / C_nl when measured, else −1; inf when
                                    ///< the check found no nonlinear equilibrium

@@ -59,6 +59,9 @@ Settings read_settings(const io::Domain& d) {
     ff.inner_tolerance = r.number("inner_tolerance", ff.inner_tolerance);
     if (!(ff.inner_tolerance > 0 && ff.inner_tolerance < 1))
       throw InputError("/form_finding/inner_tolerance", "must lie in (0, 1)");
+    ff.decision_tolerance = r.number("decision_tolerance", ff.decision_tolerance);
+    if (!(ff.decision_tolerance >= 0 && ff.decision_tolerance < 1))
+      throw InputError("/form_finding/decision_tolerance", "must lie in [0, 1) (0: no check)");
     const std::string an = r.string("analysis", "auto", {"auto", "linear", "nonlinear"});
     ff.analysis = an == "linear"      ? InnerAnalysis::linear
                   : an == "nonlinear" ? InnerAnalysis::nonlinear

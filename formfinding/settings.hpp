@@ -31,6 +31,12 @@ struct Settings {
   /// 1e-5 / 1e-4 / 1e-3 gave final compliances within 0.6 % of each other (the spread that
   /// round-off alone causes in the BESO path) and 5,851 / 4,892 / 3,556 CG iterations.
   double inner_tolerance = 1e-4;
+  /// The tightest inner tolerance to which an update is checked [-]: after each update the form
+  /// is re-solved a decade tighter (warm-started; the model and preconditioner reused) until two
+  /// successive solutions give the same update, at most down to this; then the update does not
+  /// depend on which preconditioner, thread or rank count solved it (certified_update). 0: no
+  /// check (the update of the inner_tolerance solution).
+  double decision_tolerance = 1e-8;
   InnerAnalysis analysis = InnerAnalysis::automatic;  ///< inner analysis model
   double nonlinearity_tolerance = 0.01;  ///< automatic: |C_nl − C_lin| / C_nl that switches [-]
   int nonlinearity_interval = 5;         ///< automatic: iterations between nonlinearity checks

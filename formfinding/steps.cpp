@@ -36,6 +36,14 @@ InnerOptions inner_options(const Run& run, bool linear) {
   return io;
 }
 
+// the threshold step's settings for the state's target
+UpdateOptions update_options(const Run& run, const LoopState& state) {
+  UpdateOptions uo;
+  uo.target_design = state.target;
+  uo.max_addition_ratio = run.settings.max_addition_ratio;
+  return uo;
+}
+
 std::string history_csv(const std::vector<IterationRecord>& h, const io::Domain& d) {
   std::ostringstream os;
   os.precision(10);
@@ -43,14 +51,14 @@ std::string history_csv(const std::vector<IterationRecord>& h, const io::Domain&
   os << "iteration,objective_J";
   for (const auto& lc : d.load_cases) os << ",compliance_" << lc.name << "_J";
   os << ",volume_fraction,particles,removed,added,cleaned,newton,cg,linear,nonlinearity,"
-        "build_s,solve_s,update_s,io_s,buckling_factor,buckling_s\n";
+        "build_s,solve_s,update_s,io_s,buckling_factor,buckling_s,rechecks\n";
   for (const IterationRecord& r : h) {
     os << r.iteration << "," << r.objective;
     for (double c : r.compliance) os << "," << c;
     os << "," << r.volume_fraction << "," << r.particles << "," << r.removed << "," << r.added
        << "," << r.cleaned << "," << r.newton << "," << r.cg << "," << (r.linear ? 1 : 0) << ","
        << r.nonlinearity << "," << r.build_s << "," << r.solve_s << "," << r.update_s << ","
-       << r.io_s << "," << r.buckling_factor << "," << r.buckling_s << "\n";
+       << r.io_s << "," << r.buckling_factor << "," << r.buckling_s << "," << r.rechecks << "\n";
   }
   return os.str();
 }
@@ -186,6 +194,12 @@ void buckling_step(const Run& run, LoopState& state, IterationRecord& rec, Inner
     rec.buckling_s = bp.seconds;
     if (bp.ok) state.buckling_indicator = bp.indicator;
   }
+  add_buckling_sensitivity(run, state, ir);
+}
+
+void add_buckling_sensitivity(const Run& run, const LoopState& state, InnerResult& ir) {
+  const Settings& ff = run.settings;
+  const Sites& s = run.sites;
   // avoid: buckling-prone particles count as if they stored more energy
   if (ff.buckling == 2 && state.buckling_indicator.size() == s.n)
     for (int i = 0; i < s.n; ++i)
@@ -253,10 +267,8 @@ bool supports_hold(const Sites& s, const std::vector<std::uint8_t>& solid) {
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
                           IterationRecord& rec) {
   state.warm_valid = state.solid;
-  UpdateOptions uo;
-  uo.target_design = state.target;
-  uo.max_addition_ratio = run.settings.max_addition_ratio;
-  const UpdateCounts uc = beso_update(run.sites, alpha, uo, state.pinned, state.solid);
+  const UpdateCounts uc =
+      beso_update(run.sites, alpha, update_options(run, state), state.pinned, state.solid);
   CleanupOptions co;
   co.min_moment_ratio = run.settings.min_moment_ratio;
   co.min_member_size = run.settings.min_member_size;
@@ -293,6 +305,67 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
   rec.added = uc.added + refilled;
   rec.cleaned = cc.thin + cc.singular + cc.islands - cc.restored - cc.reconnected;  // net
   return cc.problem;
+}
+
+std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
+                             Eigen::VectorXd& alpha, IterationRecord& rec, InnerCache* cache) {
+  const double floor = run.settings.decision_tolerance;
+  double tol = run.settings.inner_tolerance;
+  if (!(floor > 0 && tol > floor * (1 + 1e-9))) return update_design(run, state, alpha, rec);
+  // the analysed form and what the update may not touch, from which every trial starts
+  const std::vector<std::uint8_t> solid0 = state.solid, pinned0 = state.pinned;
+  // what an update decides: the threshold step's picks (the cleanup rules are a function of
+  // them), or with a refill, which ranks again after the cleanup, the whole update (the state
+  // then holds the last one)
+  const bool refills = run.settings.min_member_size > 0;
+  struct Decision {
+    std::vector<std::uint8_t> solid, pinned;
+    std::string problem;
+    bool operator==(const Decision& o) const {
+      return solid == o.solid && pinned == o.pinned && problem == o.problem;
+    }
+  };
+  auto decide = [&](const Eigen::VectorXd& a) {
+    Decision dc{solid0, pinned0, ""};
+    if (refills) {
+      state.solid = solid0, state.pinned = pinned0;
+      dc.problem = update_design(run, state, a, rec);
+      dc.solid = state.solid, dc.pinned = state.pinned;
+    } else {
+      beso_update(run.sites, a, update_options(run, state), pinned0, dc.solid);
+    }
+    return dc;
+  };
+  Decision last = decide(alpha);
+  while (tol > floor * (1 + 1e-9)) {
+    tol = std::max(floor, tol / 10);
+    // the same form a decade tighter, from its solution (every solid site's is valid)
+    std::vector<Eigen::Matrix3Xd> warm = state.warm;
+    InnerOptions io = inner_options(run, state.linear);
+    io.tolerance = tol;
+    InnerResult tight = analyse(run.sites, solid0, run.domain.material, io, warm, &solid0, cache);
+    rec.newton += tight.newton, rec.cg += tight.cg, ++rec.rechecks;
+    rec.build_s += tight.build_s, rec.solve_s += tight.solve_s;
+    if (!tight.ok) break;  // no tighter solution (the CG limit): the last decision stands
+    state.warm = std::move(warm);
+    add_buckling_sensitivity(run, state, tight);
+    alpha = process_sensitivities(run, state, tight.sensitivity);
+    // the tighter solution is kept: the history (this iteration's stop decision took the first
+    // one's objective), the frame, the warm start and the history average use it
+    rec.compliance = tight.compliance, rec.objective = tight.objective;
+    ir = std::move(tight);
+    Decision now = decide(alpha);
+    const bool same = now == last;
+    last = std::move(now);
+    if (same) break;
+  }
+  if (refills) {
+    // the state holds the last decision's update, unless a failed re-solve came after it
+    state.solid = last.solid, state.pinned = last.pinned;
+    return last.problem;
+  }
+  state.solid = solid0, state.pinned = pinned0;
+  return update_design(run, state, alpha, rec);
 }
 
 bool frame_due(const Run& run, int k, bool final) {

@@ -111,6 +111,22 @@ bool supports_hold(const Sites& sites, const std::vector<std::uint8_t>& solid);
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
                           IterationRecord& rec);
 
+/// update_design made independent of the inner solve's error: the form (solved to
+/// settings.inner_tolerance, `ir`, `alpha`) is re-solved a decade tighter (warm-started from its
+/// solution; with `cache`, its model and preconditioner reused) and its sensitivity processed
+/// again until two successive solutions decide the same update, or the tolerance reaches
+/// settings.decision_tolerance (0: no re-solve); then update_design with the last one. What
+/// decides an update is the threshold step's solid set (the cleanup rules are a function of
+/// it), or with min_member_size (a refill ranks again after the cleanup) the whole update.
+/// Solutions whose errors lie below the sensitivity gaps at the update's cut then give the same
+/// form whichever preconditioner, thread or rank count produced them. `ir`, `alpha` and `rec`'s
+/// compliances and objective end as the last solution's (this iteration's stop decision took the
+/// first one's); the re-solves' work counts in `rec` (newton, cg, build_s, solve_s, rechecks).
+std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
+                             Eigen::VectorXd& alpha, IterationRecord& rec, InnerCache* cache);
+/// With buckling "avoid": the buckling indicator of the state's last buckling pass added to
+/// `ir`'s sensitivity (buckling-prone particles count as if they stored more energy).
+void add_buckling_sensitivity(const Run& run, const LoopState& state, InnerResult& ir);
 /// frame_KKKK.vtu of the analysed form (the solid set before this iteration's update, or the
 /// final one when `final`) with its fields, and form.pvd listing every frame so far.
 void write_frame(const Run& run, LoopState& state, int k, const InnerResult& ir,

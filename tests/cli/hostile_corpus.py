@@ -51,6 +51,7 @@ RICH["bodies"] += [
 RICH["load_cases"][0]["self_weight"] = False
 RICH["form_finding"].update({
     "history_average": True, "convergence_tolerance": 1e-3, "inner_tolerance": 1e-4,
+    "decision_tolerance": 1e-8,
     "analysis": "auto", "nonlinearity_tolerance": 0.01, "nonlinearity_interval": 5,
     "min_moment_ratio": 0.1, "min_member_size": 0, "stabilisation": 3.5, "buckling": "off",
     "buckling_interval": 5, "buckling_weight": 1, "sensitivity": "removal_energy",
@@ -170,6 +171,7 @@ ranges_domain = [("/l0", 0), ("/l0", -1), ("/material/E", 0), ("/material/poisso
                  ("/form_finding/max_iterations", 2 ** 40),
                  ("/form_finding/convergence_tolerance", -1),
                  ("/form_finding/inner_tolerance", 0), ("/form_finding/inner_tolerance", 2),
+                 ("/form_finding/decision_tolerance", -1), ("/form_finding/decision_tolerance", 1),
                  ("/form_finding/analysis", "cubic"),
                  ("/form_finding/nonlinearity_tolerance", -0.1),
                  ("/form_finding/nonlinearity_interval", 0),

@@ -104,6 +104,38 @@ TEST_CASE("a resumed run reaches the same result as an uninterrupted one", "[for
     REQUIRE(b.history[k].objective == a.history[k].objective);
 }
 
+TEST_CASE("with the update check, the form does not depend on the inner solve's tolerance",
+          "[formfinding]") {
+  auto run = [](double tolerance, double check) {
+    const io::Domain d = write_domain(
+        cantilever(16, 0.5, {{"inner_tolerance", tolerance}, {"decision_tolerance", check}}),
+        "check");
+    return form_find(d, read_settings(d), FormFindOptions{});
+  };
+  // the premise: unchecked, solutions to 1e-3 and to 1e-4 lead to different forms (BESO's
+  // discrete updates amplify the solve error; if a solver change ever makes them agree, this
+  // test needs a domain where they do not)
+  REQUIRE(run(1e-3, 0).solid != run(1e-4, 0).solid);
+  const FormFindResult a = run(1e-3, 1e-8), b = run(1e-4, 1e-8);
+  REQUIRE(a.status == Status::converged);
+  REQUIRE(a.solid == b.solid);
+  REQUIRE(a.history.size() == b.history.size());
+  long rechecks = 0;
+  for (size_t k = 0; k < a.history.size(); ++k) {
+    CAPTURE(k);
+    REQUIRE(a.history[k].removed == b.history[k].removed);
+    REQUIRE(a.history[k].added == b.history[k].added);
+    // the objectives of solutions to 1e-3 or tighter (the compliance's error is first order in
+    // the solution's)
+    REQUIRE(a.history[k].objective == Approx(b.history[k].objective).epsilon(1e-3));
+    // every update was checked at least once (the last iteration makes none)
+    if (k + 1 < a.history.size()) REQUIRE(a.history[k].rechecks >= 1);
+    rechecks += a.history[k].rechecks;
+  }
+  // from 1e-3 the check needed more than one decade somewhere
+  REQUIRE(rechecks > static_cast<long>(a.history.size()) - 1);
+}
+
 TEST_CASE("the buckling pass reports λ1 every interval and steers the form under avoid",
           "[formfinding][slow]") {
   const io::Domain rep =

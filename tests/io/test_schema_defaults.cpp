@@ -285,6 +285,10 @@ TEST_CASE("the design-domain schema's defaults are the domain loader's", "[schem
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).max_iterations); }},
       {"/form_finding/inner_tolerance", In::both,
        [](const Domain& d) { return json(hmps::formfinding::read_settings(d).inner_tolerance); }},
+      {"/form_finding/decision_tolerance", In::both,
+       [](const Domain& d) {
+         return json(hmps::formfinding::read_settings(d).decision_tolerance);
+       }},
       {"/form_finding/analysis", In::both,
        [](const Domain& d) {
          return json(analysis_name(hmps::formfinding::read_settings(d).analysis));
