@@ -34,6 +34,7 @@ struct Run {
   int nx = 64;             // particles along x (the domain is 2 m long)
   bool nonlinear = false;  // analysis "nonlinear" instead of "auto"
   bool symmetric = false;  // a symmetry plane y = 0.5 m: only the symmetric half is solved
+  bool unchecked = false;  // decision_tolerance 0: each update from the inner_tolerance solution
 };
 
 // the domain JSON at nx particles along x: l0 = 2 / nx, the support slab, the load strip and
@@ -43,7 +44,7 @@ nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
   const double l0 = 2.0 / r.nx;
   d["l0"] = l0;
   d["name"] = "cantilever_" + std::to_string(r.nx) + (r.nonlinear ? "_nonlinear" : "") +
-              (r.symmetric ? "_symmetric" : "");
+              (r.symmetric ? "_symmetric" : "") + (r.unchecked ? "_unchecked" : "");
   if (r.symmetric) d["symmetry"] = {{{"axis", "y"}, {"at", 0.5}}};
   d["supports"][0]["region"]["box"]["max"][0] = l0;
   auto& load = d["load_cases"][0]["loads"][0]["region"]["box"];
@@ -51,13 +52,15 @@ nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
   load["max"][2] = l0;
   d["form_finding"]["filter_radius"] = 3 * l0;
   if (r.nonlinear) d["form_finding"]["analysis"] = "nonlinear";
+  if (r.unchecked) d["form_finding"]["decision_tolerance"] = 0;
   return d;
 }
 
 }  // namespace
 
 int run_speed(const BenchOptions& a) {
-  std::vector<Run> runs = {{32, false}, {64, false}, {64, false, true}, {64, true}};
+  std::vector<Run> runs = {{32, false}, {64, false}, {64, false, true}, {64, true},
+                           {64, false, false, true}};
   if (a.full) runs.push_back({128, false}), runs.push_back({128, false, true});
   const fs::path out = a.out_dir.empty() ? "results/bench/speed" : a.out_dir;
   fs::create_directories(out);
@@ -75,7 +78,9 @@ int run_speed(const BenchOptions& a) {
      << " threads. Wall: the whole form_find call (voxelisation, every iteration, the "
         "uniform-thinning baseline); split: inner solves (multigrid set-up included) / model "
         "builds (neighbour lists, moment matrices) / BESO updates (filter, cleanup) / output "
-        "(frames, history, checkpoint). Solved: the particles of the last inner model (with the "
+        "(frames, history, checkpoint); the updates' re-solves (the update check, "
+        "form_finding.decision_tolerance) count as solves, and the unchecked row runs without "
+        "them. Solved: the particles of the last inner model (with the "
         "symmetry plane y = 0.5 m: the symmetric half, with mirror images). Peak RSS: the run's "
         "own (each in a child process), outputs included; bytes / site: over the full lattice's "
         "sites.\n\n"
@@ -105,6 +110,7 @@ int run_speed(const BenchOptions& a) {
       return nlohmann::json{{"grid", run.nx},
                             {"nonlinear", run.nonlinear},
                             {"symmetric", run.symmetric},
+                            {"unchecked", run.unchecked},
                             {"particles_solved", r.solved_particles},
                             {"particles_full", r.history.front().particles},
                             {"iterations", iterations},
@@ -139,6 +145,7 @@ int run_speed(const BenchOptions& a) {
         run.nx, run.nx / 2, run.nx / 2, sites, row["particles_solved"].get<long>(),
         run.nonlinear   ? "nonlinear"
         : run.symmetric ? "auto, symmetric half"
+        : run.unchecked ? "auto, updates unchecked"
                         : "auto (linear, checked)",
         iterations, status.c_str(), wall, wall / double(iterations), row["solve_s"].get<double>(),
         row["build_s"].get<double>(), row["update_s"].get<double>(), row["io_s"].get<double>(), cg,

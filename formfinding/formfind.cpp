@@ -22,7 +22,8 @@ RunTotals run_totals(const std::vector<IterationRecord>& history) {
   for (const IterationRecord& h : history) {
     t.build_s += h.build_s, t.solve_s += h.solve_s, t.update_s += h.update_s, t.io_s += h.io_s;
     t.newton += h.newton, t.cg += h.cg, t.linear += h.linear;
-    t.solves += 1 + (h.nonlinearity >= 0);  // inf (a check without equilibrium) counts too
+    // inf (a nonlinearity check without equilibrium) counts too, and so do the update's re-solves
+    t.solves += 1 + (h.nonlinearity >= 0) + h.rechecks;
   }
   return t;
 }

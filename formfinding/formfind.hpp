@@ -90,7 +90,7 @@ struct RunTotals {
   double build_s = 0, solve_s = 0, update_s = 0, io_s = 0;  ///< wall times [s]
   long newton = 0, cg = 0;                                  ///< inner iterations
   long linear = 0;  ///< iterations whose inner analysis was linear
-  long solves = 0;  ///< inner analyses (a nonlinearity check is a second one)
+  long solves = 0;  ///< inner analyses (a nonlinearity check and the update check's re-solves too)
 };
 RunTotals run_totals(const std::vector<IterationRecord>& history);
 

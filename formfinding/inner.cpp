@@ -350,7 +350,7 @@ InnerResult analyse(const Sites& s, const std::vector<std::uint8_t>& solid,
       r.message = "load case " + std::to_string(c) + ": " + res.message;
       return r;
     }
-    solver::compute_stress(model, st);  // H at the solution
+    // (the solve left H at the solution: solver::StaticResult's contract)
     r.compliance[c] = factor * (model.load.array() * st.u.array()).sum();
     r.objective += s.case_weight[c] * r.compliance[c];
     // sensitivity per particle [J]: the energy lost when it is taken out (its own and what its

@@ -62,12 +62,13 @@ std::string newton_limit_message(int max_newton, double residual);
 /// `cg`: a solver built for `model` with options' preconditioner and multigrid settings, whose
 /// preconditioner (the multigrid hierarchy, built from the model alone) and work vectors are
 /// reused, e.g. across the load cases of one form or the increments of a load path; nullptr: one
-/// of its own.
+/// of its own. Converged, `state` holds the solution's stress fields (H) with its u.
 StaticResult solve_newton(const Model& model, State& state, const NewtonOptions& options,
                           NewtonStats* stats = nullptr, TangentCG* cg = nullptr);
 
 /// A static solve in the form of solve_newton without a reused solver: the serial one, or the
-/// distributed one of an MPI run (distributed::static_solve()); empty: solve_newton.
+/// distributed one of an MPI run (distributed::static_solve()); empty: solve_newton. Converged,
+/// the state holds its solution's stress fields, as solve_newton's.
 using StaticSolve =
     std::function<StaticResult(const Model&, State&, const NewtonOptions&, NewtonStats*)>;
 
@@ -89,7 +90,7 @@ using PathObserver = std::function<void(double load_factor, const State& state)>
 /// converged state, a fast one enlarges the next by 1.5; each increment starts from the secant
 /// through the last two equilibria. Stop::diverged when the step falls
 /// below min_step (the message names the load factor reached); the state is then the last
-/// converged one.
+/// converged one; converged, the state holds the solution's stress fields, as solve_newton's.
 /// Every increment reuses `cg` (as solve_newton does), or one solver built for the whole path.
 StaticResult solve_newton_path(const Model& model, State& state, double from, double to,
                                const PathOptions& options, NewtonStats* stats = nullptr,
