@@ -59,8 +59,8 @@ nlohmann::json domain_at(const nlohmann::json& base, const Run& r) {
 }  // namespace
 
 int run_speed(const BenchOptions& a) {
-  std::vector<Run> runs = {{32, false}, {64, false}, {64, false, true}, {64, true},
-                           {64, false, false, true}};
+  std::vector<Run> runs = {
+      {32, false}, {64, false}, {64, false, true}, {64, true}, {64, false, false, true}};
   if (a.full) runs.push_back({128, false}), runs.push_back({128, false, true});
   const fs::path out = a.out_dir.empty() ? "results/bench/speed" : a.out_dir;
   fs::create_directories(out);
