@@ -186,6 +186,7 @@ py::dict history_dict(const std::vector<formfinding::IterationRecord>& hist, int
   column("solve_s", [](const auto& r) { return r.solve_s; });
   column("update_s", [](const auto& r) { return r.update_s; });
   column("io_s", [](const auto& r) { return r.io_s; });
+  column("rechecks", [](const auto& r) { return double(r.rechecks); });
   py::array_t<double> c({static_cast<py::ssize_t>(hist.size()), py::ssize_t(cases)});
   auto cr = c.mutable_unchecked<2>();
   for (size_t k = 0; k < hist.size(); ++k)
