@@ -206,10 +206,24 @@ InnerResult analyse_refined(const Sites& s, const std::vector<std::uint8_t>& sol
     fo.site_scale.resize(f.n);
     for (int k = 0; k < f.n; ++k) fo.site_scale[k] = o.site_scale[k / r3];
   }
+  const std::vector<std::uint8_t> fsolid = fine_solid(s, solid);
+  // the same form from the starts the last analysis returned: its fine solutions, else the
+  // site values moved to the children
+  const bool resume =
+      cache && o.site_scale.empty() && cache->valid && cache->solid == fsolid &&
+      cache->site_solution.size() == warm.size() &&
+      std::equal(warm.begin(), warm.end(), cache->site_solution.begin(),
+                 [](const auto& a, const auto& b) { return a.cols() == b.cols() && a == b; });
   std::vector<Eigen::Matrix3Xd> fw;
-  for (const auto& w : warm) fw.push_back(refine_displacement(s, solid, w, warm_valid));
-  InnerResult r = analyse(f, fine_solid(s, solid), material, fo, fw, nullptr, cache);
-  if (!r.ok) return r;
+  if (resume)
+    fw = cache->fine_solution;
+  else
+    for (const auto& w : warm) fw.push_back(refine_displacement(s, solid, w, warm_valid));
+  InnerResult r = analyse(f, fsolid, material, fo, fw, nullptr, cache);
+  if (!r.ok) {
+    if (cache) cache->site_solution.clear();
+    return r;
+  }
   r.particles = static_cast<int>(std::count(solid.begin(), solid.end(), 1));
   const Eigen::VectorXd sens = std::move(r.sensitivity), vm = std::move(r.von_mises);
   const Eigen::Matrix3Xd disp = std::move(r.displacement);
@@ -227,6 +241,8 @@ InnerResult analyse_refined(const Sites& s, const std::vector<std::uint8_t>& sol
     for (int i = 0; i < s.n; ++i)
       if (solid[i])
         warm[c].col(i) = fw[c].middleCols(static_cast<long>(r3) * i, r3).rowwise().mean();
+  if (cache && o.site_scale.empty())
+    cache->fine_solution = std::move(fw), cache->site_solution = warm;
   return r;
 }
 }  // namespace

@@ -89,6 +89,11 @@ struct InnerCache {
   /// The CG solver built for `model` (its preconditioner); null until an analysis builds one.
   std::unique_ptr<solver::TangentCG> cg;
   int reused_models = 0;  ///< analyses that took the whole model and solver from the cache
+  /// On a refined lattice (Sites::fine): the last analysis's solutions on it (per load case,
+  /// fine-site-indexed 3×n_fine [m]) and the site-level warm starts it returned, so that an
+  /// analysis of the same form from those starts (a re-solve of the update check, a
+  /// nonlinearity check) begins at the fine solution instead of its site means.
+  std::vector<Eigen::Matrix3Xd> fine_solution, site_solution;
 };
 
 /// Builds the model of the solid sites and solves each load case by Newton–CG (block-Jacobi
