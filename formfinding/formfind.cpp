@@ -24,6 +24,7 @@ RunTotals run_totals(const std::vector<IterationRecord>& history) {
     t.newton += h.newton, t.cg += h.cg, t.linear += h.linear;
     // inf (a nonlinearity check without equilibrium) counts too, and so do the update's re-solves
     t.solves += 1 + (h.nonlinearity >= 0) + h.rechecks;
+    t.rechecks += h.rechecks;
   }
   return t;
 }

@@ -91,6 +91,7 @@ struct RunTotals {
   long newton = 0, cg = 0;                                  ///< inner iterations
   long linear = 0;  ///< iterations whose inner analysis was linear
   long solves = 0;  ///< inner analyses (a nonlinearity check and the update check's re-solves too)
+  long rechecks = 0;  ///< the update check's re-solves
 };
 RunTotals run_totals(const std::vector<IterationRecord>& history);
 

@@ -261,10 +261,8 @@ ReportResult write_report(const io::Domain& d, const FormFindResult& r, const fs
                           {"sensitivity_update", t.update_s},
                           {"output", t.io_s}};
     sm["inner_iterations"] = {{"newton", t.newton}, {"cg", t.cg}, {"solves", t.solves}};
-    long rechecks = 0;
-    for (const IterationRecord& h : r.history) rechecks += h.rechecks;
     sm["update_check"] = {{"decision_tolerance", r.settings.decision_tolerance},
-                          {"re_solves", rechecks}};
+                          {"re_solves", t.rechecks}};
     sm["linear_iterations"] = t.linear;
     sm["nonlinearity_checks"] = nl;
     sm["volume_fraction"] = r.history.back().volume_fraction;

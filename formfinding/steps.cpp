@@ -265,10 +265,13 @@ bool supports_hold(const Sites& s, const std::vector<std::uint8_t>& solid) {
 }
 
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
-                          IterationRecord& rec) {
+                          IterationRecord& rec, const ThresholdStep* step) {
   state.warm_valid = state.solid;
-  const UpdateCounts uc =
-      beso_update(run.sites, alpha, update_options(run, state), state.pinned, state.solid);
+  UpdateCounts uc;
+  if (step)
+    state.solid = step->solid, uc = step->counts;
+  else
+    uc = beso_update(run.sites, alpha, update_options(run, state), state.pinned, state.solid);
   CleanupOptions co;
   co.min_moment_ratio = run.settings.min_moment_ratio;
   co.min_member_size = run.settings.min_member_size;
@@ -321,18 +324,19 @@ std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
   struct Decision {
     std::vector<std::uint8_t> solid, pinned;
     std::string problem;
+    UpdateCounts counts;  // the threshold step's (without a refill)
     bool operator==(const Decision& o) const {
       return solid == o.solid && pinned == o.pinned && problem == o.problem;
     }
   };
   auto decide = [&](const Eigen::VectorXd& a) {
-    Decision dc{solid0, pinned0, ""};
+    Decision dc{solid0, pinned0, "", {}};
     if (refills) {
       state.solid = solid0, state.pinned = pinned0;
       dc.problem = update_design(run, state, a, rec);
       dc.solid = state.solid, dc.pinned = state.pinned;
     } else {
-      beso_update(run.sites, a, update_options(run, state), pinned0, dc.solid);
+      dc.counts = beso_update(run.sites, a, update_options(run, state), pinned0, dc.solid);
     }
     return dc;
   };
@@ -364,8 +368,11 @@ std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
     state.solid = last.solid, state.pinned = last.pinned;
     return last.problem;
   }
+  // the last decision's threshold step, taken with this alpha on the analysed form: the
+  // cleanup follows it without a second ranking
   state.solid = solid0, state.pinned = pinned0;
-  return update_design(run, state, alpha, rec);
+  const ThresholdStep step{std::move(last.solid), last.counts};
+  return update_design(run, state, alpha, rec, &step);
 }
 
 bool frame_due(const Run& run, int k, bool final) {

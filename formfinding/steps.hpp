@@ -11,6 +11,7 @@
 #include "formfind.hpp"
 #include "inner.hpp"
 #include "loop_state.hpp"
+#include "update.hpp"
 
 namespace hmps::formfinding {
 
@@ -106,10 +107,18 @@ long next_volume_target(long current, long target_final, double evolution_rate);
 /// (solver::free_rigid_motion of its particles).
 bool supports_hold(const Sites& sites, const std::vector<std::uint8_t>& solid);
 
+/// The BESO threshold step's outcome on a solid set (beso_update's result and what it changed).
+struct ThresholdStep {
+  std::vector<std::uint8_t> solid;  ///< the solid set after the threshold step [site]
+  UpdateCounts counts;              ///< sites it removed and added
+};
+
 /// BESO update of the state's solid set toward state.target with `alpha`, then the cleanup
-/// rules; counts into `rec`. Returns "" or the cleanup's problem (a frozen site fails a rule).
+/// rules; counts into `rec`. `step`: the threshold step already taken on the state's solid set
+/// with this `alpha` (certified_update's last decision), which is then not ranked again.
+/// Returns "" or the cleanup's problem (a frozen site fails a rule).
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
-                          IterationRecord& rec);
+                          IterationRecord& rec, const ThresholdStep* step = nullptr);
 
 /// update_design made independent of the inner solve's error: the form (solved to
 /// settings.inner_tolerance, `ir`, `alpha`) is re-solved a decade tighter (warm-started from its
