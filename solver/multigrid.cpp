@@ -488,10 +488,7 @@ void Multigrid::factorise() {
 void Multigrid::coarsest(int l) {
   Level& L = *levels_[l];
   if (!dense_) {  // coarsening stopped early: a longer smoother stands in for the solve
-    const int degree = o_.smoothing_degree;
-    o_.smoothing_degree = 4 * degree;
-    smooth(l, true);
-    o_.smoothing_degree = degree;
+    smooth(l, true, 4 * o_.smoothing_degree);
     return;
   }
   const int n = L.m->n;
@@ -504,7 +501,7 @@ void Multigrid::coarsest(int l) {
     if (dof_[q] >= 0) L.x.data()[q] = sol[dof_[q]];
 }
 
-void Multigrid::smooth(int l, bool from_zero) {
+void Multigrid::smooth(int l, bool from_zero, int degree) {
   Level& L = *levels_[l];
   const Model& m = *L.m;
   Eigen::Matrix3Xd& t = scratch(l);
@@ -524,9 +521,9 @@ void Multigrid::smooth(int l, bool from_zero) {
     for (int i = 0; i < m.n; ++i) out.col(i) = a * out.col(i) + b * (L.dinv[i] * in.col(i));
   };
   dinv(L.r, L.d, 0, 1 / theta);
-  for (int k = 0; k < o_.smoothing_degree; ++k) {
+  for (int k = 0; k < degree; ++k) {
     L.x += L.d;
-    const bool last = k + 1 == o_.smoothing_degree;
+    const bool last = k + 1 == degree;
     if (last && !from_zero) break;  // the post-smoother needs no final residual
     product(l, L.d, t);
     L.r -= t;
@@ -545,7 +542,8 @@ void Multigrid::cycle(int l) {
     return;
   }
   Level& F = *levels_[l];
-  smooth(l, true);
+  const int degree = l == 0 ? o_.fine_smoothing_degree : o_.smoothing_degree;
+  smooth(l, true, degree);
   correct(l, F.r, F.x, 1);
   if (second_visit(l)) {
     // a W-cycle's second coarse correction, on the residual the first one left, weighted by ω:
@@ -554,7 +552,7 @@ void Multigrid::cycle(int l) {
     F.r = b(l) - scratch(l);
     correct(l, F.r, F.x, F.omega);
   }
-  smooth(l, false);
+  smooth(l, false, degree);
 }
 
 void Multigrid::correct(int l, const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& x, double weight) {

@@ -21,7 +21,17 @@ struct MultigridOptions {
   /// 3.7 / 5.0 s against 4.2 / 4.2 s: each iteration costs more and the set-up estimates ω), so
   /// the default takes it for plates and shells only.
   MultigridCycle cycle = MultigridCycle::automatic;
-  int smoothing_degree = 2;  ///< Chebyshev polynomial degree of the pre- and post-smoother
+  /// Chebyshev polynomial degree of the pre- and post-smoother on the coarse levels.
+  int smoothing_degree = 2;
+  /// The same on the fine level, whose products are most of a cycle's cost: degree 1 (one
+  /// damped block-Jacobi step, x += D⁻¹ r / θ) takes two fine products per cycle instead of
+  /// four. `hmps bench multigrid --repeats 3`, idle 2-core VM, 2026-12-17, degree 2 then 1: a
+  /// few more CG iterations (solid cantilevers 33 → 39 at 8,400 and 39 → 43 at 65,600
+  /// particles, the 3 × 10⁵ plate 82 → 84, saved forms of the 64 and 128 cantilever runs
+  /// 101 → 116 and 129 → 139) but 7–22 % less time (0.217 → 0.177, 1.38 → 1.28, 16.0 → 13.1,
+  /// 0.483 → 0.394, 3.99 → 3.10 s; 1,100 particles a tie); the 64 × 32 × 32 cantilever's form
+  /// finding, three pairs alternating, 16–18 % less time, the same form.
+  int fine_smoothing_degree = 1;
   /// The smoother damps eigenvalues of D⁻¹K in [λmax / smoothing_range, λmax] [-].
   double smoothing_range = 8;
   int coarsest_particles = 250;  ///< a level this small (or smaller) is factorised densely
@@ -131,7 +141,7 @@ class Multigrid {
   // x += weight P B R r: restrict r from level l, cycle the coarser level, prolong
   void correct(int l, const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& x, double weight);
   bool second_visit(int l) const;  // a W-cycle's level l visits the coarser one twice
-  void smooth(int l, bool from_zero);
+  void smooth(int l, bool from_zero, int degree);
   void coarsest(int l);
   void factorise();
   void product(int l, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& out);

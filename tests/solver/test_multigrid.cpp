@@ -40,10 +40,12 @@ PreparedCase cantilever(const std::string& file) {
 
 TEST_CASE("the V- and W-cycles are symmetric positive definite operators", "[multigrid]") {
   const MultigridCycle cycle = GENERATE(MultigridCycle::v, MultigridCycle::w);
-  CAPTURE(cycle == MultigridCycle::w ? "W" : "V");
+  const int fine_degree = GENERATE(1, 2);  // the fine level's smoother: the default, Chebyshev
+  CAPTURE(cycle == MultigridCycle::w ? "W" : "V", fine_degree);
   const Model m = clamped_box(40, 8, 8);
   MultigridOptions o;
   o.cycle = cycle;
+  o.fine_smoothing_degree = fine_degree;
   Multigrid mg(m, block_jacobi_inverse(m), o);
   const MultigridInfo info = mg.info();
   REQUIRE(info.cycle == cycle);
@@ -100,29 +102,46 @@ TEST_CASE("the V-cycle is the same operator to the bit on one thread and on all"
 
 TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the CG iterations",
           "[multigrid]") {
-  long its[2] = {0, 0};
+  // the fine level's smoother: Chebyshev of degree 2, and the default one damped block-Jacobi
+  // step, which takes more CG iterations for half the fine products per cycle
+  long its[2][2] = {{0, 0}, {0, 0}};
   int k = 0;
   for (const char* file : {"cantilever_L0.16_l0_0.004.json", "cantilever_L0.16_l0_0.002.json"}) {
     const PreparedCase pc = cantilever(file);
     const Model& m = pc.cm.model;
-    NewtonOptions mg, bj;
-    mg.preconditioner = Preconditioner::multigrid;
-    mg.multigrid.min_particles = 0;  // the 1,100-particle case too
+    NewtonOptions bj;
     bj.preconditioner = Preconditioner::block_jacobi;
-    mg.tolerance = bj.tolerance = 1e-8;
-    State a = make_state(m), b = make_state(m);
-    NewtonStats sa, sb;
-    REQUIRE(solve_newton(m, a, mg, &sa).stop == Stop::converged);
+    bj.tolerance = 1e-8;
+    State b = make_state(m);
+    NewtonStats sb;
     REQUIRE(solve_newton(m, b, bj, &sb).stop == Stop::converged);
-    INFO(file << ": CG iterations multigrid " << sa.cg_iterations << ", block Jacobi "
-              << sb.cg_iterations);
-    REQUIRE((a.u - b.u).norm() < 1e-6 * b.u.norm());
-    REQUIRE(sa.cg_iterations * 4 < sb.cg_iterations);
-    its[k++] = sa.cg_iterations;
+    for (int degree : {2, 1}) {
+      NewtonOptions mg;
+      mg.preconditioner = Preconditioner::multigrid;
+      mg.multigrid.min_particles = 0;  // the 1,100-particle case too
+      mg.multigrid.fine_smoothing_degree = degree;
+      mg.tolerance = 1e-8;
+      State a = make_state(m);
+      NewtonStats sa;
+      REQUIRE(solve_newton(m, a, mg, &sa).stop == Stop::converged);
+      INFO(file << ", fine smoother degree " << degree << ": CG iterations multigrid "
+                << sa.cg_iterations << ", block Jacobi " << sb.cg_iterations);
+      REQUIRE((a.u - b.u).norm() < 1e-6 * b.u.norm());
+      // measured: 38 / 46 (degree 2) and 49 / 53 (degree 1) against 196 / 447
+      REQUIRE(sa.cg_iterations * (degree == 2 ? 4 : 3) < sb.cg_iterations);
+      its[degree - 1][k] = sa.cg_iterations;
+    }
+    // one smoothing step pays only while it takes fewer than 5/3 × the CG iterations: a cycle
+    // and the CG product take 3 fine products instead of 5
+    REQUIRE(3 * its[0][k] < 5 * its[1][k]);
+    ++k;
   }
-  // 8× the particles: block Jacobi's count doubles (measured 180 → 412), multigrid's barely grows
-  INFO("multigrid CG iterations " << its[0] << " → " << its[1]);
-  REQUIRE(its[1] < 1.5 * its[0]);
+  // 8× the particles: block Jacobi's count doubles (measured 196 → 447), multigrid's barely grows
+  for (int d = 0; d < 2; ++d) {
+    INFO("fine smoother degree " << d + 1 << ": multigrid CG iterations " << its[d][0] << " → "
+                                 << its[d][1]);
+    REQUIRE(its[d][1] < 1.5 * its[d][0]);
+  }
 }
 
 TEST_CASE("a plate too thin to coarsen in thickness is semi-coarsened in its plane",
