@@ -33,9 +33,11 @@ struct Settings {
   double inner_tolerance = 1e-4;
   /// The tightest inner tolerance to which an update is checked [-]: after each update the form
   /// is re-solved a decade tighter (warm-started; the model and preconditioner reused) until two
-  /// successive solutions give the same update, at most down to this; then the update does not
-  /// depend on which preconditioner, thread or rank count solved it (certified_update). 0: no
-  /// check (the update of the inner_tolerance solution).
+  /// successive solutions give the same update, at most down to this; then the update rarely
+  /// depends on which thread or rank count solved it (certified_update; a heuristic, not a
+  /// bound: a tie closer than the last solution's error can still go either way, as the torsion
+  /// bar's did when the multigrid smoother changed, docs/results.md). 0: no check (the update
+  /// of the inner_tolerance solution).
   double decision_tolerance = 1e-8;
   InnerAnalysis analysis = InnerAnalysis::automatic;  ///< inner analysis model
   double nonlinearity_tolerance = 0.01;  ///< automatic: |C_nl − C_lin| / C_nl that switches [-]

@@ -120,7 +120,7 @@ struct ThresholdStep {
 std::string update_design(const Run& run, LoopState& state, const Eigen::VectorXd& alpha,
                           IterationRecord& rec, const ThresholdStep* step = nullptr);
 
-/// update_design made independent of the inner solve's error: the form (solved to
+/// update_design made (nearly) independent of the inner solve's error: the form (solved to
 /// settings.inner_tolerance, `ir`, `alpha`) is re-solved a decade tighter (warm-started from its
 /// solution; with `cache`, its model and preconditioner reused) and its sensitivity processed
 /// again until two successive solutions decide the same update, or the tolerance reaches
@@ -128,7 +128,9 @@ std::string update_design(const Run& run, LoopState& state, const Eigen::VectorX
 /// decides an update is the threshold step's solid set (the cleanup rules are a function of
 /// it), or with min_member_size (a refill ranks again after the cleanup) the whole update.
 /// Solutions whose errors lie below the sensitivity gaps at the update's cut then give the same
-/// form whichever preconditioner, thread or rank count produced them. `ir`, `alpha` and `rec`'s
+/// form whichever preconditioner, thread or rank count produced them; two agreeing solutions do
+/// not prove that (they share the first one's slowest error components and the previous
+/// iteration's solution in the history average), so this is a heuristic. `ir`, `alpha` and `rec`'s
 /// compliances and objective end as the last solution's (this iteration's stop decision took the
 /// first one's); the re-solves' work counts in `rec` (newton, cg, build_s, solve_s, rechecks).
 std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
