@@ -115,7 +115,7 @@ SolidModel solid_model(const Sites& s, const std::vector<std::uint8_t>& solid,
 void add_support_release(const solver::Model& m, const solver::State& st, Eigen::VectorXd& sens) {
   Eigen::Matrix3Xd f;
   solver::compute_force(m, st, f);
-  const Eigen::Matrix<double, 9, Eigen::Dynamic> D = solver::stiffness_diagonal_blocks(m);
+  const Eigen::Matrix<double, 9, Eigen::Dynamic> D = solver::stiffness_diagonal_blocks(m, &m.fixed);
   for (int p = 0; p < m.real(); ++p) {
     const std::uint8_t fx = m.fixed[p];
     if (!fx) continue;

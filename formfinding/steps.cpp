@@ -322,21 +322,22 @@ std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
   // then holds the last one)
   const bool refills = run.settings.min_member_size > 0;
   struct Decision {
-    std::vector<std::uint8_t> solid, pinned;
+    ThresholdStep step;  // with a refill: the whole update's solid set (counts unused)
+    std::vector<std::uint8_t> pinned;
     std::string problem;
-    UpdateCounts counts;  // the threshold step's (without a refill)
     bool operator==(const Decision& o) const {
-      return solid == o.solid && pinned == o.pinned && problem == o.problem;
+      return step.solid == o.step.solid && pinned == o.pinned && problem == o.problem;
     }
   };
   auto decide = [&](const Eigen::VectorXd& a) {
-    Decision dc{solid0, pinned0, "", {}};
+    Decision dc{{solid0, {}}, pinned0, ""};
     if (refills) {
       state.solid = solid0, state.pinned = pinned0;
       dc.problem = update_design(run, state, a, rec);
-      dc.solid = state.solid, dc.pinned = state.pinned;
+      dc.step.solid = state.solid, dc.pinned = state.pinned;
     } else {
-      dc.counts = beso_update(run.sites, a, update_options(run, state), pinned0, dc.solid);
+      dc.step.counts =
+          beso_update(run.sites, a, update_options(run, state), pinned0, dc.step.solid);
     }
     return dc;
   };
@@ -365,14 +366,13 @@ std::string certified_update(const Run& run, LoopState& state, InnerResult& ir,
   }
   if (refills) {
     // the state holds the last decision's update, unless a failed re-solve came after it
-    state.solid = last.solid, state.pinned = last.pinned;
+    state.solid = last.step.solid, state.pinned = last.pinned;
     return last.problem;
   }
   // the last decision's threshold step, taken with this alpha on the analysed form: the
   // cleanup follows it without a second ranking
   state.solid = solid0, state.pinned = pinned0;
-  const ThresholdStep step{std::move(last.solid), last.counts};
-  return update_design(run, state, alpha, rec, &step);
+  return update_design(run, state, alpha, rec, &last.step);
 }
 
 bool frame_due(const Run& run, int k, bool final) {

@@ -3,6 +3,7 @@
 /// preconditioner of small models and the multigrid smoother).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "model.hpp"
@@ -11,8 +12,11 @@ namespace hmps::solver {
 
 /// The 3×3 diagonal blocks of the small-strain stiffness K = −V ∂f/∂u at the reference state,
 /// exactly: K_ii = V Σ_k [μ |c_ki|² I + (λ + μ) c_ki c_kiᵀ], with c_ki = A_k⁻¹ w0 r0_ki for
-/// the neighbours i of k and c_kk = −A_k⁻¹ Σ_j w0 r0_kj. Column-major, 9×n.
-Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(const Model& model);
+/// the neighbours i of k and c_kk = −A_k⁻¹ Σ_j w0 r0_kj. Column-major, 9×n. `rows`: when
+/// given (a flag per particle), only the flagged particles' blocks are computed (the same
+/// values, summed in the same order), the others stay zero.
+Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(
+    const Model& model, const std::vector<std::uint8_t>* rows = nullptr);
 
 /// A symmetric 3×3 block in single precision, stored as its upper triangle (xx, xy, xz, yy, yz,
 /// zz): a preconditioner's inverse diagonal block in 24 bytes where an Eigen::Matrix3d takes 72.

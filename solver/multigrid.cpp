@@ -20,6 +20,50 @@ int floor_div2(int k) { return k >= 0 ? k / 2 : -((1 - k) / 2); }
 // particle loops of the cycle run in parallel above this size
 constexpr int kParallelMin = 2048;
 
+// site ids by integer lattice key: a dense array over the keys' bounding box where that box
+// is small against the number of sites (a compact body), else a hash map (a sparse shell in a
+// large box); ids are handed out by the caller, in the order of first insertion
+class KeyIndex {
+ public:
+  /// keys within [lo, hi] per axis; `sites`: about how many will be inserted
+  KeyIndex(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, long sites) : lo_(lo) {
+    dims_ = (hi - lo).array() + 1;
+    const long cells = long(dims_[0]) * dims_[1] * dims_[2];
+    if (cells <= 8 * sites + 4096) dense_.assign(cells, -1);
+  }
+  /// the id of `k`, inserting `next` for it when absent; second: whether it was inserted
+  std::pair<int, bool> emplace(const Eigen::Vector3i& k, int next) {
+    if (dense_.empty()) {
+      const auto it = map_.emplace(lattice_key(k), next);
+      return {it.first->second, it.second};
+    }
+    int& c = dense_[flat(k)];
+    if (c >= 0) return {c, false};
+    c = next;
+    return {next, true};
+  }
+  bool hashed() const { return dense_.empty(); }
+  /// the id of `k`, −1 when absent (outside the box included)
+  int find(const Eigen::Vector3i& k) const {
+    if (dense_.empty()) {
+      const auto it = map_.find(lattice_key(k));
+      return it == map_.end() ? -1 : it->second;
+    }
+    const Eigen::Vector3i d = k - lo_;
+    if ((d.array() < 0).any() || (d.array() >= dims_.array()).any()) return -1;
+    return dense_[flat(k)];
+  }
+
+ private:
+  long flat(const Eigen::Vector3i& k) const {
+    const Eigen::Vector3i d = k - lo_;
+    return (long(d[0]) * dims_[1] + d[1]) * dims_[2] + d[2];
+  }
+  Eigen::Vector3i lo_, dims_;
+  std::vector<int> dense_;
+  std::unordered_map<std::int64_t, int> map_;
+};
+
 }  // namespace
 
 struct Multigrid::Level {
@@ -47,6 +91,7 @@ struct Multigrid::Level {
   Eigen::Matrix3Xd b, x, r, d, t;
   // a W-cycle's weight of the second coarse correction (see Multigrid::Multigrid)
   double omega = 1;
+  std::uint8_t hashed = 0;  // coarse levels: sites indexed through a hash map (KeyIndex)
 };
 
 namespace {
@@ -145,8 +190,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
               [&](int p, int q) { return hi[p] - lo[p] < hi[q] - lo[q]; });
     std::unique_ptr<Model> cm, lifted_full;
     Eigen::Vector3i f;
-    std::unordered_map<std::int64_t, int> id;
+    std::unique_ptr<KeyIndex> id;
     std::vector<Eigen::Vector3i> parent(nr), coarse_key;
+    std::vector<int> cidx(nr);  // the coarse site of each real fine particle
     // attempts: full coarsening, accepted if few of its moment matrices need lifting; then
     // keeping the thinnest one or two axes with strict moment matrices (a plate two particles
     // thick); last, full coarsening with lifted ones (a perforated form has thin parts
@@ -156,12 +202,17 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
       const int keep = attempt % 3;
       f = Eigen::Vector3i::Constant(2);
       for (int k = 0; k < keep; ++k) f[thin[k]] = 1;
-      id.clear();
       coarse_key.clear();
+      Eigen::Vector3i plo, phi;
+      for (int a = 0; a < 3; ++a)
+        plo[a] = f[a] == 2 ? floor_div2(lo[a]) : lo[a],
+        phi[a] = f[a] == 2 ? floor_div2(hi[a]) : hi[a];
+      id = std::make_unique<KeyIndex>(plo, phi, nr / f.prod() + 1);
       for (int i = 0; i < nr; ++i) {
         for (int a = 0; a < 3; ++a) parent[i][a] = f[a] == 2 ? floor_div2(key[i][a]) : key[i][a];
-        if (id.emplace(lattice_key(parent[i]), static_cast<int>(coarse_key.size())).second)
-          coarse_key.push_back(parent[i]);
+        const auto [J, added] = id->emplace(parent[i], static_cast<int>(coarse_key.size()));
+        if (added) coarse_key.push_back(parent[i]);
+        cidx[i] = J;
       }
       const int nc = static_cast<int>(coarse_key.size());
       if (nc * 2 > nr) {  // not a lattice that coarsens
@@ -180,7 +231,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
       std::vector<double> share(nc, 0);  // children's stiffness over the coarse cell's volume
       const double child = 1.0 / f.prod();
       for (int i = 0; i < nr; ++i) {
-        const int J = id[lattice_key(parent[i])];
+        const int J = cidx[i];
         fixed[J] |= m.fixed[i];
         share[J] += child * (m.scale.empty() ? 1.0 : m.scale[i]);
       }
@@ -191,29 +242,45 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
       int lifted = 0;
       bo.regularise_moments = o.regularise_moments && (attempt == 0 || attempt == 3);
       bo.lifted = &lifted;
-      std::vector<std::vector<int>> conn;
+      // conn: each coarse site's bonded coarse sites, sorted (CSR)
+      std::vector<int> conn_off, conn;
       const bool reuse = attempt == 3 && lifted_full;  // the first attempt's model, same coarsening
       if (o.connected_bonds && !reuse) {
-        std::vector<int> cidx(nr);
-        for (int i = 0; i < nr; ++i) cidx[i] = id[lattice_key(parent[i])];
-        conn.resize(nc);
-        for (int i = 0; i < nr; ++i)
-          for (int e = m.offset[i]; e < m.offset[i + 1]; ++e)
-            if (m.neighbor[e] < nr && cidx[m.neighbor[e]] != cidx[i])
-              conn[cidx[i]].push_back(cidx[m.neighbor[e]]);
-        for (auto& c : conn) {
-          std::sort(c.begin(), c.end());
-          c.erase(std::unique(c.begin(), c.end()), c.end());
+        // the children of each coarse site (CSR, in fine order), then their bonds' coarse
+        // sites, each once (a stamp per coarse site), sorted
+        std::vector<int> ch_off(nc + 1, 0), ch(nr);
+        for (int i = 0; i < nr; ++i) ++ch_off[cidx[i] + 1];
+        for (int J = 0; J < nc; ++J) ch_off[J + 1] += ch_off[J];
+        {
+          std::vector<int> at(ch_off.begin(), ch_off.end() - 1);
+          for (int i = 0; i < nr; ++i) ch[at[cidx[i]]++] = i;
         }
-        bo.keep = [&conn, &coarse_key, &id](int I, int J) {
-          auto linked = [&conn](int a, int b) {
-            return std::binary_search(conn[a].begin(), conn[a].end(), b);
+        std::vector<int> stamp(nc, -1);
+        conn_off.assign(1, 0);
+        for (int I = 0; I < nc; ++I) {
+          const std::size_t start = conn.size();
+          for (int c = ch_off[I]; c < ch_off[I + 1]; ++c) {
+            const int i = ch[c];
+            for (int e = m.offset[i]; e < m.offset[i + 1]; ++e) {
+              const int j = m.neighbor[e];
+              if (j >= nr) continue;
+              const int J = cidx[j];
+              if (J != I && stamp[J] != I) stamp[J] = I, conn.push_back(J);
+            }
+          }
+          std::sort(conn.begin() + start, conn.end());
+          conn_off.push_back(static_cast<int>(conn.size()));
+        }
+        bo.keep = [&conn_off, &conn, &coarse_key, &id](int I, int J) {
+          auto linked = [&](int a, int b) {
+            return std::binary_search(conn.begin() + conn_off[a], conn.begin() + conn_off[a + 1],
+                                      b);
           };
           if (linked(I, J)) return true;
           const Eigen::Vector3i d = coarse_key[J] - coarse_key[I];
           if (d[0] % 2 || d[1] % 2 || d[2] % 2) return false;
-          const auto it = id.find(lattice_key(coarse_key[I] + d / 2));
-          return it != id.end() && linked(I, it->second) && linked(it->second, J);
+          const int mid = id->find(coarse_key[I] + d / 2);
+          return mid >= 0 && linked(I, mid) && linked(mid, J);
         };
       }
       // a mirrored fine level: where the planes lie on faces or centres of the coarse lattice,
@@ -297,9 +364,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
           w *= side ? 0.25 : 0.75;
         }
         if (!used) continue;
-        const auto it = id.find(lattice_key(q));
-        if (it == id.end()) continue;
-        F.p_idx.push_back(it->second);
+        const int J = id->find(q);
+        if (J < 0) continue;
+        F.p_idx.push_back(J);
         F.p_w.push_back(w);
         sum += w;
       }
@@ -314,6 +381,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
     const Model* raw = cm.get();
     add_level(raw, std::move(cm));
     levels_.back()->h = hc;
+    levels_.back()->hashed = id->hashed();
     levels_.back()->dinv = block_jacobi_inverse(*raw);
   }
   for (size_t l = 1; l < levels_.size(); ++l) {
@@ -328,7 +396,9 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
     Level& L = *levels_[l];
     Eigen::Matrix3Xd& v = L.d;
     Eigen::Matrix3Xd& t = l == 0 ? L.r : L.t;  // the fine level's r is free here
-    for (int i = 0; i < L.m->n; ++i)
+    const int n = L.m->n;
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    for (int i = 0; i < n; ++i)
       v.col(i) = Eigen::Vector3d(std::sin(1.3 * i + 0.2), std::cos(0.7 * i), std::sin(2.9 * i + 1));
     zero_fixed(*L.m, v);
     // the Rayleigh quotient vᵀKv / vᵀDv of the power iterate v ← D⁻¹Kv, a lower bound that
@@ -338,7 +408,8 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
     product(static_cast<int>(l), v, t);
     double est = 0;
     for (int k = 0; k < o.power_iterations; ++k) {
-      for (int i = 0; i < L.m->n; ++i) v.col(i) = L.dinv[i] * t.col(i);
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+      for (int i = 0; i < n; ++i) v.col(i) = L.dinv[i] * t.col(i);
       zero_fixed(*L.m, v);
       const double s = 1 / v.norm();
       v *= s;
@@ -403,6 +474,7 @@ MultigridInfo Multigrid::info() const {
   MultigridInfo in;
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
   for (size_t l = 0; l + 1 < levels_.size(); ++l) in.scatter_colours.push_back(levels_[l]->colours);
+  for (size_t l = 1; l < levels_.size(); ++l) in.hashed_sites.push_back(levels_[l]->hashed);
   in.dense_coarsest = dense_;
   in.cycle = w_cycle_ ? MultigridCycle::w : MultigridCycle::v;
   for (size_t l = 0; l + 1 < levels_.size(); ++l) in.omega.push_back(levels_[l]->omega);

@@ -3,6 +3,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -73,6 +74,9 @@ struct MultigridInfo {
   bool dense_coarsest = false;  ///< the coarsest level is solved by a factorisation
   /// Per level but the coarsest, the colours of its restriction's parallel scatter (0: serial)
   std::vector<int> scatter_colours;
+  /// Per coarse level, 1 where its sites were indexed through a hash map (a sparse body in a
+  /// large bounding box) instead of a dense array over the box
+  std::vector<std::uint8_t> hashed_sites;
   MultigridCycle cycle = MultigridCycle::v;  ///< the cycle's shape (V or W, never automatic)
   /// W-cycle: per level but the coarsest, the weight ω of its second coarse correction (1 where
   /// the level visits the coarser one once)

@@ -3,12 +3,14 @@
 #include <omp.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 
 #include "analysis/analysis.hpp"
 #include "solver/block_jacobi.hpp"
 #include "solver/cg.hpp"
+#include "solver/lattice.hpp"
 #include "solver/multigrid.hpp"
 #include "solver/newton.hpp"
 #include "test_helpers.hpp"
@@ -142,6 +144,45 @@ TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the C
                                  << its[d][1]);
     REQUIRE(its[d][1] < 1.5 * its[d][0]);
   }
+}
+
+TEST_CASE("a sparse body in a large box gets the hierarchy it gets packed close", "[multigrid]") {
+  // two clamped bars, 32 l0 apart (coarse sites in a dense array over their bounding box) and
+  // 2,048 l0 apart (the first coarse level's box 40 × larger than its sites: a hash map), the
+  // far pair ordered and coarsened alike (offsets of 4 k l0); the V-cycles agree to the
+  // positions' round-off
+  const double l0 = 1e-3;
+  auto pair = [&](int gap) {
+    std::vector<Box> boxes;
+    for (int b = 0; b < 2; ++b) {
+      const double x0 = b * (24 + gap) * l0;
+      boxes.push_back({Eigen::Vector3d(x0, 0, 0), Eigen::Vector3d(x0 + 24 * l0, 8 * l0, 8 * l0)});
+    }
+    const Eigen::Matrix3Xd X = fill_boxes(boxes, l0);
+    std::vector<std::uint8_t> fixed(X.cols(), 0);
+    for (int i = 0; i < X.cols(); ++i)
+      if (std::fmod(X(0, i), (24 + gap) * l0) < l0) fixed[i] = kFixX | kFixY | kFixZ;
+    Model m = build_model(X, l0, 2.1, Material{}, fixed, Eigen::Matrix3Xd::Zero(3, X.cols()));
+    m.stabilisation = kDefaultStabilisation;
+    return m;
+  };
+  const Model near = pair(32), far = pair(2048);
+  REQUIRE(near.n == far.n);
+  Multigrid a(near, block_jacobi_inverse(near)), b(far, block_jacobi_inverse(far));
+  const MultigridInfo ia = a.info(), ib = b.info();
+  REQUIRE(ia.particles.size() >= 3);
+  REQUIRE(ia.particles == ib.particles);
+  for (size_t l = 0; l + 1 < ia.particles.size(); ++l) REQUIRE(ia.hashed_sites[l] == 0);
+  REQUIRE(ib.hashed_sites[0] == 1);
+  Eigen::Matrix3Xd x = hmps::test::random_field(near.n, 1, 4), ma, mb, work;
+  zero_fixed(near, x);
+  State st = make_state(near, Motion::statics);
+  a.update(st);
+  b.update(st);
+  a.apply(x, ma, work);
+  b.apply(x, mb, work);
+  REQUIRE(ma.allFinite());
+  REQUIRE((ma - mb).cwiseAbs().maxCoeff() < 1e-8 * ma.cwiseAbs().maxCoeff());
 }
 
 TEST_CASE("a plate too thin to coarsen in thickness is semi-coarsened in its plane",

@@ -43,6 +43,16 @@ TEST_CASE("the diagonal blocks of K equal the tangent's", "[newton]") {
       const Eigen::Map<const Eigen::Matrix3d> B(D.col(i).data());
       REQUIRE((B.col(b) - col).norm() < 1e-9 * B.norm());
     }
+  // restricted to flagged rows (the support release's): the same values to the bit there, zero
+  // elsewhere
+  std::vector<std::uint8_t> rows(m.n, 0);
+  for (int i = 0; i < m.n; i += 7) rows[i] = 1;
+  const auto Dr = solver::stiffness_diagonal_blocks(m, &rows);
+  for (int i = 0; i < m.n; ++i)
+    if (rows[i])
+      REQUIRE((Dr.col(i) - D.col(i)).cwiseAbs().maxCoeff() == 0);
+    else
+      REQUIRE(Dr.col(i).isZero(0));
 }
 
 TEST_CASE("block-Jacobi CG reaches the same equilibrium in fewer iterations", "[newton]") {
