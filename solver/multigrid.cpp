@@ -19,6 +19,13 @@ int floor_div2(int k) { return k >= 0 ? k / 2 : -((1 - k) / 2); }
 
 // particle loops of the cycle run in parallel above this size
 constexpr int kParallelMin = 2048;
+// the cycle's vector loops (a D⁻¹ sweep, the prolongation: a few flops per particle) only
+// above this size: a parallel region costs about 20 µs on this 2-core VM with passive waits, as
+// much as such a loop over 30,000 particles (timers on the 64 × 32 × 32 cantilever's form
+// finding, two runs each, the same history: the smoother's D⁻¹ sweeps 0.99 / 1.13 s in parallel
+// above 2,048 particles against 0.55 / 0.57 s serial, the prolongation 0.75 / 0.88 against
+// 0.60 / 0.65 s)
+constexpr int kVectorParallelMin = 65536;
 
 // site ids by integer lattice key: a dense array over the keys' bounding box where that box
 // is small against the number of sites (a compact body), else a hash map (a sparse shell in a
@@ -408,7 +415,7 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
     product(static_cast<int>(l), v, t);
     double est = 0;
     for (int k = 0; k < o.power_iterations; ++k) {
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > kVectorParallelMin)
       for (int i = 0; i < n; ++i) v.col(i) = L.dinv[i] * t.col(i);
       zero_fixed(*L.m, v);
       const double s = 1 / v.norm();
@@ -589,7 +596,7 @@ void Multigrid::smooth(int l, bool from_zero, int degree) {
   const double sigma = theta / delta;
   double rho = 1 / sigma;
   auto dinv = [&](const Eigen::Matrix3Xd& in, Eigen::Matrix3Xd& out, double a, double b) {
-#pragma omp parallel for schedule(static) if (m.n > kParallelMin)
+#pragma omp parallel for schedule(static) if (m.n > kVectorParallelMin)
     for (int i = 0; i < m.n; ++i) out.col(i) = a * out.col(i) + b * (L.dinv[i] * in.col(i));
   };
   dinv(L.r, L.d, 0, 1 / theta);
@@ -635,7 +642,7 @@ void Multigrid::correct(int l, const Eigen::Matrix3Xd& r, Eigen::Matrix3Xd& x, d
   zero_fixed(*C.m, C.b);
   cycle(l + 1);
   // prolong the correction
-#pragma omp parallel for schedule(static) if (F.m->n > kParallelMin)
+#pragma omp parallel for schedule(static) if (F.m->n > kVectorParallelMin)
   for (int i = 0; i < F.m->n; ++i) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
     for (int e = F.p_off[i]; e < F.p_off[i + 1]; ++e) s += double(F.p_w[e]) * C.x.col(F.p_idx[e]);
