@@ -388,7 +388,7 @@ solver::StaticResult solve_newton_distributed(const Model& m, State& st,
     check(KSPGetIterationNumber(ksp, &its), "KSPGetIterationNumber");
     ns.cg_iterations += its;
     // PETSc's CG also checks rᵀ M r > 0, which the serial CG does not: a V-cycle whose smoother
-    // underestimates λmax(D⁻¹K) is not positive definite (MultigridOptions::power_iterations)
+    // underestimates λmax(D⁻¹K) is not positive definite (MultigridOptions::lanczos_steps)
     const bool pc_indefinite = why == KSP_DIVERGED_INDEFINITE_PC;
     if (pc_indefinite || why == KSP_DIVERGED_INDEFINITE_MAT || why == KSP_DIVERGED_NANORINF ||
         why == KSP_DIVERGED_BREAKDOWN) {

@@ -396,35 +396,55 @@ Multigrid::Multigrid(const Model& fine, std::vector<SymBlock> fine_dinv, const M
     compute_stress(*levels_[l]->m, levels_[l]->st);
   }
 
-  // λmax(D⁻¹K) at the reference state by power iteration (the fine level's state is set here)
+  // λmax(D⁻¹K) at the reference state (the fine level's state is set here): the largest Ritz
+  // value of Lanczos in the D inner product, from the coefficients of conjugate gradients
+  // preconditioned with D⁻¹ on K x = v: the largest Rayleigh quotient over the Krylov space,
+  // never below that of the power iterate of the same start, and much closer to λmax
   const State fine_ref;  // empty: the reference state (the tangent product reads only H)
   fine_state_ = &fine_ref;
   for (size_t l = 0; l < levels_.size(); ++l) {
     Level& L = *levels_[l];
-    Eigen::Matrix3Xd& v = L.d;
-    Eigen::Matrix3Xd& t = l == 0 ? L.r : L.t;  // the fine level's r is free here
     const int n = L.m->n;
+    Eigen::Matrix3Xd& r = L.r;
+    Eigen::Matrix3Xd& z = L.d;
+    Eigen::Matrix3Xd p(3, n), q(3, n);
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
     for (int i = 0; i < n; ++i)
-      v.col(i) = Eigen::Vector3d(std::sin(1.3 * i + 0.2), std::cos(0.7 * i), std::sin(2.9 * i + 1));
-    zero_fixed(*L.m, v);
-    // the Rayleigh quotient vᵀKv / vᵀDv of the power iterate v ← D⁻¹Kv, a lower bound that
-    // converges fast (vᵀDv = s vᵀ(K v_prev) with v = s D⁻¹K v_prev, so D itself is not
-    // needed); 1.25 × it bounds λmax
-    v /= v.norm();
-    product(static_cast<int>(l), v, t);
-    double est = 0;
-    for (int k = 0; k < o.power_iterations; ++k) {
+      r.col(i) = Eigen::Vector3d(std::sin(1.3 * i + 0.2), std::cos(0.7 * i), std::sin(2.9 * i + 1));
+    zero_fixed(*L.m, r);
+    auto precondition = [&] {
 #pragma omp parallel for schedule(static) if (n > kVectorParallelMin)
-      for (int i = 0; i < n; ++i) v.col(i) = L.dinv[i] * t.col(i);
-      zero_fixed(*L.m, v);
-      const double s = 1 / v.norm();
-      v *= s;
-      const double vdv = s * (v.array() * t.array()).sum();
-      product(static_cast<int>(l), v, t);
-      est = (v.array() * t.array()).sum() / vdv;
+      for (int i = 0; i < n; ++i) z.col(i) = L.dinv[i] * r.col(i);
+      zero_fixed(*L.m, z);
+    };
+    precondition();
+    p = z;
+    double rz = (r.array() * z.array()).sum();
+    std::vector<double> alpha, beta;  // CG's step lengths and direction updates
+    for (int k = 0; k < o.lanczos_steps && rz > 0 && std::isfinite(rz); ++k) {
+      product(static_cast<int>(l), p, q);
+      const double pq = (p.array() * q.array()).sum();
+      if (!(pq > 0)) break;
+      alpha.push_back(rz / pq);
+      r -= alpha.back() * q;
+      precondition();
+      const double rz1 = (r.array() * z.array()).sum();
+      beta.push_back(rz1 / rz);
+      p = z + beta.back() * p;
+      rz = rz1;
     }
-    L.lmax = 1.25 * est;
+    // the Lanczos tridiagonal: T_jj = 1/α_j + β_{j−1}/α_{j−1}, T_j,j+1 = √β_j / α_j
+    const int k = static_cast<int>(alpha.size());
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+    for (int j = 0; j < k; ++j) {
+      T(j, j) = 1 / alpha[j] + (j > 0 ? beta[j - 1] / alpha[j - 1] : 0.0);
+      if (j + 1 < k) T(j, j + 1) = T(j + 1, j) = std::sqrt(beta[j]) / alpha[j];
+    }
+    const double est =
+        k > 0 ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T, Eigen::EigenvaluesOnly)
+                    .eigenvalues()[k - 1]
+              : 1.0;
+    L.lmax = o.lmax_factor * est;
   }
 
   // the coarsest level: free-dof numbering and the reference factorisation
@@ -482,6 +502,7 @@ MultigridInfo Multigrid::info() const {
   for (const auto& L : levels_) in.particles.push_back(L->m->n);
   for (size_t l = 0; l + 1 < levels_.size(); ++l) in.scatter_colours.push_back(levels_[l]->colours);
   for (size_t l = 1; l < levels_.size(); ++l) in.hashed_sites.push_back(levels_[l]->hashed);
+  for (const auto& L : levels_) in.lmax.push_back(L->lmax);
   in.dense_coarsest = dense_;
   in.cycle = w_cycle_ ? MultigridCycle::w : MultigridCycle::v;
   for (size_t l = 0; l + 1 < levels_.size(); ++l) in.omega.push_back(levels_[l]->omega);

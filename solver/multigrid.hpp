@@ -61,10 +61,18 @@ struct MultigridOptions {
   /// this share of the coarse particles needs lifting [-].
   double max_lifted_share = 0.25;
   int max_levels = 10;  ///< levels including the fine one
-  /// Iterations of the λmax(D⁻¹K) estimate per level (the smoother's bound is 1.25 × it). With
-  /// 6 the estimate fell short on the demo domain's first form, whose V-cycle was then not
-  /// positive definite (rᵀ M r < 0: PETSc's CG refuses it, the serial CG had gone on); 12: the
-  /// 64 × 32 × 32 cantilever's form finding in 4,454 instead of 4,975 CG iterations.
+  /// Lanczos steps of the λmax(D⁻¹K) estimate per level (one product each); the smoother's
+  /// bound is lmax_factor × the largest Ritz value. Measured against 60 steps (the fine
+  /// levels of clamped boxes of 2,560 and 20,480 particles and of the 64 and 128 cantilevers'
+  /// final forms): 8 steps reach 0.995 / 0.986 / 0.984 / 0.965 of λmax, 6 steps 0.91 / 0.86 /
+  /// 0.89 / 0.93, where the 12-step power iteration that this replaced reached 0.84 / 0.75 /
+  /// 0.97 / 0.95 (with its factor 1.25: below λmax on the larger box). A smoother whose
+  /// bound falls short of λmax can make the V-cycle indefinite (with 6 power steps the demo
+  /// domain's first form did: rᵀ M r < 0, which PETSc's CG refuses).
+  int lanczos_steps = 8;
+  double lmax_factor = 1.1;  ///< the smoother's bound over the λmax estimate [-]
+  /// Power iterations of a W-cycle's estimate of its coarse correction's largest eigenvalue
+  /// (its weight ω, see Multigrid).
   int power_iterations = 12;
 };
 
@@ -77,6 +85,9 @@ struct MultigridInfo {
   /// Per coarse level, 1 where its sites were indexed through a hash map (a sparse body in a
   /// large bounding box) instead of a dense array over the box
   std::vector<std::uint8_t> hashed_sites;
+  /// Per level, the smoother's bound of λmax(D⁻¹K) at the reference state [-]
+  /// (MultigridOptions::lmax_factor × the Lanczos estimate)
+  std::vector<double> lmax;
   MultigridCycle cycle = MultigridCycle::v;  ///< the cycle's shape (V or W, never automatic)
   /// W-cycle: per level but the coarsest, the weight ω of its second coarse correction (1 where
   /// the level visits the coarser one once)

@@ -2,6 +2,7 @@
 // block Jacobi in far fewer CG iterations, slow growth with the particle count, thin bodies.
 #include <omp.h>
 
+#include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -143,6 +144,54 @@ TEST_CASE("multigrid reaches the block-Jacobi equilibrium in a fraction of the C
     INFO("fine smoother degree " << d + 1 << ": multigrid CG iterations " << its[d][0] << " → "
                                  << its[d][1]);
     REQUIRE(its[d][1] < 1.5 * its[d][0]);
+  }
+}
+
+TEST_CASE("the smoother's bound lies above λmax(D⁻¹K) and near it", "[multigrid]") {
+  // λmax of the fine level by 60 Lanczos steps (CG preconditioned with D⁻¹ from the same start
+  // as the hierarchy's 8): the bound 1.1 × the 8-step estimate must lie above it (a smoother
+  // whose bound falls short can make the V-cycle indefinite) and within 10 % of it. Measured:
+  // 8 steps reach 0.995 and 0.986 of λmax on these boxes, where the 12-step power iteration
+  // that the estimate replaced reached 0.84 and 0.75 (× 1.25: below λmax on the larger one)
+  for (int scale : {1, 2}) {
+    const Model m = clamped_box(40 * scale, 8 * scale, 8 * scale);
+    CAPTURE(m.n);
+    const MultigridInfo info = Multigrid(m, block_jacobi_inverse(m)).info();
+    const std::vector<SymBlock> dinv = block_jacobi_inverse(m);
+    TangentScratch sc;
+    const State ref;
+    Eigen::Matrix3Xd r(3, m.n), z(3, m.n), p, q;
+    auto precondition = [&] {
+      for (int i = 0; i < m.n; ++i) z.col(i) = dinv[i] * r.col(i);
+      zero_fixed(m, z);
+    };
+    for (int i = 0; i < m.n; ++i)
+      r.col(i) = Eigen::Vector3d(std::sin(1.3 * i + 0.2), std::cos(0.7 * i), std::sin(2.9 * i + 1));
+    zero_fixed(m, r);
+    precondition();
+    p = z;
+    double rz = (r.array() * z.array()).sum();
+    const int k = 60;
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+    double a_prev = 1, b_prev = 0;
+    for (int j = 0; j < k; ++j) {
+      tangent_product(m, ref, p, sc, q);
+      q *= -m.volume;
+      zero_fixed(m, q);
+      const double a = rz / (p.array() * q.array()).sum();
+      r -= a * q;
+      precondition();
+      const double rz1 = (r.array() * z.array()).sum(), b = rz1 / rz;
+      T(j, j) = 1 / a + (j > 0 ? b_prev / a_prev : 0.0);
+      if (j + 1 < k) T(j, j + 1) = T(j + 1, j) = std::sqrt(b) / a;
+      p = z + b * p;
+      rz = rz1, a_prev = a, b_prev = b;
+    }
+    const double top = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T, Eigen::EigenvaluesOnly)
+                           .eigenvalues()[k - 1];
+    INFO("bound " << info.lmax[0] << ", λmax " << top);
+    REQUIRE(info.lmax[0] > top);
+    REQUIRE(info.lmax[0] <= 1.1 * top * (1 + 1e-9));  // a Ritz value never exceeds λmax
   }
 }
 
