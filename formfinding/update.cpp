@@ -226,6 +226,11 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
       if (pinned[i]) solid[i] = 1;
     return before - std::accumulate(solid.begin(), solid.end(), 0L);
   };
+  // a site's moment ratio depends only on the solid set of its neighbourhood: after the first
+  // sweep, only sites that changed, have a changed neighbour or were below the ratio at the
+  // last sweep are evaluated again (the same marks as evaluating every site)
+  std::vector<std::uint8_t> swept, low;  // the solid set and the marks of the last sweep
+  std::vector<std::uint8_t> changed_site(s.n, 0);
   for (int pass = 0; pass < 100; ++pass) {
     long changed = 0;
     // a frozen or pinned site with a thin neighbourhood gets its design neighbours back
@@ -246,11 +251,22 @@ CleanupCounts cleanup(const Sites& s, const CleanupOptions& o, std::vector<std::
     for (int sweep = 0; sweep < 100; ++sweep) {
       std::vector<std::uint8_t> mark(s.n, 0);
       long m = 0;
+      const bool again = !swept.empty();
+      if (again)
+        for (int i = 0; i < s.n; ++i) changed_site[i] = solid[i] != swept[i];
+      auto unchanged = [&](int i) {
+        if (low[i] || changed_site[i]) return false;
+        for (int e = s.near_offset[i]; e < s.near_offset[i + 1]; ++e)
+          if (changed_site[s.near_index[e]]) return false;
+        return true;
+      };
       // every site's ratio from the same solid set: independent, so in parallel
 #pragma omp parallel for schedule(static) reduction(+ : m)
       for (int i = 0; i < s.n; ++i)
-        if (solid[i] && !pinned[i] && moment_ratio(s, solid, i) < o.min_moment_ratio)
+        if (solid[i] && !pinned[i] && !(again && unchanged(i)) &&
+            moment_ratio(s, solid, i) < o.min_moment_ratio)
           mark[i] = 1, ++m;
+      swept = solid, low = mark;
       if (m == 0) break;
       const long gone = remove_unpinned(mark);
       cc.singular += gone;

@@ -77,6 +77,27 @@ TEST_CASE("cleanup removes sheets, strands and islands but keeps supports analys
   }
 }
 
+TEST_CASE("the cleanup of a random form leaves no ill-conditioned moment matrix", "[formfinding]") {
+  // random solid sets peel in many sweeps, of which all but the first evaluate only the sites
+  // near the last sweep's removals: every remaining site must pass the test evaluated afresh
+  json dj = cantilever(16, 0.5);
+  dj["symmetry"] = json::array();
+  const io::Domain d = write_domain(dj, "cleanup_random");
+  const Sites s = sites_of(d);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    CAPTURE(seed);
+    std::mt19937 rng(seed);
+    std::bernoulli_distribution keep(0.55);
+    std::vector<std::uint8_t> solid(s.n, 0), pinned = s.frozen;
+    for (int i = 0; i < s.n; ++i) solid[i] = s.frozen[i] || keep(rng);
+    CleanupOptions co;
+    const CleanupCounts cc = cleanup(s, co, pinned, solid);
+    REQUIRE(cc.singular > 0);
+    for (int i = 0; i < s.n; ++i)
+      if (solid[i] && !pinned[i]) REQUIRE(moment_ratio(s, solid, i) >= co.min_moment_ratio);
+  }
+}
+
 TEST_CASE("supports are attachment zones: supported design sites may go, the form stays attached",
           "[formfinding]") {
   const io::Domain d = write_domain(cantilever(16, 0.5), "attach");
