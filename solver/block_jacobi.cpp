@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include "kernel_quads.hpp"
 #include "kernels.hpp"
 #include "quadratic.hpp"
 
@@ -56,7 +57,7 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> stiffness_diagonal_blocks(
 std::vector<SymBlock> block_jacobi_inverse(const Model& m) {
   const Eigen::Matrix<double, 9, Eigen::Dynamic> D = stiffness_diagonal_blocks(m);
   std::vector<SymBlock> inv(m.n);
-#pragma omp parallel for schedule(static) if (m.n > 2048)
+#pragma omp parallel for schedule(static) if (m.n >= detail::kParallelRows)
   for (int i = 0; i < m.n; ++i) {
     Eigen::Matrix3d B = Eigen::Map<const Eigen::Matrix3d>(D.col(i).data());
     for (int c = 0; c < 3; ++c)

@@ -156,8 +156,8 @@ TEST_CASE("the smoother's bound lies above λmax(D⁻¹K) and near it", "[multig
   for (int scale : {1, 2}) {
     const Model m = clamped_box(40 * scale, 8 * scale, 8 * scale);
     CAPTURE(m.n);
-    const MultigridInfo info = Multigrid(m, block_jacobi_inverse(m)).info();
     const std::vector<SymBlock> dinv = block_jacobi_inverse(m);
+    const MultigridInfo info = Multigrid(m, dinv).info();
     TangentScratch sc;
     const State ref;
     Eigen::Matrix3Xd r(3, m.n), z(3, m.n), p, q;
